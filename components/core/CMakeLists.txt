@@ -1,0 +1,23 @@
+# The MRLC mathematics: plain C++ over Eigen, no DDS, no I/O in the per-step path.
+add_library(mrlc_core
+  src/analysis.cc
+  src/contact.cc
+  src/disturbance.cc
+  src/experiment.cc
+  src/learning.cc
+  src/measurement.cc
+  src/plant.cc
+  src/reference_model.cc
+  src/reference_trajectory.cc
+  src/scara.cc
+)
+target_include_directories(mrlc_core PUBLIC include)
+target_link_libraries(mrlc_core PUBLIC Eigen3::Eigen PRIVATE mrlc_warnings)
+
+# Configuration: YAML -> validated mrlc::Config.
+add_library(mrlc_config src/config_loader.cc)
+target_link_libraries(mrlc_config PUBLIC mrlc_core PRIVATE yaml-cpp mrlc_warnings)
+
+# Run directory files (CSV), shared by the in-process runner and the logger.
+add_library(mrlc_runio src/run_files.cc)
+target_link_libraries(mrlc_runio PUBLIC mrlc_core PRIVATE mrlc_warnings)

@@ -1,0 +1,42 @@
+// Loading and validating a layered YAML configuration into mrlc::Config.
+//
+// Layering: the files are merged in order, key by key (maps merge recursively; a scalar or a sequence in a
+// later file replaces the earlier one). Then each "--set key.path=value" override replaces one value
+// (the value is parsed as YAML, so "[1, 2, 3]" is a sequence). After merging, every key of Config must be
+// present exactly once, with the right type, size and range; unknown keys are errors. Nothing is returned
+// from a configuration that fails any check.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "mrlc/config.h"
+
+namespace mrlc {
+
+/// A configuration that was refused. what() is "<source>: <key.path>: <reason>", where <source> is the file
+/// that gave the offending value (or "--set" for an override, or the file list for a missing key); a YAML
+/// syntax error reads "<file>:<line>:<column>: YAML syntax error: <reason>".
+class ConfigError : public std::runtime_error {
+ public:
+  ConfigError(std::string source, std::string key_path, std::string reason);
+  const std::string& source() const { return source_; }
+  const std::string& key_path() const { return key_path_; }
+  const std::string& reason() const { return reason_; }
+
+ private:
+  std::string source_, key_path_, reason_;
+};
+
+struct LoadedConfig {
+  Config config;
+  std::string effective_yaml;         ///< the merged configuration, all keys, as YAML (written into run dirs).
+  std::vector<std::string> sources;   ///< the files and overrides, in the order applied.
+};
+
+/// Loads, merges and validates. Throws ConfigError on any problem (file missing, syntax, unknown key,
+/// missing key, wrong type, wrong size, out of range, unstable reference model).
+LoadedConfig load_config(const std::vector<std::string>& files, const std::vector<std::string>& overrides);
+
+}  // namespace mrlc

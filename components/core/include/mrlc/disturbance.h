@@ -1,0 +1,39 @@
+// Trial-to-trial non-repeatability: initial-state error sigma_k (A4)/(7), dynamics fluctuation d_k (A5),
+// and the unknown surface height x_s, which may move from trial to trial. Each is drawn from its own seeded
+// stream of (seed, trial), so whichever component owns it reproduces the in-process run exactly.
+#pragma once
+
+#include <cstdint>
+
+#include "mrlc/config.h"
+#include "mrlc/random.h"
+#include "mrlc/types.h"
+
+namespace mrlc {
+
+struct TrialConditions {
+  Vec6 initial_state;     ///< x_k(0) = x^0 + sigma_k
+  double surface_height;  ///< x_s of trial k [m]
+};
+
+/// Draws the initial state and the surface height of trial k.
+TrialConditions draw_trial_conditions(const Config& config, const Vec6& x0, int trial);
+
+/// d_k(j): uniform in +-epsilon_d per joint, one draw per control step.
+class Fluctuation {
+ public:
+  explicit Fluctuation(const Vec3& bound) : bound_(bound) {}
+  void reset(std::uint64_t seed, int trial) {
+    random_ = Random::for_trial(seed, Stream::kFluctuation, static_cast<std::uint64_t>(trial));
+  }
+  Vec3 next() {
+    if (bound_.isZero()) return Vec3::Zero();
+    return Vec3(bound_[0] * random_.symmetric(), bound_[1] * random_.symmetric(), bound_[2] * random_.symmetric());
+  }
+
+ private:
+  Vec3 bound_;
+  Random random_;
+};
+
+}  // namespace mrlc

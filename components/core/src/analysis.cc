@@ -1,0 +1,151 @@
+#include "mrlc/analysis.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace mrlc {
+
+namespace {
+
+using Matrix = Eigen::MatrixXd;
+
+/// Central-difference Jacobians of the closed-loop step map x(j+1) = F(x(j), m(j)) at step j.
+struct StepJacobians {
+  Mat6 A;     // dx(j+1) / dx(j)
+  Mat63 B;    // dx(j+1) / dm(j)
+  Mat36 F;    // df(j) / dx(j)
+};
+
+StepJacobians linearise_step(const Experiment& experiment, const Vec6& x, const Vec6& desired,
+                             const Vec3& feedforward, double surface_height) {
+  const Plant& plant = experiment.plant();
+  const ServoLaw& servo = experiment.servo();
+  auto closed_loop = [&](const Vec6& state, const Vec3& m) {
+    return plant.advance(state, servo.command(desired, state, m), surface_height);
+  };
+  auto force = [&](const Vec6& state) {
+    return plant.surface().force(position(state), velocity(state), surface_height);
+  };
+  // Steps scaled to each variable's size: ~1e-7 m or rad, 1e-6 per second, 1e-4 of a command unit.
+  constexpr double kPositionStep = 1e-7, kVelocityStep = 1e-6, kCommandStep = 1e-4;
+  StepJacobians J;
+  for (int i = 0; i < kState; ++i) {
+    const double h = i < kJoints ? kPositionStep : kVelocityStep;
+    Vec6 plus = x, minus = x;
+    plus[i] += h;
+    minus[i] -= h;
+    J.A.col(i) = (closed_loop(plus, feedforward) - closed_loop(minus, feedforward)) / (2.0 * h);
+    J.F.col(i) = (force(plus) - force(minus)) / (2.0 * h);
+  }
+  for (int i = 0; i < kJoints; ++i) {
+    Vec3 plus = feedforward, minus = feedforward;
+    plus[i] += kCommandStep;
+    minus[i] -= kCommandStep;
+    J.B.col(i) = (closed_loop(x, plus) - closed_loop(x, minus)) / (2.0 * kCommandStep);
+  }
+  return J;
+}
+
+double sup_norm(const Eigen::VectorXd& v) { return v.size() ? v.cwiseAbs().maxCoeff() : 0.0; }
+
+}  // namespace
+
+ConvergenceAnalysis analyse_convergence(const Experiment& experiment, const TrialRecord& record,
+                                        const AnalysisConfig& config) {
+  ConvergenceAnalysis result;
+  const LearningLaw& law = experiment.learning_law();
+  const ReferenceModel& model = experiment.reference_model();
+  const int N = record.steps();
+  result.p_bar = law.p_bar(record.measured);
+
+  // Rows of w that the learning law reads: the velocity rows when L1 = 0 (the impedance form (51)).
+  bool uses_position_rows = false;
+  for (int j = 0; j < N && !uses_position_rows; ++j)
+    uses_position_rows = !law.gain()(record.measured[static_cast<std::size_t>(j)]).leftCols<kJoints>().isZero();
+  const int r = uses_position_rows ? kState : kJoints;
+  result.lifted_dimension = r * N;
+
+  std::vector<StepJacobians> jacobians(static_cast<std::size_t>(N));
+  std::vector<Mat6> output_map(static_cast<std::size_t>(N));  // G_m - H_m F_j: dw(j) = -dx(j+1) + this dx(j)
+  for (int j = 0; j < N; ++j) {
+    const auto s = static_cast<std::size_t>(j);
+    jacobians[s] = linearise_step(experiment, record.true_state[s], record.desired[s], record.feedforward[s],
+                                  record.surface_height);
+    output_map[s] = model.G_m - model.H_m * jacobians[s].F;
+  }
+
+  // P (rN x 3N), block lower-triangular: column block l is the response of w to a unit m(l).
+  Matrix P = Matrix::Zero(r * N, kJoints * N);
+  for (int l = 0; l < N; ++l) {
+    Mat63 dx_next = jacobians[static_cast<std::size_t>(l)].B;  // dx(l+1)
+    P.block(r * l, kJoints * l, r, kJoints) = -dx_next.bottomRows(r);
+    for (int i = l + 1; i < N; ++i) {
+      const auto s = static_cast<std::size_t>(i);
+      const Mat63 dx = dx_next;
+      dx_next = jacobians[s].A * dx;
+      P.block(r * i, kJoints * l, r, kJoints) = (-dx_next + output_map[s] * dx).bottomRows(r);
+    }
+  }
+
+  // T = (1 - psi) I + P L.
+  const double psi = law.forgetting_factor();
+  Matrix T = Matrix::Zero(r * N, r * N);
+  for (int j = 0; j < N; ++j) {
+    const Eigen::Matrix<double, kJoints, Eigen::Dynamic> Lj =
+        law.gain()(record.measured[static_cast<std::size_t>(j)]).rightCols(r);
+    T.block(r * j, r * j, r * (N - j), r).noalias() = P.block(r * j, kJoints * j, r * (N - j), kJoints) * Lj;
+  }
+  T.diagonal().array() += 1.0 - psi;
+
+  result.lifted_inf_norm = T.cwiseAbs().rowwise().sum().maxCoeff();
+  for (int j = 0; j < N; ++j) {
+    const Matrix block = T.block(r * j, r * j, r, r);
+    result.lifted_spectral_radius =
+        std::max(result.lifted_spectral_radius, block.eigenvalues().cwiseAbs().maxCoeff());
+  }
+
+  // Iterate the observed error under T.
+  Eigen::VectorXd w(r * N);
+  for (int j = 0; j < N; ++j) w.segment(r * j, r) = record.impedance_error[static_cast<std::size_t>(j)].tail(r);
+  const double w0 = sup_norm(w);
+  result.predicted_sup.push_back(w0);
+  Eigen::VectorXd next(r * N);
+  for (int k = 1; k <= config.horizon_trials; ++k) {
+    next.noalias() = T * w;
+    w.swap(next);
+    result.predicted_sup.push_back(sup_norm(w));
+  }
+  const auto peak = std::max_element(result.predicted_sup.begin(), result.predicted_sup.end());
+  result.peak_trial = static_cast<int>(peak - result.predicted_sup.begin());
+  result.peak_growth = w0 > 0.0 ? *peak / w0 : 0.0;
+  result.horizon_ratio = w0 > 0.0 ? result.predicted_sup.back() / w0 : 0.0;
+
+  std::ostringstream verdict;
+  if (!(result.p_bar < 1.0)) {
+    verdict << "condition (16) violated: p_bar = " << result.p_bar << " >= 1";
+  } else if (!(result.lifted_spectral_radius < 1.0)) {
+    verdict << "lifted map unstable: spectral radius " << result.lifted_spectral_radius << " >= 1";
+  } else if (!(result.peak_growth <= config.growth_limit)) {
+    verdict << "transient growth: the error is predicted to grow " << result.peak_growth << "x by trial "
+            << result.peak_trial << " (limit " << config.growth_limit << "x)";
+  } else if (!(result.horizon_ratio < 1.0)) {
+    verdict << "no decrease within " << config.horizon_trials << " trials (ratio " << result.horizon_ratio << ")";
+  } else {
+    result.converges = true;
+    verdict << "convergence predicted: p_bar = " << result.p_bar << " < 1, error x" << result.horizon_ratio
+            << " after " << config.horizon_trials << " trials, peak growth x" << result.peak_growth;
+  }
+  result.verdict = verdict.str();
+  return result;
+}
+
+ConvergenceAnalysis check_before_trials(const Config& config) {
+  Experiment experiment(nominal(config));
+  TrialRecord record;
+  experiment.run_trial(0, experiment.learning_law().initial_profile(), record);
+  return analyse_convergence(experiment, record, config.analysis);
+}
+
+}  // namespace mrlc

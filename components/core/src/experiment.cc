@@ -1,0 +1,98 @@
+#include "mrlc/experiment.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace mrlc {
+
+void TrialRecord::resize(int steps) {
+  const auto n = static_cast<std::size_t>(steps);
+  desired.resize(n + 1);
+  true_state.resize(n + 1);
+  measured.resize(n + 1);
+  force_true.resize(n + 1);
+  force_measured.resize(n + 1);
+  command.resize(n);
+  feedforward.resize(n);
+  impedance_error.resize(n);
+}
+
+Experiment::Experiment(const Config& config)
+    : config_(config),
+      reference_model_(ReferenceModel::make(config.reference_model, config.task.control_period_s())),
+      plant_(config.plant, config.surface, config.task.control_period_s()),
+      joint_sensor_(config.measurement, config.task.control_period_s()),
+      force_noise_(config.force_noise, config.task.control_period_s()),
+      fluctuation_(config.disturbance.fluctuation_bound),
+      servo_(config.servo),
+      learning_(config.learning, plant_.model(), config.task.control_period_s(), config.task.steps) {
+  const ReferenceTrajectory trajectory(config.task);
+  desired_.resize(static_cast<std::size_t>(config.task.steps) + 1);
+  for (std::size_t j = 0; j < desired_.size(); ++j) desired_[j] = trajectory.at_step(static_cast<int>(j)).state();
+}
+
+void Experiment::run_trial(int trial, const FeedforwardProfile& feedforward, TrialRecord& record) {
+  const int N = steps();
+  record.resize(N);
+  record.trial = trial;
+  const TrialConditions conditions = draw_trial_conditions(config_, nominal_initial_state(), trial);
+  record.surface_height = conditions.surface_height;
+  plant_.reset(conditions.initial_state, conditions.surface_height);
+  joint_sensor_.reset();
+  force_noise_.reset(config_.experiment.seed, trial);
+  fluctuation_.reset(config_.experiment.seed, trial);
+
+  for (int j = 0; j <= N; ++j) {
+    const auto s = static_cast<std::size_t>(j);
+    record.desired[s] = desired_[s];
+    record.true_state[s] = plant_.state();
+    record.force_true[s] = plant_.contact_force();
+    record.measured[s] = joint_sensor_.measure(plant_.state()).state();
+    record.force_measured[s] = force_noise_.apply(record.force_true[s]);
+    if (j == N) break;  // x(N) closes the last impedance error; no command at N
+    record.feedforward[s] = feedforward[s];
+    record.command[s] = servo_.command(desired_[s], record.measured[s], feedforward[s]);
+    plant_.step(record.command[s], fluctuation_.next());
+  }
+  compute_impedance_error(record);
+}
+
+void Experiment::compute_impedance_error(TrialRecord& record) const {
+  for (std::size_t j = 0; j < record.impedance_error.size(); ++j)
+    record.impedance_error[j] = impedance_error(reference_model_, record.desired[j], record.desired[j + 1],
+                                                record.measured[j], record.measured[j + 1], record.force_measured[j]);
+}
+
+TrialSummary Experiment::summarise(const TrialRecord& record) const {
+  TrialSummary summary;
+  summary.trial = record.trial;
+  const int N = record.steps();
+  for (int j = 0; j < N; ++j) {
+    const auto s = static_cast<std::size_t>(j);
+    summary.w_inf = summary.w_inf.cwiseMax(impedance_error_2(record.impedance_error[s]).cwiseAbs());
+    summary.e_inf = summary.e_inf.cwiseMax((position(record.desired[s]) - position(record.measured[s])).cwiseAbs());
+    const double f1 = record.force_true[s][0];
+    summary.f_max = std::max(summary.f_max, f1);
+    if (f1 > 0.0) {
+      if (summary.contact_first_step < 0) summary.contact_first_step = j;
+      summary.contact_last_step = j;
+    }
+  }
+  summary.p_bar = learning_.p_bar(record.measured);
+  return summary;
+}
+
+Config nominal(const Config& config) {
+  Config clean = config;
+  clean.force_noise.clear();
+  clean.disturbance = DisturbanceConfig{};
+  clean.disturbance.fluctuation_bound.setZero();
+  clean.disturbance.initial_position_error.setZero();
+  clean.disturbance.initial_velocity_error.setZero();
+  clean.surface.height_variation_m = 0.0;
+  clean.measurement.encoder_quantisation = false;
+  clean.measurement.velocity = MeasurementConfig::Velocity::kTrue;
+  return clean;
+}
+
+}  // namespace mrlc

@@ -1,0 +1,134 @@
+#include "mrlc/run_files.h"
+
+#include <charconv>
+#include <chrono>
+#include <ctime>
+#include <fstream>
+#include <stdexcept>
+#include <system_error>
+
+namespace mrlc {
+
+namespace fs = std::filesystem;
+
+void create_run_directory(const fs::path& dir) {
+  if (fs::exists(dir / "summary.csv") || fs::exists(dir / "steps.csv"))
+    throw std::runtime_error("run directory " + dir.string() + " already holds a run; choose another --out");
+  std::error_code error;
+  fs::create_directories(dir, error);
+  if (error) throw std::runtime_error("cannot create run directory " + dir.string() + ": " + error.message());
+}
+
+fs::path default_run_directory(const fs::path& parent) {
+  const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm utc{};
+  gmtime_r(&now, &utc);
+  char stamp[32];
+  std::strftime(stamp, sizeof stamp, "%Y%m%dT%H%M%SZ", &utc);
+  fs::path dir = parent / stamp;
+  for (int n = 2; fs::exists(dir); ++n) dir = parent / (std::string(stamp) + "-" + std::to_string(n));
+  return dir;
+}
+
+CsvWriter::CsvWriter(const fs::path& path, const std::vector<std::string>& header) {
+  file_ = std::fopen(path.c_str(), "w");
+  if (!file_) throw std::runtime_error("cannot open " + path.string() + " for writing");
+  row_.reserve(4096);
+  for (const auto& name : header) {
+    separator();
+    row_ += name;
+  }
+  end_row();
+}
+
+CsvWriter::~CsvWriter() {
+  if (file_) std::fclose(file_);
+}
+
+void CsvWriter::separator() {
+  if (!first_in_row_) row_ += ',';
+  first_in_row_ = false;
+}
+
+CsvWriter& CsvWriter::add(double value) {
+  separator();
+  char buffer[32];
+  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
+  row_.append(buffer, result.ptr);
+  return *this;
+}
+
+CsvWriter& CsvWriter::add(long value) {
+  separator();
+  char buffer[24];
+  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
+  row_.append(buffer, result.ptr);
+  return *this;
+}
+
+void CsvWriter::end_row() {
+  row_ += '\n';
+  std::fwrite(row_.data(), 1, row_.size(), file_);
+  row_.clear();
+  first_in_row_ = true;
+}
+
+void CsvWriter::flush() {
+  if (std::fflush(file_) != 0) throw std::runtime_error("write failed (disk full?)");
+}
+
+namespace {
+
+std::vector<std::string> summary_header(const std::vector<std::string>& extra) {
+  std::vector<std::string> header = {"trial",   "w_inf_1", "w_inf_2", "w_inf_3",           "e_inf_1",
+                                     "e_inf_2", "e_inf_3", "f_max",   "contact_first_step", "contact_last_step",
+                                     "p_bar"};
+  header.insert(header.end(), extra.begin(), extra.end());
+  return header;
+}
+
+std::vector<std::string> steps_header() {
+  std::vector<std::string> header = {"trial", "step"};
+  for (const char* name : {"theta_d", "theta_dot_d", "theta", "theta_dot", "f", "f_true", "u", "m", "w"})
+    for (int i = 1; i <= kJoints; ++i) header.push_back(std::string(name) + "_" + std::to_string(i));
+  return header;
+}
+
+}  // namespace
+
+SummaryWriter::SummaryWriter(const fs::path& path, const std::vector<std::string>& extra_columns)
+    : csv_(path, summary_header(extra_columns)) {}
+
+void SummaryWriter::write(const TrialSummary& s, const std::vector<double>& extra) {
+  csv_.add(s.trial);
+  for (int i = 0; i < kJoints; ++i) csv_.add(s.w_inf[i]);
+  for (int i = 0; i < kJoints; ++i) csv_.add(s.e_inf[i]);
+  csv_.add(s.f_max).add(s.contact_first_step).add(s.contact_last_step).add(s.p_bar);
+  for (double value : extra) csv_.add(value);
+  csv_.end_row();
+  csv_.flush();
+}
+
+StepsWriter::StepsWriter(const fs::path& path) : csv_(path, steps_header()) {}
+
+void StepsWriter::write(const TrialRecord& r) {
+  for (int j = 0; j < r.steps(); ++j) {
+    const auto s = static_cast<std::size_t>(j);
+    csv_.add(r.trial).add(j);
+    const Vec3 w = impedance_error_2(r.impedance_error[s]);
+    for (const Vec3& v : {Vec3(position(r.desired[s])), Vec3(velocity(r.desired[s])), Vec3(position(r.measured[s])),
+                          Vec3(velocity(r.measured[s])), r.force_measured[s], r.force_true[s], r.command[s],
+                          r.feedforward[s], w})
+      for (int i = 0; i < kJoints; ++i) csv_.add(v[i]);
+    csv_.end_row();
+  }
+  csv_.flush();
+}
+
+void write_text_file(const fs::path& path, const std::string& text) {
+  std::ofstream out(path);
+  out << text;
+  if (!out) throw std::runtime_error("cannot write " + path.string());
+}
+
+}  // namespace mrlc

@@ -1,0 +1,136 @@
+// mrlc_inprocess: the paper's experiment in a single process, no DDS.
+//
+//   mrlc_inprocess [--robot F] [--config F]... [--set k=v]... [--trials K] [--out DIR]   run trials
+//   mrlc_inprocess --check [--robot F] [--config F]... [--set k=v]...                    analysis only
+//
+// Exit status: 0 success (or convergence predicted, with --check), 1 failure at run time (or convergence
+// not predicted, with --check), 2 bad command line or configuration (nothing was run).
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mrlc/analysis.h"
+#include "mrlc/config_loader.h"
+#include "mrlc/experiment.h"
+#include "mrlc/run_files.h"
+#include "table.h"
+
+namespace {
+
+struct Options {
+  std::string robot = "config/seiko_tt3000.yaml";
+  std::vector<std::string> configs;
+  std::vector<std::string> overrides;
+  std::optional<int> trials;
+  std::optional<std::uint64_t> seed;
+  std::string out;
+  bool check = false;
+  bool no_steps = false;
+  bool quiet = false;
+  std::string log_level = "info";
+};
+
+int run_check(const mrlc::LoadedConfig& loaded) {
+  spdlog::info("analysing a nominal trial 0 (no noise or disturbance, feedforward m_0)");
+  const mrlc::ConvergenceAnalysis analysis = mrlc::check_before_trials(loaded.config);
+  std::fputs(mrlc::format_analysis(analysis).c_str(), stdout);
+  return analysis.converges ? 0 : 1;
+}
+
+int run_trials(const mrlc::LoadedConfig& loaded, const Options& options) {
+  namespace fs = std::filesystem;
+  const mrlc::Config& config = loaded.config;
+  const fs::path dir = options.out.empty() ? mrlc::default_run_directory() : fs::path(options.out);
+  mrlc::create_run_directory(dir);
+  mrlc::write_text_file(dir / "config.yaml", loaded.effective_yaml);
+  spdlog::info("run directory {}", dir.string());
+
+  const auto before = mrlc::check_before_trials(config);
+  mrlc::write_text_file(dir / "analysis.txt", mrlc::format_analysis(before));
+  spdlog::info("before trial 0: {}", before.verdict);
+  if (!before.converges) spdlog::warn("running anyway; the analysis does not predict convergence");
+
+  std::vector<std::string> extra;
+  if (config.analysis.lifted_each_trial) extra = {"lifted_peak_growth", "lifted_horizon_ratio"};
+  mrlc::SummaryWriter summary_csv(dir / "summary.csv", extra);
+  std::optional<mrlc::StepsWriter> steps_csv;
+  if (!options.no_steps) steps_csv.emplace(dir / "steps.csv");
+
+  mrlc::Experiment experiment(config);
+  mrlc::FeedforwardProfile feedforward = experiment.learning_law().initial_profile(), next;
+  mrlc::TrialRecord record;
+  if (!options.quiet) mrlc::print_table_header(stdout);
+  const auto start = std::chrono::steady_clock::now();
+  for (int k = 0; k < config.experiment.trials; ++k) {
+    experiment.run_trial(k, feedforward, record);
+    const mrlc::TrialSummary summary = experiment.summarise(record);
+    std::vector<double> extra_values;
+    if (config.analysis.lifted_each_trial) {
+      const auto after = mrlc::analyse_convergence(experiment, record, config.analysis);
+      extra_values = {after.peak_growth, after.horizon_ratio};
+    }
+    summary_csv.write(summary, extra_values);
+    if (steps_csv) steps_csv->write(record);
+    if (!options.quiet) mrlc::print_table_row(stdout, summary);
+    experiment.learning_law().update(record.measured, record.impedance_error, feedforward, next);
+    feedforward.swap(next);
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double simulated = config.experiment.trials * config.task.steps * config.task.control_period_s();
+  spdlog::info("{} trials, {:.1f} s simulated in {:.2f} s wall ({:.0f}x real time); results in {}",
+               config.experiment.trials, simulated, wall, simulated / wall, dir.string());
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options options;
+  CLI::App app{"MRLC experiment in one process (no DDS): trials of the discrete-time model reference learning "
+               "controller on the simulated SCARA arm."};
+  app.add_option("--robot", options.robot, "base configuration: the robot and its task")->capture_default_str();
+  app.add_option("--config", options.configs, "overlay configuration file(s), applied in order, key by key");
+  app.add_option("--set", options.overrides, "override one value: key.path=value (YAML), after all files");
+  app.add_option("--trials", options.trials, "number of trials (experiment.trials)")->check(CLI::PositiveNumber);
+  app.add_option("--seed", options.seed, "random seed (experiment.seed)");
+  app.add_option("--out", options.out, "run directory (default runs/<UTC timestamp>)");
+  app.add_flag("--check", options.check, "print the convergence analysis and exit: 0 if convergence is predicted");
+  app.add_flag("--no-steps", options.no_steps, "do not write steps.csv");
+  app.add_flag("--quiet", options.quiet, "no live table");
+  app.add_option("--log-level", options.log_level, "trace, debug, info, warn, error, off")->capture_default_str();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int status = app.exit(e);
+    return status == 0 ? 0 : 2;
+  }
+  spdlog::set_level(spdlog::level::from_str(options.log_level));
+  spdlog::set_pattern("[%H:%M:%S.%e] [%^%l%$] %v");
+
+  std::vector<std::string> files = {options.robot};
+  files.insert(files.end(), options.configs.begin(), options.configs.end());
+  std::vector<std::string> overrides = options.overrides;
+  if (options.trials) overrides.push_back("experiment.trials=" + std::to_string(*options.trials));
+  if (options.seed) overrides.push_back("experiment.seed=" + std::to_string(*options.seed));
+
+  mrlc::LoadedConfig loaded;
+  try {
+    loaded = mrlc::load_config(files, overrides);
+  } catch (const mrlc::ConfigError& e) {
+    spdlog::error("configuration refused: {}", e.what());
+    return 2;
+  }
+  try {
+    return options.check ? run_check(loaded) : run_trials(loaded, options);
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 1;
+  }
+}

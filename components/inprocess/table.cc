@@ -1,0 +1,41 @@
+#include "table.h"
+
+#include <sstream>
+
+namespace mrlc {
+
+void print_table_header(std::FILE* out) {
+  std::fprintf(out, "%5s | %-29s | %-29s | %7s | %-9s | %6s\n", "trial", "  impedance error w_inf (52)",
+               " tracking error e_inf", "f_max", " contact", "p_bar");
+  std::fprintf(out, "%5s | %9s %9s %9s | %9s %9s %9s | %7s | %4s %4s | %6s\n", "", "m/s", "rad/s", "rad/s", "m",
+               "rad", "rad", "N", "from", "to", "(16)");
+  std::fflush(out);
+}
+
+void print_table_row(std::FILE* out, const TrialSummary& s) {
+  std::fprintf(out, "%5d | %9.3e %9.3e %9.3e | %9.3e %9.3e %9.3e | %7.3f | %4d %4d | %6.4f\n", s.trial, s.w_inf[0],
+               s.w_inf[1], s.w_inf[2], s.e_inf[0], s.e_inf[1], s.e_inf[2], s.f_max, s.contact_first_step,
+               s.contact_last_step, s.p_bar);
+  std::fflush(out);
+}
+
+std::string format_analysis(const ConvergenceAnalysis& a, int every_nth_trial) {
+  std::ostringstream out;
+  out << "convergence analysis\n"
+      << "  p_bar, left side of (16)/(50) along the trajectory : " << a.p_bar << (a.p_bar < 1 ? "  (< 1)\n" : "  (>= 1!)\n")
+      << "  lifted trial-to-trial map T of w, dimension        : " << a.lifted_dimension << " x " << a.lifted_dimension
+      << "\n"
+      << "  ||T||_inf (induced infinity-norm)                  : " << a.lifted_inf_norm << "\n"
+      << "  spectral radius of T                               : " << a.lifted_spectral_radius << "\n"
+      << "  predicted ||w||_inf under T^k, from the observed w :\n";
+  const double w0 = a.predicted_sup.empty() ? 0.0 : a.predicted_sup.front();
+  for (std::size_t k = 0; k < a.predicted_sup.size(); ++k) {
+    if (k % static_cast<std::size_t>(every_nth_trial) != 0 && k + 1 != a.predicted_sup.size()) continue;
+    out << "    k = " << k << "  " << a.predicted_sup[k] << "  (x" << (w0 > 0 ? a.predicted_sup[k] / w0 : 0.0) << ")\n";
+  }
+  out << "  peak growth x" << a.peak_growth << " at trial " << a.peak_trial << "\n"
+      << "  verdict: " << a.verdict << "\n";
+  return out.str();
+}
+
+}  // namespace mrlc

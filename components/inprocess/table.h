@@ -1,0 +1,17 @@
+// The live per-trial table printed by the runners, and the analysis report.
+#pragma once
+
+#include <cstdio>
+#include <string>
+
+#include "mrlc/analysis.h"
+#include "mrlc/experiment.h"
+
+namespace mrlc {
+
+void print_table_header(std::FILE* out);
+void print_table_row(std::FILE* out, const TrialSummary& summary);
+/// Multi-line, human-readable report of a convergence analysis.
+std::string format_analysis(const ConvergenceAnalysis& analysis, int every_nth_trial = 5);
+
+}  // namespace mrlc
