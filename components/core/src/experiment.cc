@@ -70,6 +70,9 @@ TrialSummary Experiment::summarise(const TrialRecord& record) const {
   for (int j = 0; j < N; ++j) {
     const auto s = static_cast<std::size_t>(j);
     summary.w_inf = summary.w_inf.cwiseMax(impedance_error_2(record.impedance_error[s]).cwiseAbs());
+    const Vec6 w_true = impedance_error(reference_model_, record.desired[s], record.desired[s + 1],
+                                        record.true_state[s], record.true_state[s + 1], record.force_true[s]);
+    summary.w_true_inf = summary.w_true_inf.cwiseMax(impedance_error_2(w_true).cwiseAbs());
     summary.e_inf = summary.e_inf.cwiseMax((position(record.desired[s]) - position(record.measured[s])).cwiseAbs());
     const double f1 = record.force_true[s][0];
     summary.f_max = std::max(summary.f_max, f1);

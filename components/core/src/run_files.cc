@@ -82,7 +82,7 @@ namespace {
 std::vector<std::string> summary_header(const std::vector<std::string>& extra) {
   std::vector<std::string> header = {"trial",   "w_inf_1", "w_inf_2", "w_inf_3",           "e_inf_1",
                                      "e_inf_2", "e_inf_3", "f_max",   "contact_first_step", "contact_last_step",
-                                     "p_bar"};
+                                     "p_bar",   "w_true_inf_1", "w_true_inf_2", "w_true_inf_3"};
   header.insert(header.end(), extra.begin(), extra.end());
   return header;
 }
@@ -104,6 +104,7 @@ void SummaryWriter::write(const TrialSummary& s, const std::vector<double>& extr
   for (int i = 0; i < kJoints; ++i) csv_.add(s.w_inf[i]);
   for (int i = 0; i < kJoints; ++i) csv_.add(s.e_inf[i]);
   csv_.add(s.f_max).add(s.contact_first_step).add(s.contact_last_step).add(s.p_bar);
+  for (int i = 0; i < kJoints; ++i) csv_.add(s.w_true_inf[i]);
   for (double value : extra) csv_.add(value);
   csv_.end_row();
   csv_.flush();

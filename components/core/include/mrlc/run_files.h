@@ -42,7 +42,8 @@ class CsvWriter {
   bool first_in_row_ = true;
 };
 
-/// summary.csv: trial,w_inf_1..3,e_inf_1..3,f_max,contact_first_step,contact_last_step,p_bar[,extra...]
+/// summary.csv: trial,w_inf_1..3,e_inf_1..3,f_max,contact_first_step,contact_last_step,p_bar,
+/// w_true_inf_1..3[,extra...]
 class SummaryWriter {
  public:
   explicit SummaryWriter(const std::filesystem::path& path, const std::vector<std::string>& extra_columns = {});

@@ -1,0 +1,50 @@
+# Shared set-up of the deploy/ commands: install what is missing, configure and build incrementally.
+# Sourced, not run. Defines MRLC_ROOT, MRLC_BUILD and the functions below.
+
+MRLC_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+MRLC_BUILD="${MRLC_BUILD:-$MRLC_ROOT/build}"
+
+# Debian 12 packages the project needs to build, test and run.
+MRLC_PACKAGES=(
+  cmake ninja-build g++ pkgconf
+  libeigen3-dev libyaml-cpp-dev libspdlog-dev libgtest-dev libcli11-dev
+  libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
+)
+
+mrlc_log() { printf '[deploy] %s\n' "$*" >&2; }
+mrlc_die() { printf '[deploy] error: %s\n' "$*" >&2; exit 1; }
+
+# Installs the given Debian packages that are not installed yet (apt-get, as root or through sudo).
+mrlc_install_packages() {
+  local missing=() p
+  for p in "$@"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  ((${#missing[@]})) || return 0
+  local sudo=()
+  if [ "$(id -u)" -ne 0 ]; then
+    command -v sudo >/dev/null || mrlc_die "missing packages (${missing[*]}) and not root: install them, or run as root"
+    sudo=(sudo)
+  fi
+  mrlc_log "installing Debian packages: ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  if ! "${sudo[@]}" apt-get install -y --no-install-recommends "${missing[@]}" >/tmp/mrlc-apt.log 2>&1; then
+    mrlc_log "refreshing the package lists and retrying"
+    "${sudo[@]}" apt-get update >>/tmp/mrlc-apt.log 2>&1 || true
+    "${sudo[@]}" apt-get install -y --no-install-recommends "${missing[@]}" >>/tmp/mrlc-apt.log 2>&1 ||
+      { tail -20 /tmp/mrlc-apt.log >&2; mrlc_die "apt-get install failed (log: /tmp/mrlc-apt.log)"; }
+  fi
+}
+
+# Configures (once) and builds (incrementally) the project in $MRLC_BUILD, Release by default.
+mrlc_build() {
+  mrlc_install_packages "${MRLC_PACKAGES[@]}"
+  if [ ! -f "$MRLC_BUILD/build.ninja" ]; then
+    mrlc_log "configuring $MRLC_BUILD (${MRLC_BUILD_TYPE:-Release})"
+    cmake -S "$MRLC_ROOT" -B "$MRLC_BUILD" -G Ninja -DCMAKE_BUILD_TYPE="${MRLC_BUILD_TYPE:-Release}" >/dev/null ||
+      mrlc_die "cmake configure failed"
+  fi
+  mrlc_log "building (incremental)"
+  cmake --build "$MRLC_BUILD" -- -j"$(nproc)" | grep -v '^\[.*\] \(Building\|Linking\)' >&2
+  [ "${PIPESTATUS[0]}" -eq 0 ] || mrlc_die "build failed"
+}

@@ -1,0 +1,26 @@
+include(GoogleTest)
+
+# Unit tests of the mathematics: physical identities and closed forms, with named tolerances.
+add_executable(core_tests
+  core/analysis_test.cc
+  core/experiment_test.cc
+  core/learning_test.cc
+  core/measurement_test.cc
+  core/plant_test.cc
+  core/reference_model_test.cc
+  core/reference_trajectory_test.cc
+  core/run_files_test.cc
+)
+target_link_libraries(core_tests PRIVATE mrlc_core mrlc_config mrlc_runio GTest::gtest_main mrlc_warnings)
+target_compile_definitions(core_tests PRIVATE MRLC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 30)
+
+# Configuration loading and validation.
+add_executable(config_tests config/config_loader_test.cc)
+target_link_libraries(config_tests PRIVATE mrlc_config GTest::gtest_main mrlc_warnings)
+target_compile_definitions(config_tests PRIVATE MRLC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(config_tests)
+
+# The command line of the in-process runner: exit statuses, messages, run directory contents.
+add_test(NAME cli.inprocess
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/inprocess_cli_test.sh $<TARGET_FILE:mrlc_inprocess> ${PROJECT_SOURCE_DIR})
