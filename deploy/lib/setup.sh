@@ -45,6 +45,8 @@ mrlc_build() {
       mrlc_die "cmake configure failed"
   fi
   mrlc_log "building (incremental)"
-  cmake --build "$MRLC_BUILD" -- -j"$(nproc)" | grep -v '^\[.*\] \(Building\|Linking\)' >&2
-  [ "${PIPESTATUS[0]}" -eq 0 ] || mrlc_die "build failed"
+  local status=0
+  cmake --build "$MRLC_BUILD" -- -j"$(nproc)" >"$MRLC_BUILD/build.log" 2>&1 || status=$?
+  grep -v '^\[[0-9/]*\] \(Building\|Linking\|Generating\)\|^ninja: no work to do' "$MRLC_BUILD/build.log" >&2 || true
+  [ "$status" -eq 0 ] || mrlc_die "build failed (full log: $MRLC_BUILD/build.log)"
 }

@@ -426,10 +426,10 @@ class Section {
     Vec3 value;
     for (int i = 0; i < 3; ++i) {
       const Node& item = node->items[static_cast<std::size_t>(i)];
-      const std::string entry = "entry " + std::to_string(i + 1) + " ";
-      value[i] = to_number(item, key, entry);
+      const std::string entry = "entry " + std::to_string(i + 1);
+      value[i] = to_number(item, key, entry + ": ");
       const Range& range = ranges[static_cast<std::size_t>(i)];
-      if (!range.contains(value[i])) fail(item, key, entry + "must be " + range.text() + " (got " + item.scalar + ")");
+      if (!range.contains(value[i])) fail(item, key, entry + " must be " + range.text() + " (got " + item.scalar + ")");
     }
     out = value;
     return true;
@@ -669,7 +669,7 @@ void read_force_noise_stage(Section& s, ForceNoiseStage& c) {
     case M::kGaussian: s.number("sigma_N", c.sigma_N, at_least(0.0)); break;
     case M::kQuantised: s.number("step_N", c.step_N, at_least(0.0)); break;
     case M::kBiasDrift:
-      s.number("bias_N", c.bias_N, at_least(0.0));
+      s.number("bias_N", c.bias_N, kFinite);  // a bias may have either sign
       s.number("drift_N_per_sqrt_s", c.drift_N_per_sqrt_s, at_least(0.0));
       break;
     case M::kOutlier:

@@ -106,7 +106,7 @@ struct ForceNoiseStage {
   double bound_N = 0.0;          ///< kUniform: noise uniform in [-bound, bound] [N] (A6).
   double sigma_N = 0.0;          ///< kGaussian: standard deviation [N].
   double step_N = 0.0;           ///< kQuantised: resolution [N].
-  double bias_N = 0.0;           ///< kBiasDrift: initial bias at each trial start [N].
+  double bias_N = 0.0;           ///< kBiasDrift: initial bias at each trial start, either sign [N].
   double drift_N_per_sqrt_s = 0.0;  ///< kBiasDrift: random-walk intensity of the bias [N / sqrt(s)].
   double probability = 0.0;      ///< kOutlier: chance per sample [-].
   double magnitude_N = 0.0;      ///< kOutlier: size of an outlier, random sign [N].

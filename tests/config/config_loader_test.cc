@@ -1,0 +1,527 @@
+// Loading, layering and validating YAML configurations (mrlc/config_loader.h).
+#include "mrlc/config_loader.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace mrlc {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kDefaultFile = std::string(MRLC_SOURCE_DIR) + "/config/seiko_tt3000.yaml";
+
+/// Field-by-field equality of two configurations (doubles compared exactly).
+void ExpectSameConfig(const Config& a, const Config& b) {
+  EXPECT_EQ(a.robot, b.robot);
+
+  EXPECT_EQ(a.task.sample_rate_Hz, b.task.sample_rate_Hz);
+  EXPECT_EQ(a.task.control_period_samples, b.task.control_period_samples);
+  EXPECT_EQ(a.task.steps, b.task.steps);
+  EXPECT_EQ(a.task.z1_start_m, b.task.z1_start_m);
+  EXPECT_EQ(a.task.z1_depth_m, b.task.z1_depth_m);
+  EXPECT_EQ(a.task.z1_segment_samples, b.task.z1_segment_samples);
+  EXPECT_EQ(a.task.theta_start, b.task.theta_start);
+  EXPECT_EQ(a.task.theta_travel, b.task.theta_travel);
+  EXPECT_EQ(a.task.theta_segment_samples, b.task.theta_segment_samples);
+
+  EXPECT_EQ(a.reference_model.mass_Mm, b.reference_model.mass_Mm);
+  EXPECT_EQ(a.reference_model.damping_Cm, b.reference_model.damping_Cm);
+  EXPECT_EQ(a.reference_model.stiffness_Km, b.reference_model.stiffness_Km);
+  EXPECT_EQ(a.reference_model.discretisation, b.reference_model.discretisation);
+
+  EXPECT_EQ(a.plant.link_mass_kg, b.plant.link_mass_kg);
+  EXPECT_EQ(a.plant.link2_length_m, b.plant.link2_length_m);
+  EXPECT_EQ(a.plant.link3_length_m, b.plant.link3_length_m);
+  EXPECT_EQ(a.plant.rotor_inertia, b.plant.rotor_inertia);
+  EXPECT_EQ(a.plant.viscous_friction, b.plant.viscous_friction);
+  EXPECT_EQ(a.plant.gravity_mps2, b.plant.gravity_mps2);
+  EXPECT_EQ(a.plant.counterbalance_N, b.plant.counterbalance_N);
+  EXPECT_EQ(a.plant.drive_gain, b.plant.drive_gain);
+  EXPECT_EQ(a.plant.effort_limit, b.plant.effort_limit);
+  EXPECT_EQ(a.plant.joint_lower, b.plant.joint_lower);
+  EXPECT_EQ(a.plant.joint_upper, b.plant.joint_upper);
+  EXPECT_EQ(a.plant.limit_stiffness, b.plant.limit_stiffness);
+  EXPECT_EQ(a.plant.limit_damping, b.plant.limit_damping);
+  EXPECT_EQ(a.plant.substeps, b.plant.substeps);
+
+  EXPECT_EQ(a.surface.enabled, b.surface.enabled);
+  EXPECT_EQ(a.surface.height_m, b.surface.height_m);
+  EXPECT_EQ(a.surface.height_variation_m, b.surface.height_variation_m);
+  EXPECT_EQ(a.surface.stiffness, b.surface.stiffness);
+  EXPECT_EQ(a.surface.exponent, b.surface.exponent);
+  EXPECT_EQ(a.surface.damping, b.surface.damping);
+
+  EXPECT_EQ(a.servo.kp, b.servo.kp);
+  EXPECT_EQ(a.servo.kv, b.servo.kv);
+
+  EXPECT_EQ(a.learning.gain, b.learning.gain);
+  EXPECT_EQ(a.learning.L1, b.learning.L1);
+  EXPECT_EQ(a.learning.L2, b.learning.L2);
+  EXPECT_EQ(a.learning.rho, b.learning.rho);
+  EXPECT_EQ(a.learning.forgetting_factor_psi, b.learning.forgetting_factor_psi);
+  EXPECT_EQ(a.learning.bias_m0, b.learning.bias_m0);
+
+  EXPECT_EQ(a.measurement.encoder_quantisation, b.measurement.encoder_quantisation);
+  EXPECT_EQ(a.measurement.joint1_m_per_pulse, b.measurement.joint1_m_per_pulse);
+  EXPECT_EQ(a.measurement.pulses_per_rev, b.measurement.pulses_per_rev);
+  EXPECT_EQ(a.measurement.quadrature, b.measurement.quadrature);
+  EXPECT_EQ(a.measurement.gear_ratio, b.measurement.gear_ratio);
+  EXPECT_EQ(a.measurement.velocity, b.measurement.velocity);
+
+  ASSERT_EQ(a.force_noise.size(), b.force_noise.size());
+  for (std::size_t i = 0; i < a.force_noise.size(); ++i) {
+    SCOPED_TRACE("force_noise[" + std::to_string(i) + "]");
+    const ForceNoiseStage& x = a.force_noise[i];
+    const ForceNoiseStage& y = b.force_noise[i];
+    EXPECT_EQ(x.model, y.model);
+    EXPECT_EQ(x.bound_N, y.bound_N);
+    EXPECT_EQ(x.sigma_N, y.sigma_N);
+    EXPECT_EQ(x.step_N, y.step_N);
+    EXPECT_EQ(x.bias_N, y.bias_N);
+    EXPECT_EQ(x.drift_N_per_sqrt_s, y.drift_N_per_sqrt_s);
+    EXPECT_EQ(x.probability, y.probability);
+    EXPECT_EQ(x.magnitude_N, y.magnitude_N);
+  }
+
+  EXPECT_EQ(a.disturbance.fluctuation_bound, b.disturbance.fluctuation_bound);
+  EXPECT_EQ(a.disturbance.initial_position_error, b.disturbance.initial_position_error);
+  EXPECT_EQ(a.disturbance.initial_velocity_error, b.disturbance.initial_velocity_error);
+
+  EXPECT_EQ(a.analysis.horizon_trials, b.analysis.horizon_trials);
+  EXPECT_EQ(a.analysis.growth_limit, b.analysis.growth_limit);
+  EXPECT_EQ(a.analysis.lifted_each_trial, b.analysis.lifted_each_trial);
+
+  EXPECT_EQ(a.experiment.trials, b.experiment.trials);
+  EXPECT_EQ(a.experiment.seed, b.experiment.seed);
+}
+
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+/// text without the one line that starts with prefix (fails the test if there is not exactly one).
+std::string WithoutLine(const std::string& text, const std::string& prefix) {
+  std::istringstream in(text);
+  std::string out, line;
+  int removed = 0;
+  while (std::getline(in, line)) {
+    if (line.rfind(prefix, 0) == 0) {
+      ++removed;
+      continue;
+    }
+    out += line + "\n";
+  }
+  EXPECT_EQ(removed, 1) << "lines starting with \"" << prefix << "\"";
+  return out;
+}
+
+bool Contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+/// Each test gets a fresh directory for its YAML files, removed afterwards.
+class ConfigLoaderTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string pattern = (fs::temp_directory_path() / "mrlc_config_test_XXXXXX").string();
+    ASSERT_NE(mkdtemp(pattern.data()), nullptr);
+    dir_ = pattern;
+  }
+  void TearDown() override {
+    std::error_code ignored;
+    fs::remove_all(dir_, ignored);
+  }
+
+  /// Writes text to name inside the test directory and returns its path.
+  std::string Write(const std::string& name, const std::string& text) const {
+    const std::string path = (dir_ / name).string();
+    std::ofstream(path) << text;
+    return path;
+  }
+
+  /// Loads and expects a ConfigError; returns it for inspection.
+  static ConfigError Refused(const std::vector<std::string>& files, const std::vector<std::string>& overrides = {}) {
+    try {
+      load_config(files, overrides);
+    } catch (const ConfigError& e) {
+      return e;
+    }
+    ADD_FAILURE() << "the configuration was accepted";
+    return ConfigError("", "", "");
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(ConfigLoaderTest, DefaultFileEqualsDefaultConfig) {
+  const LoadedConfig loaded = load_config({kDefaultFile}, {});
+  ExpectSameConfig(loaded.config, Config{});
+  EXPECT_EQ(loaded.sources, std::vector<std::string>{kDefaultFile});
+}
+
+TEST_F(ConfigLoaderTest, LaterFileOverridesOneKeyAndKeepsTheOthers) {
+  const std::string layer = Write("layer.yaml", "plant:\n  gravity_mps2: 0.0\nforce_noise:\n  - {model: gaussian, sigma_N: 0.25}\n");
+  const LoadedConfig loaded = load_config({kDefaultFile, layer}, {});
+
+  Config expected;
+  expected.plant.gravity_mps2 = 0.0;
+  ForceNoiseStage stage;
+  stage.model = ForceNoiseStage::Model::kGaussian;
+  stage.sigma_N = 0.25;
+  expected.force_noise = {stage};
+  ExpectSameConfig(loaded.config, expected);
+  EXPECT_EQ(loaded.sources, (std::vector<std::string>{kDefaultFile, layer}));
+}
+
+TEST_F(ConfigLoaderTest, LaterSequenceReplacesTheEarlierOneWholesale) {
+  const std::string two = Write("two.yaml", "force_noise:\n  - {model: uniform, bound_N: 1}\n  - {model: quantised, step_N: 0.5}\n");
+  const std::string none = Write("none.yaml", "force_noise: []\n");
+  EXPECT_EQ(load_config({kDefaultFile, two}, {}).config.force_noise.size(), 2u);
+  EXPECT_TRUE(load_config({kDefaultFile, two, none}, {}).config.force_noise.empty());
+}
+
+TEST_F(ConfigLoaderTest, SetOverridesAScalarAndASequence) {
+  const LoadedConfig loaded =
+      load_config({kDefaultFile}, {"learning.rho=0.25", "servo.kp=[1, 2, 3]", "measurement.velocity=backward_difference"});
+  Config expected;
+  expected.learning.rho = 0.25;
+  expected.servo.kp = Vec3(1, 2, 3);
+  expected.measurement.velocity = MeasurementConfig::Velocity::kBackwardDifference;
+  ExpectSameConfig(loaded.config, expected);
+  EXPECT_EQ(loaded.sources, (std::vector<std::string>{kDefaultFile, "--set learning.rho=0.25", "--set servo.kp=[1, 2, 3]",
+                                                       "--set measurement.velocity=backward_difference"}));
+}
+
+TEST_F(ConfigLoaderTest, SetAppliesAfterTheFilesInOrder) {
+  const std::string layer = Write("layer.yaml", "experiment:\n  trials: 7\n");
+  const LoadedConfig loaded = load_config({kDefaultFile, layer}, {"experiment.trials=8", "experiment.trials=9"});
+  EXPECT_EQ(loaded.config.experiment.trials, 9);
+}
+
+TEST_F(ConfigLoaderTest, SetOfAnUnknownKeyIsRefused) {
+  const ConfigError e = Refused({kDefaultFile}, {"plant.viscous_frictoin=[1, 1, 1]"});
+  EXPECT_EQ(e.source(), "--set");
+  EXPECT_EQ(e.key_path(), "plant.viscous_frictoin");
+  EXPECT_TRUE(Contains(e.reason(), "unknown key")) << e.what();
+  EXPECT_TRUE(Contains(e.reason(), "plant.viscous_friction")) << e.what();
+}
+
+TEST_F(ConfigLoaderTest, SetBelowALeafIsAnUnknownKey) {
+  const ConfigError e = Refused({kDefaultFile}, {"plant.substeps.count=3"});
+  EXPECT_EQ(e.source(), "--set");
+  EXPECT_EQ(e.key_path(), "plant.substeps.count");
+  EXPECT_TRUE(Contains(e.reason(), "unknown key")) << e.what();
+}
+
+TEST_F(ConfigLoaderTest, MalformedSetIsRefused) {
+  for (const std::string text : {"learning.rho", "=0.5", "learning..rho=0.5", "learning.=0.5"}) {
+    SCOPED_TRACE(text);
+    const ConfigError e = Refused({kDefaultFile}, {text});
+    EXPECT_EQ(e.source(), "--set");
+    EXPECT_TRUE(Contains(e.what(), "malformed")) << e.what();
+  }
+}
+
+TEST_F(ConfigLoaderTest, SetCanSupplyAKeyTheFilesLack) {
+  const std::string base = Write("base.yaml", WithoutLine(ReadText(kDefaultFile), "  seed:"));
+  EXPECT_EQ(load_config({base}, {"experiment.seed=5"}).config.experiment.seed, 5u);
+}
+
+TEST_F(ConfigLoaderTest, UnknownKeyInAFileNamesTheFileAndTheFullPath) {
+  const std::string layer = Write("typo.yaml", "plant:\n  viscous_frictoin: [1, 1, 1]\n");
+  const ConfigError e = Refused({kDefaultFile, layer});
+  EXPECT_EQ(e.source(), layer);
+  EXPECT_EQ(e.key_path(), "plant.viscous_frictoin");
+  EXPECT_TRUE(Contains(e.what(), layer)) << e.what();
+  EXPECT_TRUE(Contains(e.what(), "plant.viscous_frictoin")) << e.what();
+  EXPECT_TRUE(Contains(e.what(), "unknown key")) << e.what();
+  EXPECT_TRUE(Contains(e.reason(), "did you mean plant.viscous_friction")) << e.what();
+}
+
+TEST_F(ConfigLoaderTest, UnknownTopLevelKeyIsRefused) {
+  const std::string layer = Write("extra.yaml", "controller:\n  kp: 1\n");
+  const ConfigError e = Refused({kDefaultFile, layer});
+  EXPECT_EQ(e.source(), layer);
+  EXPECT_EQ(e.key_path(), "controller");
+  EXPECT_TRUE(Contains(e.reason(), "unknown key")) << e.what();
+}
+
+TEST_F(ConfigLoaderTest, MisspeltKeyIsReportedAsUnknownRatherThanAsMissing) {
+  std::string text = ReadText(kDefaultFile);
+  const std::string key = "  substeps:";
+  text.replace(text.find(key), key.size(), "  substep:");
+  const std::string file = Write("misspelt.yaml", text);
+  const ConfigError e = Refused({file});
+  EXPECT_EQ(e.key_path(), "plant.substep");
+  EXPECT_TRUE(Contains(e.reason(), "did you mean plant.substeps")) << e.what();
+}
+
+TEST_F(ConfigLoaderTest, MissingKeyIsRefusedNamingTheFiles) {
+  const std::string base = Write("base.yaml", WithoutLine(ReadText(kDefaultFile), "  substeps:"));
+  const std::string layer = Write("layer.yaml", "task:\n  steps: 10\n");
+  const ConfigError e = Refused({base, layer});
+  EXPECT_EQ(e.source(), base + ", " + layer);
+  EXPECT_EQ(e.key_path(), "plant.substeps");
+  EXPECT_TRUE(Contains(e.reason(), "missing key")) << e.what();
+  EXPECT_EQ(std::string(e.what()), base + ", " + layer + ": plant.substeps: " + e.reason());
+}
+
+TEST_F(ConfigLoaderTest, MissingSectionIsRefused) {
+  const std::string text = ReadText(kDefaultFile);
+  const std::string cut = text.substr(0, text.find("experiment:"));
+  const std::string base = Write("base.yaml", cut);
+  const ConfigError e = Refused({base});
+  EXPECT_EQ(e.key_path(), "experiment");
+  EXPECT_TRUE(Contains(e.reason(), "missing key")) << e.what();
+}
+
+TEST_F(ConfigLoaderTest, MissingForceNoiseParameterIsRefused) {
+  const std::string layer = Write("noise.yaml", "force_noise:\n  - {model: bias_drift, bias_N: 0.1}\n");
+  const ConfigError e = Refused({kDefaultFile, layer});
+  EXPECT_EQ(e.key_path(), "force_noise[0].drift_N_per_sqrt_s");
+  EXPECT_TRUE(Contains(e.reason(), "missing key")) << e.what();
+}
+
+TEST_F(ConfigLoaderTest, WrongTypeIsRefused) {
+  struct Case {
+    std::string yaml, key_path, reason;
+  };
+  const std::vector<Case> cases = {
+      {"surface:\n  enabled: 3\n", "surface.enabled", "expected true or false, got 3"},
+      {"task:\n  sample_rate_Hz: fast\n", "task.sample_rate_Hz", "expected a number, got fast"},
+      {"task:\n  sample_rate_Hz: \"244\"\n", "task.sample_rate_Hz", "expected a number"},
+      {"task:\n  sample_rate_Hz:\n", "task.sample_rate_Hz", "expected a number, got nothing"},
+      {"plant: 5\n", "plant", "expected a map"},
+      {"servo:\n  kp: {a: 1}\n", "servo.kp", "expected a sequence of 3 numbers, got a map"},
+      {"servo:\n  kp: [1, x, 3]\n", "servo.kp", "entry 2: expected a number, got x"},
+      {"learning:\n  gain: adaptive\n", "learning.gain", "expected one of constant, inertia_scaled; got adaptive"},
+      {"force_noise: {model: uniform}\n", "force_noise", "expected a sequence"},
+      {"robot: [a, b]\n", "robot", "expected a non-empty string"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.yaml);
+    const std::string layer = Write("layer.yaml", c.yaml);
+    const ConfigError e = Refused({kDefaultFile, layer});
+    EXPECT_EQ(e.source(), layer);
+    EXPECT_EQ(e.key_path(), c.key_path);
+    EXPECT_TRUE(Contains(e.reason(), c.reason)) << e.what();
+  }
+}
+
+TEST_F(ConfigLoaderTest, WrongSizeIsRefused) {
+  const std::string layer = Write("layer.yaml", "servo:\n  kv: [1, 2]\n");
+  const ConfigError e = Refused({kDefaultFile, layer});
+  EXPECT_EQ(e.source(), layer);
+  EXPECT_EQ(e.key_path(), "servo.kv");
+  EXPECT_EQ(e.reason(), "expected a sequence of 3 numbers, got 2");
+
+  const ConfigError four = Refused({kDefaultFile}, {"servo.kv=[1, 2, 3, 4]"});
+  EXPECT_EQ(four.source(), "--set");
+  EXPECT_EQ(four.reason(), "expected a sequence of 3 numbers, got 4");
+}
+
+TEST_F(ConfigLoaderTest, OutOfRangeIsRefusedWithTheValueAndTheRange) {
+  const ConfigError e = Refused({kDefaultFile}, {"learning.forgetting_factor_psi=1.0"});
+  EXPECT_EQ(e.source(), "--set");
+  EXPECT_EQ(e.key_path(), "learning.forgetting_factor_psi");
+  EXPECT_EQ(e.reason(), "must be in [0, 1) (got 1.0)");
+  EXPECT_EQ(std::string(e.what()), "--set: learning.forgetting_factor_psi: must be in [0, 1) (got 1.0)");
+}
+
+TEST_F(ConfigLoaderTest, BoundariesOfRangesAreWhereDocumented) {
+  // Accepted: the closed ends.
+  EXPECT_NO_THROW(load_config({kDefaultFile}, {"learning.forgetting_factor_psi=0", "surface.exponent=3", "task.steps=100000",
+                                               "measurement.pulses_per_rev=[0, 1, 1]", "force_noise=[{model: outlier, probability: 1, magnitude_N: 0}]"}));
+  struct Case {
+    std::string set, key_path, reason;
+  };
+  const std::vector<Case> cases = {
+      {"learning.rho=0", "learning.rho", "must be in (0, 2) (got 0)"},
+      {"learning.rho=2", "learning.rho", "must be in (0, 2) (got 2)"},
+      {"surface.exponent=0.99", "surface.exponent", "must be in [1, 3] (got 0.99)"},
+      {"task.sample_rate_Hz=0", "task.sample_rate_Hz", "must be > 0 (got 0)"},
+      {"task.steps=1", "task.steps", "must be in [2, 100000] (got 1)"},
+      {"task.steps=100001", "task.steps", "must be in [2, 100000] (got 100001)"},
+      {"task.control_period_samples=0", "task.control_period_samples", "must be >= 1 (got 0)"},
+      {"plant.substeps=10001", "plant.substeps", "must be in [1, 10000] (got 10001)"},
+      {"plant.link_mass_kg=[6, 0, 2]", "plant.link_mass_kg", "entry 2 must be > 0 (got 0)"},
+      {"plant.viscous_friction=[1, 1, -1]", "plant.viscous_friction", "entry 3 must be >= 0 (got -1)"},
+      {"measurement.pulses_per_rev=[0, 0, 800]", "measurement.pulses_per_rev", "entry 2 must be >= 1 (got 0)"},
+      {"analysis.growth_limit=1", "analysis.growth_limit", "must be > 1 (got 1)"},
+      {"experiment.trials=1000001", "experiment.trials", "must be in [1, 1000000] (got 1000001)"},
+      {"force_noise=[{model: outlier, probability: 1.5, magnitude_N: 1}]", "force_noise[0].probability",
+       "must be in [0, 1] (got 1.5)"},
+      {"plant.joint_upper=[0.1, 2.9, 0.3]", "plant.joint_upper", "entry 3 must be > joint_lower"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.set);
+    const ConfigError e = Refused({kDefaultFile}, {c.set});
+    EXPECT_EQ(e.source(), "--set");
+    EXPECT_EQ(e.key_path(), c.key_path);
+    EXPECT_TRUE(Contains(e.reason(), c.reason)) << e.what();
+  }
+}
+
+TEST_F(ConfigLoaderTest, NonFiniteNumbersAreRefused) {
+  for (const std::string value : {".nan", ".inf", "-.inf", "1e999"}) {
+    SCOPED_TRACE(value);
+    const ConfigError f = Refused({kDefaultFile}, {"surface.height_m=" + value});
+    EXPECT_EQ(f.key_path(), "surface.height_m");
+    EXPECT_TRUE(Contains(f.reason(), "finite")) << f.what();
+    const ConfigError g = Refused({kDefaultFile}, {"servo.kp=[1, " + value + ", 1]"});
+    EXPECT_EQ(g.key_path(), "servo.kp");
+    EXPECT_TRUE(Contains(g.reason(), "finite")) << g.what();
+  }
+}
+
+TEST_F(ConfigLoaderTest, IntegerGivenAsAFractionIsRefused) {
+  const std::string layer = Write("layer.yaml", "task:\n  steps: 2.5\n");
+  const ConfigError e = Refused({kDefaultFile, layer});
+  EXPECT_EQ(e.source(), layer);
+  EXPECT_EQ(e.key_path(), "task.steps");
+  EXPECT_EQ(e.reason(), "expected an integer, got 2.5");
+}
+
+TEST_F(ConfigLoaderTest, SeedTakesTheWholeUnsigned64BitRange) {
+  EXPECT_EQ(load_config({kDefaultFile}, {"experiment.seed=18446744073709551615"}).config.experiment.seed,
+            std::numeric_limits<std::uint64_t>::max());
+  for (const std::string value : {"18446744073709551616", "-1", "1.5"}) {
+    SCOPED_TRACE(value);
+    const ConfigError e = Refused({kDefaultFile}, {"experiment.seed=" + value});
+    EXPECT_EQ(e.key_path(), "experiment.seed");
+    EXPECT_TRUE(Contains(e.reason(), "unsigned 64-bit integer")) << e.what();
+  }
+}
+
+TEST_F(ConfigLoaderTest, UnstableReferenceModelIsRefused) {
+  // Euler (49) of M_m = 0.5, C_m = 200 at Delta = 5 / 244 s: 1 - Delta C_m / M_m = -7.2, far outside the unit circle.
+  const std::string layer = Write("fast.yaml", "reference_model:\n  mass_Mm: [0.5, 40, 40]\n");
+  const ConfigError e = Refused({kDefaultFile, layer});
+  EXPECT_EQ(e.key_path(), "reference_model");
+  EXPECT_EQ(e.source(), kDefaultFile + ", " + layer);  // the layer gave M_m, the default file C_m and K_m.
+  EXPECT_TRUE(Contains(e.reason(), "not asymptotically stable")) << e.what();
+
+  const ConfigError set = Refused({kDefaultFile}, {"reference_model.mass_Mm=[0.5, 40, 40]", "reference_model.damping_Cm=[200, 200, 200]",
+                                                    "reference_model.stiffness_Km=[800, 1000, 1000]", "reference_model.discretisation=euler"});
+  EXPECT_EQ(set.key_path(), "reference_model");
+  EXPECT_EQ(set.source(), "--set");
+
+  // The same impedance, exactly discretised, is stable: the refusal was about stability, not range.
+  EXPECT_NO_THROW(load_config({kDefaultFile, layer}, {"reference_model.discretisation=zoh"}));
+}
+
+TEST_F(ConfigLoaderTest, SyntaxErrorNamesTheLine) {
+  const std::string bad = Write("bad.yaml", "plant:\n  gravity_mps2: 9.81\n  drive_gain: [1, 1, 1\nservo:\n  kp: [1, 2, 3]\n");
+  const ConfigError e = Refused({kDefaultFile, bad});
+  const std::string what = e.what();
+  EXPECT_EQ(what.rfind(bad + ":", 0), 0u) << what;
+  EXPECT_TRUE(Contains(what, "YAML syntax error")) << what;
+  // The flow sequence opened on line 3 is found unclosed on line 4.
+  EXPECT_TRUE(Contains(what, bad + ":4:")) << what;
+
+  const std::string indent = Write("indent.yaml", "task:\n  steps: 5\n    extra: 1\n");
+  EXPECT_TRUE(Contains(Refused({indent}).what(), indent + ":3:")) << Refused({indent}).what();
+}
+
+TEST_F(ConfigLoaderTest, MissingFileIsRefused) {
+  const std::string absent = (dir_ / "absent.yaml").string();
+  const ConfigError e = Refused({kDefaultFile, absent});
+  EXPECT_EQ(e.source(), absent);
+  EXPECT_TRUE(Contains(e.what(), absent)) << e.what();
+}
+
+TEST_F(ConfigLoaderTest, DuplicateKeyIsRefused) {
+  const std::string layer = Write("dup.yaml", "task:\n  steps: 10\n  steps: 20\n");
+  const ConfigError e = Refused({kDefaultFile, layer});
+  EXPECT_EQ(e.source(), layer);
+  EXPECT_EQ(e.key_path(), "task.steps");
+  EXPECT_TRUE(Contains(e.reason(), "duplicate")) << e.what();
+}
+
+TEST_F(ConfigLoaderTest, ForceNoiseStagesTakeExactlyTheKeysOfTheirModel) {
+  const std::string all = Write("all.yaml",
+                                "force_noise:\n"
+                                "  - {model: uniform, bound_N: 0.5}\n"
+                                "  - {model: gaussian, sigma_N: 0.1}\n"
+                                "  - {model: quantised, step_N: 0.05}\n"
+                                "  - {model: bias_drift, bias_N: 0.2, drift_N_per_sqrt_s: 0.01}\n"
+                                "  - {model: outlier, probability: 0.001, magnitude_N: 20}\n");
+  const std::vector<ForceNoiseStage> stages = load_config({kDefaultFile, all}, {}).config.force_noise;
+  ASSERT_EQ(stages.size(), 5u);
+  using M = ForceNoiseStage::Model;
+  EXPECT_EQ(stages[0].model, M::kUniform);
+  EXPECT_EQ(stages[0].bound_N, 0.5);
+  EXPECT_EQ(stages[1].model, M::kGaussian);
+  EXPECT_EQ(stages[1].sigma_N, 0.1);
+  EXPECT_EQ(stages[2].model, M::kQuantised);
+  EXPECT_EQ(stages[2].step_N, 0.05);
+  EXPECT_EQ(stages[3].model, M::kBiasDrift);
+  EXPECT_EQ(stages[3].bias_N, 0.2);
+  EXPECT_EQ(stages[3].drift_N_per_sqrt_s, 0.01);
+  EXPECT_EQ(stages[4].model, M::kOutlier);
+  EXPECT_EQ(stages[4].probability, 0.001);
+  EXPECT_EQ(stages[4].magnitude_N, 20.0);
+
+  const std::string wrong = Write("wrong.yaml", "force_noise:\n  - {model: gaussian, sigma_N: 0.1}\n  - {model: uniform, sigma_N: 0.1}\n");
+  const ConfigError e = Refused({kDefaultFile, wrong});
+  EXPECT_EQ(e.source(), wrong);
+  EXPECT_EQ(e.key_path(), "force_noise[1].sigma_N");
+  EXPECT_TRUE(Contains(e.reason(), "unknown key")) << e.what();
+
+  const ConfigError model = Refused({kDefaultFile}, {"force_noise=[{model: pink, sigma_N: 1}]"});
+  EXPECT_EQ(model.key_path(), "force_noise[0].model");
+  EXPECT_EQ(model.source(), "--set");
+}
+
+TEST_F(ConfigLoaderTest, EffectiveYamlLoadsBackToTheSameConfig) {
+  const std::string layer = Write("layer.yaml",
+                                  "robot: 'seiko_tt3000 #2'\n"
+                                  "plant:\n  link2_length_m: 0.1234567890123456789\n  gravity_mps2: 9.80665\n"
+                                  "surface:\n  stiffness: 3.3e+4\n  height_m: -1e-7\n"
+                                  "force_noise:\n  - {model: gaussian, sigma_N: 0.1}\n  - {model: outlier, probability: 0.3, magnitude_N: 1.0e1}\n");
+  const LoadedConfig first =
+      load_config({kDefaultFile, layer}, {"learning.L2=[0.1, 0.2, 0.30000000000000004]", "experiment.seed=12345678901234567890",
+                                          "learning.gain=inertia_scaled"});
+  EXPECT_EQ(first.config.robot, "seiko_tt3000 #2");
+  EXPECT_EQ(first.config.learning.L2[2], 0.30000000000000004);
+  EXPECT_NE(first.config.learning.L2[2], 0.3);
+
+  const std::string effective = Write("effective.yaml", first.effective_yaml);
+  const LoadedConfig second = load_config({effective}, {});
+  ExpectSameConfig(second.config, first.config);
+  EXPECT_EQ(second.effective_yaml, first.effective_yaml);
+  EXPECT_EQ(second.sources, std::vector<std::string>{effective});
+
+  // All keys are present: removing any line of a top-level key breaks it.
+  EXPECT_TRUE(Contains(first.effective_yaml, "seed: 12345678901234567890")) << first.effective_yaml;
+  EXPECT_TRUE(Contains(first.effective_yaml, "lifted_each_trial: false")) << first.effective_yaml;
+}
+
+TEST_F(ConfigLoaderTest, EffectiveYamlOfTheDefaultFileLoadsBackToTheDefaults) {
+  const LoadedConfig first = load_config({kDefaultFile}, {});
+  const std::string effective = Write("effective.yaml", first.effective_yaml);
+  ExpectSameConfig(load_config({effective}, {}).config, Config{});
+}
+
+TEST_F(ConfigLoaderTest, ErrorTextJoinsSourceKeyPathAndReason) {
+  const ConfigError with_key("a.yaml", "plant.substeps", "must be >= 1 (got 0)");
+  EXPECT_EQ(std::string(with_key.what()), "a.yaml: plant.substeps: must be >= 1 (got 0)");
+  EXPECT_EQ(with_key.source(), "a.yaml");
+  EXPECT_EQ(with_key.key_path(), "plant.substeps");
+  EXPECT_EQ(with_key.reason(), "must be >= 1 (got 0)");
+  const ConfigError without_key("a.yaml:3:4", "", "YAML syntax error: x");
+  EXPECT_EQ(std::string(without_key.what()), "a.yaml:3:4: YAML syntax error: x");
+}
+
+}  // namespace
+}  // namespace mrlc
