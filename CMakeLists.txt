@@ -16,11 +16,12 @@ find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(GTest REQUIRED)
 
-# Strict warnings for the project's own code (generated code gets its own, laxer target).
+# Strict warnings for the project's own code (generated code gets its own, laxer target). No
+# -Wnull-dereference: GCC 12 reports false positives inside Eigen's allocator at -O3.
 add_library(mrlc_warnings INTERFACE)
 target_compile_options(mrlc_warnings INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Wunused
-  -Woverloaded-virtual -Wnull-dereference -Wformat=2 -Wimplicit-fallthrough -Werror)
+  -Woverloaded-virtual -Wformat=2 -Wimplicit-fallthrough -Werror)
 
 add_subdirectory(components)
 

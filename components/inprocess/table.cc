@@ -1,5 +1,6 @@
 #include "table.h"
 
+#include <iomanip>
 #include <sstream>
 
 namespace mrlc {
@@ -27,13 +28,17 @@ std::string format_analysis(const ConvergenceAnalysis& a, int every_nth_trial) {
       << "\n"
       << "  ||T||_inf (induced infinity-norm)                  : " << a.lifted_inf_norm << "\n"
       << "  spectral radius of T                               : " << a.lifted_spectral_radius << "\n"
-      << "  predicted ||w||_inf under T^k, from the observed w :\n";
-  const double w0 = a.predicted_sup.empty() ? 0.0 : a.predicted_sup.front();
+      << "  predicted sup_j |w_2(j)| under T^k, per joint, from the observed w:\n"
+      << "    " << std::setw(4) << "k" << std::setw(17) << "joint 1 [m/s]" << std::setw(17) << "joint 2 [rad/s]"
+      << std::setw(17) << "joint 3 [rad/s]" << "\n";
   for (std::size_t k = 0; k < a.predicted_sup.size(); ++k) {
     if (k % static_cast<std::size_t>(every_nth_trial) != 0 && k + 1 != a.predicted_sup.size()) continue;
-    out << "    k = " << k << "  " << a.predicted_sup[k] << "  (x" << (w0 > 0 ? a.predicted_sup[k] / w0 : 0.0) << ")\n";
+    out << "    " << std::setw(4) << k;
+    for (int i = 0; i < kJoints; ++i) out << std::setw(17) << std::setprecision(4) << a.predicted_sup[k][i];
+    out << "\n";
   }
-  out << "  peak growth x" << a.peak_growth << " at trial " << a.peak_trial << "\n"
+  out << std::setprecision(6);
+  out << "  peak growth x" << a.peak_growth << " (joint " << a.peak_joint << ", trial " << a.peak_trial << ")\n"
       << "  verdict: " << a.verdict << "\n";
   return out.str();
 }

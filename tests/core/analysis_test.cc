@@ -52,21 +52,21 @@ TEST(ConvergenceAnalysis, LiftedPredictionTracksTheActualRun) {
   AnalysisConfig horizon = config.analysis;
   horizon.horizon_trials = 10;
   const ConvergenceAnalysis analysis = analyse_convergence(experiment, record, horizon);
-  std::vector<double> actual;
+  std::vector<Vec3> actual;
   for (int k = 0; k <= 10; ++k) {
     if (k > 0) experiment.run_trial(k, m, record);
-    double sup = 0.0;
-    for (const Vec6& w : record.impedance_error) sup = std::max(sup, impedance_error_2(w).cwiseAbs().maxCoeff());
-    actual.push_back(sup);
+    actual.push_back(experiment.summarise(record).w_inf);
     experiment.learning_law().update(record.measured, record.impedance_error, m, next);
     m.swap(next);
   }
   constexpr double kLinearisationFactor = 3.0;  // nonlinear contact onset moves; the linear map cannot know
-  for (int k : {1, 5, 10}) {
-    const double predicted = analysis.predicted_sup[static_cast<std::size_t>(k)];
-    EXPECT_LT(predicted, kLinearisationFactor * actual[static_cast<std::size_t>(k)]) << "trial " << k;
-    EXPECT_GT(predicted, actual[static_cast<std::size_t>(k)] / kLinearisationFactor) << "trial " << k;
-  }
+  for (int k : {1, 5, 10})
+    for (int i = 0; i < 3; ++i) {
+      const double predicted = analysis.predicted_sup[static_cast<std::size_t>(k)][i];
+      const double observed = actual[static_cast<std::size_t>(k)][i];
+      EXPECT_LT(predicted, kLinearisationFactor * observed) << "trial " << k << ", joint " << i + 1;
+      EXPECT_GT(predicted, observed / kLinearisationFactor) << "trial " << k << ", joint " << i + 1;
+    }
 }
 
 }  // namespace

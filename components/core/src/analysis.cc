@@ -48,8 +48,6 @@ StepJacobians linearise_step(const Experiment& experiment, const Vec6& x, const 
   return J;
 }
 
-double sup_norm(const Eigen::VectorXd& v) { return v.size() ? v.cwiseAbs().maxCoeff() : 0.0; }
-
 }  // namespace
 
 ConvergenceAnalysis analyse_convergence(const Experiment& experiment, const TrialRecord& record,
@@ -106,21 +104,35 @@ ConvergenceAnalysis analyse_convergence(const Experiment& experiment, const Tria
         std::max(result.lifted_spectral_radius, block.eigenvalues().cwiseAbs().maxCoeff());
   }
 
-  // Iterate the observed error under T.
+  // Iterate the observed error under T; measure each joint's velocity row (w_hat_2 of (52)) on its own,
+  // since the joints' errors have different units.
   Eigen::VectorXd w(r * N);
   for (int j = 0; j < N; ++j) w.segment(r * j, r) = record.impedance_error[static_cast<std::size_t>(j)].tail(r);
-  const double w0 = sup_norm(w);
-  result.predicted_sup.push_back(w0);
+  auto joint_sup = [&](const Eigen::VectorXd& v) {
+    Vec3 sup = Vec3::Zero();
+    for (int j = 0; j < N; ++j) sup = sup.cwiseMax(v.segment<kJoints>(r * j + r - kJoints).cwiseAbs());
+    return sup;
+  };
+  result.predicted_sup.push_back(joint_sup(w));
   Eigen::VectorXd next(r * N);
   for (int k = 1; k <= config.horizon_trials; ++k) {
     next.noalias() = T * w;
     w.swap(next);
-    result.predicted_sup.push_back(sup_norm(w));
+    result.predicted_sup.push_back(joint_sup(w));
   }
-  const auto peak = std::max_element(result.predicted_sup.begin(), result.predicted_sup.end());
-  result.peak_trial = static_cast<int>(peak - result.predicted_sup.begin());
-  result.peak_growth = w0 > 0.0 ? *peak / w0 : 0.0;
-  result.horizon_ratio = w0 > 0.0 ? result.predicted_sup.back() / w0 : 0.0;
+  const Vec3& w0 = result.predicted_sup.front();
+  for (int i = 0; i < kJoints; ++i) {
+    if (!(w0[i] > 0.0)) continue;  // a joint with no error to start from cannot grow in a linear map
+    result.horizon_ratio = std::max(result.horizon_ratio, result.predicted_sup.back()[i] / w0[i]);
+    for (std::size_t k = 0; k < result.predicted_sup.size(); ++k) {
+      const double growth = result.predicted_sup[k][i] / w0[i];
+      if (growth > result.peak_growth) {
+        result.peak_growth = growth;
+        result.peak_trial = static_cast<int>(k);
+        result.peak_joint = i + 1;
+      }
+    }
+  }
 
   std::ostringstream verdict;
   if (!(result.p_bar < 1.0)) {
@@ -128,9 +140,9 @@ ConvergenceAnalysis analyse_convergence(const Experiment& experiment, const Tria
   } else if (!(result.lifted_spectral_radius < 1.0)) {
     verdict << "lifted map unstable: spectral radius " << result.lifted_spectral_radius << " >= 1";
   } else if (!(result.peak_growth <= config.growth_limit)) {
-    verdict << "transient growth: the error is predicted to grow " << result.peak_growth << "x by trial "
-            << result.peak_trial << " (limit " << config.growth_limit << "x)";
-  } else if (!(result.horizon_ratio < 1.0)) {
+    verdict << "transient growth: the error of joint " << result.peak_joint << " is predicted to grow "
+            << result.peak_growth << "x by trial " << result.peak_trial << " (limit " << config.growth_limit << "x)";
+  } else if (!(result.horizon_ratio < 1.0)) {  // also catches an error that is zero from the start
     verdict << "no decrease within " << config.horizon_trials << " trials (ratio " << result.horizon_ratio << ")";
   } else {
     result.converges = true;

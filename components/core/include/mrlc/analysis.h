@@ -30,10 +30,11 @@ struct ConvergenceAnalysis {
   double lifted_inf_norm = 0.0;         ///< ||T||_inf, induced infinity-norm
   double lifted_spectral_radius = 0.0;  ///< max |eig| of T's diagonal blocks
   int lifted_dimension = 0;             ///< rows of T (3N or 6N)
-  std::vector<double> predicted_sup;    ///< ||T^k w_0||_inf, k = 0..horizon (entry 0: the observed error)
-  double peak_growth = 0.0;             ///< max_k ||T^k w_0||_inf / ||w_0||_inf
+  std::vector<Vec3> predicted_sup;      ///< sup_j |(T^k w_0)_2(j)| per joint, k = 0..horizon (0: observed)
+  double peak_growth = 0.0;             ///< max over joints and k of predicted_sup[k] / predicted_sup[0]
   int peak_trial = 0;                   ///< the k of that maximum
-  double horizon_ratio = 0.0;           ///< ||T^H w_0||_inf / ||w_0||_inf
+  int peak_joint = 0;                   ///< the joint (1..3) of that maximum
+  double horizon_ratio = 0.0;           ///< max over joints of predicted_sup[H] / predicted_sup[0]
   bool converges = false;
   std::string verdict;                  ///< one line: why convergence is or is not predicted
 };
