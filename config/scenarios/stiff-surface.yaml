@@ -1,5 +1,5 @@
 # Scenario "stiff-surface": a hard, steel-like surface under the ball (Hertz k = 1e6 N/m^1.5: about
-# 40 kN/m of local stiffness at 10 N, against 3 kN/m for the default). Condition (16) still holds
+# 32 kN/m of local stiffness at 10 N, against 1.5 kN/m for the default). Condition (16) still holds
 # (p_bar does not depend on the surface), yet the learning diverges: the error grows trial after trial.
 # `deploy/launch --check --scenario stiff-surface` must flag it before any trial runs.
 surface:
