@@ -10,6 +10,7 @@ add_library(mrlc_core
   src/reference_model.cc
   src/reference_trajectory.cc
   src/scara.cc
+  src/trial_assembly.cc
 )
 target_include_directories(mrlc_core PUBLIC include)
 target_link_libraries(mrlc_core PUBLIC Eigen3::Eigen PRIVATE mrlc_warnings)

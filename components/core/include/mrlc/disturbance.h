@@ -28,7 +28,10 @@ class Fluctuation {
   }
   Vec3 next() {
     if (bound_.isZero()) return Vec3::Zero();
-    return Vec3(bound_[0] * random_.symmetric(), bound_[1] * random_.symmetric(), bound_[2] * random_.symmetric());
+    // One statement per draw: the order of evaluation of function arguments is unspecified in C++.
+    Vec3 d;
+    for (int i = 0; i < kJoints; ++i) d[i] = bound_[i] * random_.symmetric();
+    return d;
   }
 
  private:
