@@ -17,6 +17,14 @@ find_package(yaml-cpp REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(GTest REQUIRED)
+find_package(fastcdr REQUIRED)
+find_package(fastrtps 2.9 REQUIRED)   # imported targets fastrtps, fastcdr (no namespace)
+
+# IDL -> Fast DDS type support, generated at build time into the build tree (idl/cmake/fastddsgen.cmake).
+list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/idl/cmake")
+include(fastddsgen)
+# The Fast DDS XML profiles every component loads; $MRLC_DDS_PROFILES overrides at run time.
+set(MRLC_DDS_PROFILES "${PROJECT_SOURCE_DIR}/config/dds_profiles.xml" CACHE FILEPATH "Fast DDS XML profiles")
 
 # Strict warnings for the project's own code (generated code gets its own, laxer target). No
 # -Wnull-dereference: GCC 12 reports false positives inside Eigen's allocator at -O3.
@@ -25,6 +33,7 @@ target_compile_options(mrlc_warnings INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Wunused
   -Woverloaded-virtual -Wformat=2 -Wimplicit-fallthrough -Werror)
 
+add_subdirectory(idl)
 add_subdirectory(components)
 
 include(CTest)

@@ -24,3 +24,5 @@ gtest_discover_tests(config_tests)
 # The command line of the in-process runner: exit statuses, messages, run directory contents.
 add_test(NAME cli.inprocess
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/inprocess_cli_test.sh $<TARGET_FILE:mrlc_inprocess> ${PROJECT_SOURCE_DIR})
+add_subdirectory(launcher)
+add_subdirectory(dds)

@@ -19,6 +19,6 @@ target_link_libraries(mrlc_core PUBLIC Eigen3::Eigen PRIVATE mrlc_warnings)
 add_library(mrlc_config src/config_loader.cc)
 target_link_libraries(mrlc_config PUBLIC mrlc_core PRIVATE yaml-cpp mrlc_warnings)
 
-# Run directory files (CSV), shared by the in-process runner and the logger.
-add_library(mrlc_runio src/run_files.cc)
+# Run directory files (CSV) and the live table, shared by the in-process runner and the logger.
+add_library(mrlc_runio src/run_files.cc src/table.cc)
 target_link_libraries(mrlc_runio PUBLIC mrlc_core PRIVATE mrlc_warnings)

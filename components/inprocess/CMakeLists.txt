@@ -1,5 +1,5 @@
 # mrlc_inprocess: the whole experiment in one process, no DDS (deploy/launch --in-process, --check).
-add_executable(mrlc_inprocess main.cc table.cc)
+add_executable(mrlc_inprocess main.cc)
 target_link_libraries(mrlc_inprocess PRIVATE mrlc_core mrlc_config mrlc_runio CLI11::CLI11 spdlog::spdlog mrlc_warnings)
 target_compile_definitions(mrlc_inprocess PRIVATE MRLC_VERSION="${PROJECT_VERSION}")
 

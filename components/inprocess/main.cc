@@ -20,7 +20,7 @@
 #include "mrlc/config_loader.h"
 #include "mrlc/experiment.h"
 #include "mrlc/run_files.h"
-#include "table.h"
+#include "mrlc/table.h"
 
 namespace {
 

@@ -1,22 +1,34 @@
-#include "table.h"
+#include "mrlc/table.h"
 
 #include <iomanip>
 #include <sstream>
 
 namespace mrlc {
 
+std::string format_table_header() {
+  char line[2][160];
+  std::snprintf(line[0], sizeof line[0], "%5s | %-29s | %-29s | %7s | %-9s | %6s", "trial", "  impedance error w_inf (52)",
+                " tracking error e_inf", "f_max", " contact", "p_bar");
+  std::snprintf(line[1], sizeof line[1], "%5s | %9s %9s %9s | %9s %9s %9s | %7s | %4s %4s | %6s", "", "m/s", "rad/s",
+                "rad/s", "m", "rad", "rad", "N", "from", "to", "(16)");
+  return std::string(line[0]) + "\n" + line[1];
+}
+
+std::string format_table_row(const TrialSummary& s) {
+  char line[200];
+  std::snprintf(line, sizeof line, "%5d | %9.3e %9.3e %9.3e | %9.3e %9.3e %9.3e | %7.3f | %4d %4d | %6.4f", s.trial,
+                s.w_inf[0], s.w_inf[1], s.w_inf[2], s.e_inf[0], s.e_inf[1], s.e_inf[2], s.f_max, s.contact_first_step,
+                s.contact_last_step, s.p_bar);
+  return line;
+}
+
 void print_table_header(std::FILE* out) {
-  std::fprintf(out, "%5s | %-29s | %-29s | %7s | %-9s | %6s\n", "trial", "  impedance error w_inf (52)",
-               " tracking error e_inf", "f_max", " contact", "p_bar");
-  std::fprintf(out, "%5s | %9s %9s %9s | %9s %9s %9s | %7s | %4s %4s | %6s\n", "", "m/s", "rad/s", "rad/s", "m",
-               "rad", "rad", "N", "from", "to", "(16)");
+  std::fprintf(out, "%s\n", format_table_header().c_str());
   std::fflush(out);
 }
 
 void print_table_row(std::FILE* out, const TrialSummary& s) {
-  std::fprintf(out, "%5d | %9.3e %9.3e %9.3e | %9.3e %9.3e %9.3e | %7.3f | %4d %4d | %6.4f\n", s.trial, s.w_inf[0],
-               s.w_inf[1], s.w_inf[2], s.e_inf[0], s.e_inf[1], s.e_inf[2], s.f_max, s.contact_first_step,
-               s.contact_last_step, s.p_bar);
+  std::fprintf(out, "%s\n", format_table_row(s).c_str());
   std::fflush(out);
 }
 

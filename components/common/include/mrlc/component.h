@@ -1,0 +1,50 @@
+// What every DDS component shares: the command line, the configuration, logging, and stopping on a signal.
+//
+// Same shape for every role:
+//   mrlc_<role> [--config F]... [--set k=v]... [--domain D] [--robot-id R] [--run-dir DIR]
+//               [--log-level L] [--peer-timeout-s S] [role options] [--help]
+// Lifecycle: configure and validate (exit 2 on a bad configuration), create DDS entities, wait until the
+// peers it needs are matched (exit 1 naming who is missing after --peer-timeout-s), run, and on SIGINT or
+// SIGTERM shut down cleanly with exit status 0.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "mrlc/config_loader.h"
+
+namespace mrlc::component {
+
+struct Options {
+  std::string role;
+  std::vector<std::string> configs;
+  std::vector<std::string> overrides;
+  int domain = 0;
+  std::uint32_t robot_id = 0;
+  std::string run_dir = ".";
+  std::string log_level = "info";
+  double peer_timeout_s = 20.0;
+};
+
+/// Parses the common options plus those `extra` adds. Exits 0 after --help, 2 on a bad command line.
+/// Blocks SIGINT and SIGTERM in every thread created afterwards (call it first in main, before any DDS
+/// entity exists) and starts the thread that turns them into stop_requested().
+Options parse_command_line(int argc, char** argv, const std::string& role, const std::string& description,
+                           const std::function<void(CLI::App&)>& extra = {});
+
+/// Loads the layered configuration; on a refused configuration logs the reason and exits 2.
+LoadedConfig load_configuration(const Options& options);
+
+/// True once SIGINT or SIGTERM arrived (or request_stop() was called).
+bool stop_requested();
+void request_stop();
+/// Sleeps until stop is requested or the timeout passes; returns stop_requested().
+bool wait_for_stop(std::chrono::milliseconds timeout);
+
+}  // namespace mrlc::component

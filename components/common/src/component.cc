@@ -1,0 +1,91 @@
+#include "mrlc/component.h"
+
+#include <pthread.h>
+#include <signal.h>
+#include <spdlog/spdlog.h>
+
+#include <condition_variable>
+#include <cstdlib>
+#include <mutex>
+#include <thread>
+
+namespace mrlc::component {
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+std::mutex g_mutex;
+std::condition_variable g_wake;
+
+/// SIGINT/SIGTERM are blocked everywhere and collected here, so no work happens in a signal handler and
+/// DDS threads are never interrupted.
+void start_signal_thread() {
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGINT);
+  sigaddset(&set, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+  std::thread([set] {
+    int signal_number = 0;
+    while (sigwait(&set, &signal_number) == 0) {
+      spdlog::info("received {}, stopping", signal_number == SIGINT ? "SIGINT" : "SIGTERM");
+      request_stop();
+    }
+  }).detach();
+}
+
+}  // namespace
+
+Options parse_command_line(int argc, char** argv, const std::string& role, const std::string& description,
+                           const std::function<void(CLI::App&)>& extra) {
+  Options options;
+  options.role = role;
+  CLI::App app{description};
+  app.add_option("--config", options.configs, "configuration file(s), applied in order, key by key")->required();
+  app.add_option("--set", options.overrides, "override one value: key.path=value (YAML), after all files");
+  app.add_option("--domain", options.domain, "DDS domain id")->capture_default_str()->check(CLI::Range(0, 232));
+  app.add_option("--robot-id", options.robot_id, "robot id: selects the robot's topics")->capture_default_str();
+  app.add_option("--run-dir", options.run_dir, "run directory (logs, state, records)")->capture_default_str();
+  app.add_option("--log-level", options.log_level, "trace, debug, info, warn, error, off")->capture_default_str();
+  app.add_option("--role", options.role, "the role this process fills (for logs and status)")->capture_default_str();
+  app.add_option("--peer-timeout-s", options.peer_timeout_s, "how long to wait for the peers to match")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  if (extra) extra(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    std::exit(app.exit(e) == 0 ? 0 : 2);
+  }
+  spdlog::set_level(spdlog::level::from_str(options.log_level));
+  spdlog::set_pattern("[%H:%M:%S.%e] [%l] %v");
+  start_signal_thread();
+  return options;
+}
+
+LoadedConfig load_configuration(const Options& options) {
+  try {
+    return load_config(options.configs, options.overrides);
+  } catch (const ConfigError& e) {
+    spdlog::error("configuration refused: {}", e.what());
+    std::exit(2);
+  }
+}
+
+bool stop_requested() { return g_stop.load(); }
+
+void request_stop() {
+  {
+    std::lock_guard<std::mutex> lock(g_mutex);
+    g_stop = true;
+  }
+  g_wake.notify_all();
+}
+
+bool wait_for_stop(std::chrono::milliseconds timeout) {
+  std::unique_lock<std::mutex> lock(g_mutex);
+  g_wake.wait_for(lock, timeout, [] { return g_stop.load(); });
+  return g_stop.load();
+}
+
+}  // namespace mrlc::component

@@ -1,0 +1,75 @@
+// A component's DDS side: its participant, its robot's topics, its heartbeat, and the wait for its peers.
+//
+// Every component creates one Node, then its writers and readers on the robot's topics (topics.h), then
+// calls wait_for_peers(): it returns once every endpoint has matched the peers it needs, or throws naming
+// the missing ones after --peer-timeout-s. The heartbeat (ComponentStatus on mrlc/robot<r>/status/<role>)
+// says READY from then on; the learner starts trial 0 only when every role it needs says READY.
+#pragma once
+
+#include <mrlc_idl/mrlcPubSubTypes.h>
+
+#include <atomic>
+#include <cstdint>
+#include <string>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include "mrlc/component.h"
+#include "mrlc/dds/participant.h"
+#include "mrlc/dds/topics.h"
+
+namespace mrlc::dds {
+
+/// Counters a component reports in its heartbeat; the per-step path only increments them.
+struct Counters {
+  std::atomic<std::uint64_t> published{0};
+  std::atomic<std::uint64_t> received{0};
+  std::atomic<std::uint64_t> rejected{0};
+  std::atomic<std::uint32_t> deadline_misses{0};
+  std::atomic<std::uint32_t> trial{0};
+  std::atomic<std::uint32_t> step{0};
+};
+
+class Node {
+ public:
+  explicit Node(const component::Options& options);
+  ~Node();
+  Node(const Node&) = delete;
+  Node& operator=(const Node&) = delete;
+
+  template <class PubSubT>
+  Writer<PubSubT> writer(const TopicSpec& spec) {
+    return participant_.create_writer<PubSubT>(topic_name(robot_id_, spec), std::string(spec.writer_profile));
+  }
+  template <class PubSubT>
+  Reader<PubSubT> reader(const TopicSpec& spec,
+                         std::function<void(const typename PubSubT::type&, const fdds::SampleInfo&)> on_sample) {
+    return participant_.create_reader<PubSubT>(topic_name(robot_id_, spec), std::string(spec.reader_profile),
+                                               std::move(on_sample));
+  }
+
+  /// Waits until each endpoint has at least its count of matched peers; throws DdsError naming the missing
+  /// ones after the peer timeout, or returns false if a stop was requested meanwhile. Then reports READY.
+  bool wait_for_peers(const std::vector<std::pair<const Endpoint*, int>>& needs);
+  void set_state(msg::ComponentState state) { state_ = state; }
+
+  Participant& participant() { return participant_; }
+  Counters& counters() { return counters_; }
+  std::uint32_t robot_id() const { return robot_id_; }
+  const component::Options& options() const { return options_; }
+
+ private:
+  void heartbeat_loop();
+
+  component::Options options_;
+  std::uint32_t robot_id_;
+  Participant participant_;
+  Counters counters_;
+  std::atomic<msg::ComponentState> state_{msg::COMPONENT_STARTING};
+  Writer<msg::ComponentStatusPubSubType> status_writer_;
+  std::atomic<bool> stopping_{false};
+  std::thread heartbeat_;
+};
+
+}  // namespace mrlc::dds

@@ -1,0 +1,89 @@
+// The force-sensor role: turns the true contact force of each plant state into a measured force.
+//
+// Topics of robot r:
+//   reads   mrlc/robot<r>/plant_state  PlantState        lockstep  true f(j)    <- plant
+//   writes  mrlc/robot<r>/force        ForceMeasurement  lockstep  f_hat(j)     -> learner, logger
+// The noise itself is a template parameter, so that the configured chain (mrlc_force_sensor) and the
+// replayed trace (mrlc_force_replay) share everything else. A NoiseModel has
+//   void start_trial(int k);  Vec3 measure(const Vec3& f_true, int k, int j);
+#pragma once
+
+#include <spdlog/spdlog.h>
+
+#include <mutex>
+#include <utility>
+
+#include "mrlc/component.h"
+#include "mrlc/dds/convert.h"
+#include "mrlc/dds/node.h"
+
+namespace mrlc {
+
+template <class NoiseModel>
+class ForceSensorNode {
+ public:
+  ForceSensorNode(NoiseModel noise, dds::Node& node)
+      : noise_(std::move(noise)),
+        node_(node),
+        force_writer_(node.writer<msg::ForceMeasurementPubSubType>(dds::topics::kForce)),
+        plant_state_reader_(node.reader<msg::PlantStatePubSubType>(
+            dds::topics::kPlantState, [this](const msg::PlantState& s, const auto&) { on_plant_state(s); })) {}
+
+  bool wait_for_peers() {
+    // force: learner and logger.
+    return node_.wait_for_peers({{&force_writer_, 2}, {&plant_state_reader_, 1}});
+  }
+
+  /// The common main of every force-sensor executable.
+  static int run(const component::Options& options, NoiseModel noise) {
+    try {
+      dds::Node node(options);
+      ForceSensorNode sensor(std::move(noise), node);
+      if (!sensor.wait_for_peers()) return 0;
+      while (!component::wait_for_stop(std::chrono::milliseconds(200))) {
+      }
+      spdlog::info("stopped: {} forces published, {} rejected", node.counters().published.load(),
+                   node.counters().rejected.load());
+      return 0;
+    } catch (const std::exception& e) {
+      spdlog::error("{}", e.what());
+      return 1;
+    }
+  }
+
+ private:
+  void on_plant_state(const msg::PlantState& state) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    node_.counters().received++;
+    const int k = static_cast<int>(state.trial()), j = static_cast<int>(state.step());
+    if (state.robot_id() != node_.robot_id()) return reject("plant state of another robot");
+    if (j == 0) {  // a new trial: restart the noise streams
+      trial_ = k;
+      next_step_ = 0;
+      noise_.start_trial(k);
+    }
+    if (k != trial_ || j != next_step_) return reject("plant state out of order");
+    ++next_step_;
+    dds::stamp(force_, node_.robot_id(), state.trial(), state.step());
+    dds::from_vec3(noise_.measure(dds::to_vec3(state.f()), k, j), force_.force());
+    force_writer_.write(force_);
+    node_.counters().published++;
+    node_.counters().trial = state.trial();
+    node_.counters().step = state.step();
+  }
+
+  void reject(const char* why) {
+    if (node_.counters().rejected++ < 10) spdlog::warn("sample rejected: {}", why);
+  }
+
+  NoiseModel noise_;
+  dds::Node& node_;
+  std::mutex mutex_;
+  int trial_ = -1;
+  int next_step_ = 0;
+  msg::ForceMeasurement force_;
+  dds::Writer<msg::ForceMeasurementPubSubType> force_writer_;
+  dds::Reader<msg::PlantStatePubSubType> plant_state_reader_;
+};
+
+}  // namespace mrlc

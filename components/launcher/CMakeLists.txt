@@ -1,0 +1,16 @@
+# mrlc_launch: starts and supervises the roles of a deployment as separate processes (deploy/local.yaml).
+# The logic is in mrlc_launcher, so the tests can use it; main.cc is the command line.
+add_library(mrlc_launcher
+  deployment.cc
+  output.cc
+  plan.cc
+  process.cc
+  record.cc
+  supervisor.cc
+)
+target_include_directories(mrlc_launcher PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(mrlc_launcher PUBLIC spdlog::spdlog PRIVATE yaml-cpp mrlc_warnings)
+
+add_executable(mrlc_launch main.cc)
+target_link_libraries(mrlc_launch PRIVATE mrlc_launcher mrlc_runio CLI11::CLI11 spdlog::spdlog mrlc_warnings)
+target_compile_definitions(mrlc_launch PRIVATE MRLC_VERSION="${PROJECT_VERSION}")

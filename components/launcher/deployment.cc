@@ -1,0 +1,255 @@
+#include "deployment.h"
+
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <system_error>
+#include <utility>
+
+namespace mrlc::launch {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string describe_error(const std::string& source, const std::string& key_path, const std::string& reason) {
+  return key_path.empty() ? source + ": " + reason : source + ": " + key_path + ": " + reason;
+}
+
+}  // namespace
+
+DeploymentError::DeploymentError(std::string source, std::string key_path, std::string reason)
+    : std::runtime_error(describe_error(source, key_path, reason)),
+      source_(std::move(source)),
+      key_path_(std::move(key_path)),
+      reason_(std::move(reason)) {}
+
+namespace {
+
+std::string join(const std::vector<std::string>& parts, const std::string& separator) {
+  std::string out;
+  for (std::size_t i = 0; i < parts.size(); ++i) out += (i == 0 ? "" : separator) + parts[i];
+  return out;
+}
+
+std::string describe(const YAML::Node& node) {
+  switch (node.Type()) {
+    case YAML::NodeType::Null: return "null";
+    case YAML::NodeType::Map: return "a map";
+    case YAML::NodeType::Sequence: return "a sequence";
+    case YAML::NodeType::Scalar: return "'" + node.Scalar() + "'";
+    case YAML::NodeType::Undefined: break;
+  }
+  return "nothing";
+}
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t above = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = above;
+    }
+  }
+  return row[b.size()];
+}
+
+std::string unknown_key_reason(const std::string& key, const std::vector<std::string>& known) {
+  for (const auto& candidate : known)
+    if (edit_distance(key, candidate) <= 2) return "unknown key; did you mean " + candidate + "?";
+  return "unknown key; the keys here are " + join(known, ", ");
+}
+
+bool valid_role_name(const std::string& name) {
+  return !name.empty() && std::all_of(name.begin(), name.end(), [](char c) { return (c >= 'a' && c <= 'z') || c == '_'; });
+}
+
+class Parser {
+ public:
+  Parser(std::string source, fs::path directory) : source_(std::move(source)), directory_(std::move(directory)) {}
+
+  Deployment parse(const std::string& text) {
+    YAML::Node root;
+    try {
+      root = YAML::Load(text);
+    } catch (const YAML::ParserException& e) {
+      throw DeploymentError(source_ + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1), "",
+                            "YAML syntax error: " + e.msg);
+    } catch (const YAML::Exception& e) {
+      throw DeploymentError(source_, "", "cannot parse YAML: " + e.msg);
+    }
+    if (!root.IsDefined() || root.IsNull()) fail("roles", "missing key (the file is empty)");
+    if (!root.IsMap()) fail("", "the top level must be a map with the key roles, got " + describe(root));
+    const std::vector<std::string> top_keys = {"roles"};
+    YAML::Node roles;
+    bool have_roles = false;
+    for (const auto& entry : root) {
+      const std::string key = key_of(entry.first, "");
+      if (key != "roles") fail(key, unknown_key_reason(key, top_keys));
+      if (have_roles) fail(key, "duplicate key");
+      roles = entry.second;
+      have_roles = true;
+    }
+    if (!have_roles) fail("roles", "missing key");
+    if (!roles.IsMap()) fail("roles", "expected a map of roles (name: {command: ...}), got " + describe(roles));
+    if (roles.size() == 0) fail("roles", "expected at least one role");
+
+    Deployment deployment;
+    deployment.file = source_;
+    deployment.directory = directory_;
+    for (const auto& entry : roles) {
+      const std::string name = key_of(entry.first, "roles");
+      const std::string path = "roles." + name;
+      if (!valid_role_name(name)) fail(path, "a role name is made of the letters a-z and '_'");
+      for (const auto& seen : deployment.roles)
+        if (seen.name == name) fail(path, "duplicate role");
+      deployment.roles.push_back(parse_role(name, entry.second, path));
+    }
+    return deployment;
+  }
+
+ private:
+  RoleSpec parse_role(const std::string& name, const YAML::Node& node, const std::string& path) {
+    if (!node.IsMap()) fail(path, "expected a map with the key command, got " + describe(node));
+    const std::vector<std::string> known = {"command", "args", "host", "finishes_run", "required"};
+    RoleSpec role;
+    role.name = name;
+    std::vector<std::string> seen;
+    for (const auto& entry : node) {
+      const std::string key = key_of(entry.first, path);
+      const std::string key_path = path + "." + key;
+      if (std::find(known.begin(), known.end(), key) == known.end()) fail(key_path, unknown_key_reason(key, known));
+      if (std::find(seen.begin(), seen.end(), key) != seen.end()) fail(key_path, "duplicate key");
+      seen.push_back(key);
+      const YAML::Node& value = entry.second;
+      if (key == "command") {
+        role.command = string_of(value, key_path);
+      } else if (key == "host") {
+        role.host = string_of(value, key_path);
+      } else if (key == "args") {
+        if (!value.IsSequence()) fail(key_path, "expected a sequence of strings, got " + describe(value));
+        for (std::size_t i = 0; i < value.size(); ++i) {
+          const YAML::Node item = value[i];
+          const std::string item_path = key_path + "[" + std::to_string(i) + "]";
+          if (!item.IsScalar()) fail(item_path, "expected a string, got " + describe(item));
+          role.args.push_back(item.Scalar());
+        }
+      } else if (key == "finishes_run") {
+        role.finishes_run = bool_of(value, key_path);
+      } else {
+        role.required = bool_of(value, key_path);
+      }
+    }
+    if (std::find(seen.begin(), seen.end(), "command") == seen.end()) fail(path + ".command", "missing key");
+    return role;
+  }
+
+  std::string key_of(const YAML::Node& key, const std::string& path) const {
+    if (!key.IsScalar()) fail(path, "a key must be a plain name, not " + describe(key));
+    return key.Scalar();
+  }
+
+  std::string string_of(const YAML::Node& value, const std::string& path) const {
+    if (!value.IsScalar()) fail(path, "expected a string, got " + describe(value));
+    if (value.Scalar().empty()) fail(path, "expected a non-empty string");
+    return value.Scalar();
+  }
+
+  bool bool_of(const YAML::Node& value, const std::string& path) const {
+    if (value.IsScalar() && value.Tag() != "!") {
+      const std::string& text = value.Scalar();
+      if (text == "true" || text == "True" || text == "TRUE") return true;
+      if (text == "false" || text == "False" || text == "FALSE") return false;
+    }
+    fail(path, "expected true or false, got " + describe(value));
+  }
+
+  [[noreturn]] void fail(const std::string& key_path, const std::string& reason) const {
+    throw DeploymentError(source_, key_path, reason);
+  }
+
+  std::string source_;
+  fs::path directory_;
+};
+
+bool is_executable_file(const fs::path& path) {
+  std::error_code error;
+  return fs::is_regular_file(path, error) && ::access(path.c_str(), X_OK) == 0;
+}
+
+}  // namespace
+
+Deployment parse_deployment(const std::string& text, const std::string& source, const fs::path& directory) {
+  return Parser(source, directory).parse(text);
+}
+
+Deployment load_deployment(const std::string& file) {
+  std::error_code error;
+  if (!fs::exists(file, error)) throw DeploymentError(file, "", "deployment file not found");
+  if (fs::is_directory(file, error)) throw DeploymentError(file, "", "is a directory, not a deployment file");
+  std::ifstream in(file);
+  if (!in) throw DeploymentError(file, "", "cannot open the deployment file for reading");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw DeploymentError(file, "", "cannot read the deployment file");
+  const fs::path directory = fs::absolute(fs::path(file)).lexically_normal().parent_path();
+  return parse_deployment(text.str(), file, directory);
+}
+
+SearchPaths SearchPaths::current() {
+  SearchPaths search;
+  std::error_code error;
+  const fs::path self = fs::read_symlink("/proc/self/exe", error);
+  if (!error) search.self_directory = self.parent_path();
+  const char* path = std::getenv("PATH");
+  search.path_variable = path == nullptr ? "" : path;
+  return search;
+}
+
+fs::path find_on_path(const std::string& name, const std::string& path_variable) {
+  std::size_t begin = 0;
+  while (begin <= path_variable.size()) {
+    std::size_t end = path_variable.find(':', begin);
+    if (end == std::string::npos) end = path_variable.size();
+    const std::string directory = path_variable.substr(begin, end - begin);
+    const fs::path candidate = fs::path(directory.empty() ? "." : directory) / name;  // POSIX: empty = cwd
+    if (is_executable_file(candidate)) return fs::absolute(candidate).lexically_normal();
+    begin = end + 1;
+  }
+  return {};
+}
+
+fs::path resolve_command(const Deployment& deployment, const RoleSpec& role, const SearchPaths& search) {
+  const std::string key_path = "roles." + role.name + ".command";
+  const std::string who = "role " + role.name + ": command '" + role.command + "'";
+  fs::path resolved;
+  if (role.command.find('/') == std::string::npos) {
+    if (!search.self_directory.empty() && is_executable_file(search.self_directory / role.command))
+      return (search.self_directory / role.command).lexically_normal();
+    resolved = find_on_path(role.command, search.path_variable);
+    if (resolved.empty())
+      throw DeploymentError(deployment.file, key_path,
+                            who + " not found (looked in " +
+                                (search.self_directory.empty() ? std::string("the launcher's directory")
+                                                               : search.self_directory.string()) +
+                                ", then PATH)");
+    return resolved;
+  }
+  const fs::path command(role.command);
+  resolved = (command.is_absolute() ? command : deployment.directory / command).lexically_normal();
+  std::error_code error;
+  if (!fs::exists(resolved, error)) throw DeploymentError(deployment.file, key_path, who + " not found (" + resolved.string() + ")");
+  if (!is_executable_file(resolved))
+    throw DeploymentError(deployment.file, key_path, who + " is not an executable file (" + resolved.string() + ")");
+  return resolved;
+}
+
+}  // namespace mrlc::launch

@@ -1,0 +1,192 @@
+// mrlc_launch: starts the roles of a deployment (plant, servo, force_sensor, learner, logger) as separate
+// processes, prints their output, and stops them all when the run is complete, fails or is interrupted.
+//
+//   mrlc_launch [--deployment FILE] [--config F]... [--set k=v]... [--trials K] [--out DIR] [--domain D]
+//               [--robot-id R] [--log-level L] [--stop-timeout-s S]
+//
+// Exit status: 0 the run completed (or was interrupted) and every role ended cleanly, 1 a role failed or
+// did not end cleanly, 2 bad command line or deployment (nothing was started).
+#include <CLI/CLI.hpp>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <exception>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "deployment.h"
+#include "mrlc/run_files.h"
+#include "plan.h"
+#include "process.h"
+#include "supervisor.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace mrlc::launch;
+
+struct Options {
+  std::string deployment = "deploy/local.yaml";
+  std::vector<std::string> configs;
+  std::vector<std::string> overrides;
+  std::optional<int> trials;
+  std::string out;
+  int domain = 0;
+  int robot_id = 0;
+  std::string log_level = "info";
+  double stop_timeout_s = 2.0;
+};
+
+constexpr const char* kFooter = R"(Deployment file (YAML), roles started in file order:
+  roles:
+    logger: {command: mrlc_logger, args: [], host: local, finishes_run: true, required: true}
+args, host (only local so far), finishes_run (default false) and required (default true) are optional.
+A command without '/' is looked for beside mrlc_launch, then on PATH; a relative one with '/' is
+relative to the deployment file's directory.
+
+Every role runs as: <command> <args...> --config F... --set k=v... [--set experiment.trials=K]
+  --domain D --robot-id R --run-dir DIR --log-level L --role NAME
+Its output is printed as "[role] line" (stderr to stderr); stdout lines starting with "|table| " are
+printed bare, without the marker.
+
+The run is complete when every finishes_run role has exited 0; the other roles then get SIGTERM, and
+SIGKILL after --stop-timeout-s. A required role that ends earlier, or a finishes_run role that exits
+non-zero, fails the run (exit 1). SIGINT, SIGTERM or SIGHUP stop every role the same way; a second
+one kills them at once.
+Roles are expected to exit 0 on SIGTERM. DIR/launch.yaml records every process and how it ended.
+
+Exit status: 0 complete or interrupted, every role ended cleanly; 1 failed, or a role did not end
+cleanly; 2 bad command line or deployment, nothing started.)";
+
+void set_up_logging() {
+  auto logger = spdlog::stderr_color_mt("launch");
+  logger->set_pattern("[%H:%M:%S.%e] [launch] [%^%l%$] %v");
+  logger->flush_on(spdlog::level::trace);
+  spdlog::set_default_logger(logger);
+}
+
+/// Refuses command-line values that every role would refuse; returns an empty string when all is well.
+std::string check_options(const Options& options) {
+  std::error_code error;
+  for (const auto& file : options.configs)
+    if (!fs::is_regular_file(file, error)) return "--config " + file + ": configuration file not found";
+  for (const auto& assignment : options.overrides) {
+    const auto equals = assignment.find('=');
+    if (equals == std::string::npos || equals == 0)
+      return "--set " + assignment + ": malformed override, expected key.path=value";
+  }
+  return "";
+}
+
+/// Removes leftover Fast DDS shared-memory files, when fastdds is installed.
+void clean_fastdds_shared_memory() {
+  const char* path = std::getenv("PATH");
+  const fs::path fastdds = find_on_path("fastdds", path == nullptr ? "" : path);
+  if (fastdds.empty()) return;
+  std::string error;
+  const int status = run_quietly({fastdds.string(), "shm", "clean"}, std::chrono::seconds(10), error);
+  if (status == 0) spdlog::debug("{} shm clean: done", fastdds.string());
+  else if (status < 0) spdlog::warn("{} shm clean failed: {}", fastdds.string(), error);
+  else spdlog::warn("{} shm clean failed: exit status {}", fastdds.string(), status);
+}
+
+std::string current_directory() {
+  std::error_code error;
+  const fs::path cwd = fs::current_path(error);
+  return error ? std::string() : cwd.string();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  set_up_logging();
+  Options options;
+  CLI::App app{"Starts the MRLC roles of a deployment as separate processes and supervises them until the run is "
+               "complete, fails or is interrupted."};
+  app.footer(kFooter);
+  app.add_option("--deployment", options.deployment, "deployment file: the roles, their commands and hosts")
+      ->capture_default_str();
+  app.add_option("--config", options.configs, "configuration overlay passed to every role, in order");
+  app.add_option("--set", options.overrides, "override key.path=value passed to every role, in order");
+  app.add_option("--trials", options.trials, "number of trials: adds --set experiment.trials=K after the --set")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--out", options.out, "run directory (default runs/<UTC timestamp>); refused if it holds a run");
+  app.add_option("--domain", options.domain, "DDS domain id passed to every role")
+      ->check(CLI::Range(0, 232))
+      ->capture_default_str();
+  app.add_option("--robot-id", options.robot_id, "robot id passed to every role")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--log-level", options.log_level, "trace, debug, info, warn, error, critical, off (every role, and this)")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}))
+      ->capture_default_str();
+  app.add_option("--stop-timeout-s", options.stop_timeout_s, "seconds between SIGTERM and SIGKILL when stopping roles")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int status = app.exit(e);
+    return status == 0 ? 0 : 2;
+  }
+  spdlog::set_level(spdlog::level::from_str(options.log_level));
+
+  if (const std::string problem = check_options(options); !problem.empty()) {
+    spdlog::error("{}", problem);
+    return 2;
+  }
+
+  LaunchInfo info;
+  info.version = MRLC_VERSION;
+  info.command_line.assign(argv, argv + argc);
+  info.working_directory = current_directory();
+  info.stop_timeout_s = options.stop_timeout_s;
+
+  std::vector<RolePlan> plans;
+  fs::path run_directory;
+  try {
+    const Deployment deployment = load_deployment(options.deployment);
+    info.deployment = fs::absolute(options.deployment).lexically_normal().string();
+    run_directory = options.out.empty() ? mrlc::default_run_directory() : fs::path(options.out);
+    CommonArguments common;
+    common.configs = options.configs;
+    common.overrides = options.overrides;
+    common.trials = options.trials;
+    common.domain = options.domain;
+    common.robot_id = options.robot_id;
+    common.run_directory = run_directory.string();
+    common.log_level = options.log_level;
+    plans = plan_roles(deployment, SearchPaths::current(), common);
+  } catch (const DeploymentError& e) {
+    spdlog::error("deployment refused: {}", e.what());
+    return 2;
+  }
+  try {
+    mrlc::create_run_directory(run_directory);
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 2;
+  }
+  info.run_directory = run_directory.string();
+
+  try {
+    SignalChannel signals;
+    clean_fastdds_shared_memory();
+    info.started = std::chrono::system_clock::now();
+    spdlog::info("run directory {}; deployment {}: {} role{}", run_directory.string(), options.deployment, plans.size(),
+                 plans.size() == 1 ? "" : "s");
+    SupervisorOptions supervisor_options;
+    supervisor_options.stop_timeout_s = options.stop_timeout_s;
+    supervisor_options.record_path = run_directory / "launch.yaml";
+    supervisor_options.info = info;
+    Supervisor supervisor(std::move(plans), supervisor_options, signals);
+    return supervisor.run();
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,77 @@
+// Starts the roles of a deployment and supervises them until the run is complete, fails or is interrupted.
+//
+// - The roles start in deployment order, each on two pipes (stdout, stderr) read by poll() in this thread;
+//   every line is printed as "[role] line" (see output.h).
+// - Complete: every finishes_run role has exited 0. Failed: a required role ended before that (any status,
+//   or a signal), or a finishes_run role exited non-zero. Interrupted: SIGINT, SIGTERM or SIGHUP. A role
+//   that is neither required nor finishes_run may end without stopping the run (a warning).
+// - Stopping: SIGTERM to every remaining role, SIGKILL to those still running stop_timeout_s later; a
+//   second signal while stopping sends SIGKILL at once.
+// - Exit status: 1 when the run failed, or when any role did not end cleanly (ended_cleanly()), else 0.
+#pragma once
+
+#include <sys/types.h>
+
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "output.h"
+#include "plan.h"
+#include "process.h"
+#include "run_state.h"
+
+namespace mrlc::launch {
+
+struct SupervisorOptions {
+  double stop_timeout_s = 2.0;
+  std::filesystem::path record_path;  ///< launch.yaml; empty: no record
+  LaunchInfo info;
+};
+
+class Supervisor {
+ public:
+  Supervisor(std::vector<RolePlan> plans, SupervisorOptions options, SignalChannel& signals, LineSink sink = print_line);
+  /// SIGKILLs and reaps any role still running (only after an exception).
+  ~Supervisor();
+  Supervisor(const Supervisor&) = delete;
+  Supervisor& operator=(const Supervisor&) = delete;
+
+  /// Runs to the end; returns the launcher's exit status (0 or 1).
+  int run();
+
+  const std::vector<RoleRun>& roles() const { return roles_; }
+  const RunState& state() const { return state_; }
+
+ private:
+  struct Pipes;
+
+  void start_role(std::size_t index);
+  void service_signals();
+  void on_signal(int signal);
+  void reap();
+  void on_end(std::size_t index, int wait_status);
+  void begin_stop();
+  /// SIGKILL to every role still running; why says what they did (empty: a second signal).
+  void kill_all(const std::string& why);
+  void read_pipe(std::size_t index, Stream stream, bool until_empty);
+  void close_pipes(std::size_t index);
+  bool any_running() const;
+  void finish();
+  void write_record();
+  std::string describe_role(const RoleRun& role) const;
+
+  std::vector<RoleRun> roles_;
+  std::vector<std::unique_ptr<Pipes>> pipes_;
+  SupervisorOptions options_;
+  SignalChannel& signals_;
+  LineSink sink_;
+  RunState state_;
+  bool stopping_ = false;
+  std::optional<SteadyTime> kill_deadline_;     ///< SIGKILL the roles still running at this time
+  std::optional<SteadyTime> give_up_deadline_;  ///< after SIGKILL: stop waiting at this time
+};
+
+}  // namespace mrlc::launch

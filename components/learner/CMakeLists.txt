@@ -1,0 +1,2 @@
+add_executable(mrlc_learner main.cc)
+target_link_libraries(mrlc_learner PRIVATE mrlc_dds mrlc_runio mrlc_warnings)

@@ -1,0 +1,285 @@
+// mrlc_learner: the learning law between trials, and the trial supervisor.
+//
+// Topics of robot r:
+//   reads   mrlc/robot<r>/joint_state      JointState          lockstep     x_hat_k(j), j = 0..N   <- plant
+//           mrlc/robot<r>/force            ForceMeasurement    lockstep     f_hat_k(j)             <- force_sensor
+//           mrlc/robot<r>/plant_state      PlantState          lockstep     x_k(j), f_k(j)         <- plant (summary only)
+//           mrlc/robot<r>/status/<role>    ComponentStatus     status       READY before trial 0   <- plant, servo, force_sensor, logger
+//   writes  mrlc/robot<r>/feedforward      FeedforwardProfile  feedforward  m_k (late joiners get it) -> servo, logger
+//           mrlc/robot<r>/trial_control    TrialControl        control      START(k), END(k), ABORT   -> plant, logger
+//           mrlc/robot<r>/trial_summary    TrialSummary        control      per-trial figures          -> logger
+// For each trial k: publish m_k, START(k); once every sample of the trial is in, compute w_hat (48) from
+// the measured signals, m_{k+1} by (11), the summary with p_bar; save {k + 1, m_{k+1}} to
+// <run-dir>/learner_state.csv (so a restarted learner resumes from the last completed trial); publish the
+// summary and END(k). The true plant state enters the summary's true-error and contact columns only,
+// never the learning.
+#include <spdlog/spdlog.h>
+
+#include <charconv>
+#include <condition_variable>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <sstream>
+
+#include "mrlc/component.h"
+#include "mrlc/dds/convert.h"
+#include "mrlc/dds/node.h"
+#include "mrlc/experiment.h"
+#include "mrlc/run_files.h"
+#include "mrlc/trial_assembly.h"
+
+namespace mrlc {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// {next trial, m_next} on disk, written atomically (temporary file, then rename).
+class LearnerState {
+ public:
+  explicit LearnerState(fs::path path) : path_(std::move(path)) {}
+
+  /// Reads a saved state; false if there is none. Throws on a malformed or mismatched file.
+  bool load(int steps, int& next_trial, FeedforwardProfile& m) const {
+    std::ifstream in(path_);
+    if (!in) return false;
+    std::string line;
+    if (!std::getline(in, line) || line.rfind("next_trial,", 0) != 0)
+      throw std::runtime_error(path_.string() + ":1: expected next_trial,<k>");
+    next_trial = std::stoi(line.substr(11));
+    std::getline(in, line);  // header m_1,m_2,m_3
+    m.clear();
+    while (std::getline(in, line)) {
+      Vec3 v;
+      const char* p = line.data();
+      const char* end = line.data() + line.size();
+      for (int i = 0; i < kJoints; ++i) {
+        const auto r = std::from_chars(p, end, v[i]);
+        if (r.ec != std::errc()) throw std::runtime_error(path_.string() + ": malformed row " + line);
+        p = r.ptr + (r.ptr < end ? 1 : 0);
+      }
+      m.push_back(v);
+    }
+    if (static_cast<int>(m.size()) != steps)
+      throw std::runtime_error(path_.string() + ": holds " + std::to_string(m.size()) + " steps, the task has " +
+                               std::to_string(steps));
+    return true;
+  }
+
+  void save(int next_trial, const FeedforwardProfile& m) const {
+    const fs::path temporary = path_.string() + ".tmp";
+    // Shortest round-trip form: the resumed profile is the saved one, bit for bit.
+    std::string text = "next_trial," + std::to_string(next_trial) + "\nm_1,m_2,m_3\n";
+    char buffer[32];
+    for (const Vec3& v : m) {
+      for (int i = 0; i < kJoints; ++i) {
+        const auto r = std::to_chars(buffer, buffer + sizeof buffer, v[i]);
+        text.append(buffer, r.ptr);
+        text += i + 1 < kJoints ? ',' : '\n';
+      }
+    }
+    write_text_file(temporary, text);
+    fs::rename(temporary, path_);
+  }
+
+ private:
+  fs::path path_;
+};
+
+class LearnerNode {
+ public:
+  LearnerNode(const Config& config, dds::Node& node)
+      : config_(config),
+        node_(node),
+        experiment_(config),
+        assembler_(config.task.steps, {TrialAssembler::Stream::kJointState, TrialAssembler::Stream::kForce,
+                                        TrialAssembler::Stream::kPlantState}),
+        state_(fs::path(node.options().run_dir) / "learner_state.csv"),
+        profile_writer_(node.writer<msg::FeedforwardProfilePubSubType>(dds::topics::kFeedforward)),
+        control_writer_(node.writer<msg::TrialControlPubSubType>(dds::topics::kTrialControl)),
+        summary_writer_(node.writer<msg::TrialSummaryPubSubType>(dds::topics::kTrialSummary)),
+        joint_state_reader_(node.reader<msg::JointStatePubSubType>(
+            dds::topics::kJointState,
+            [this](const msg::JointState& s, const auto&) {
+              add(s, [&] { return assembler_.add_joint_state(s.trial(), s.step(), dds::to_state(s)); });
+            })),
+        force_reader_(node.reader<msg::ForceMeasurementPubSubType>(
+            dds::topics::kForce,
+            [this](const msg::ForceMeasurement& s, const auto&) {
+              add(s, [&] { return assembler_.add_force(s.trial(), s.step(), dds::to_vec3(s.force())); });
+            })),
+        plant_state_reader_(node.reader<msg::PlantStatePubSubType>(
+            dds::topics::kPlantState, [this](const msg::PlantState& s, const auto&) {
+              add(s, [&] { return assembler_.add_plant_state(s.trial(), s.step(), dds::to_state(s), dds::to_vec3(s.f())); });
+            })) {
+    for (const char* role : {"plant", "servo", "force_sensor", "logger"}) {
+      status_readers_.push_back(node.participant().create_reader<msg::ComponentStatusPubSubType>(
+          dds::status_topic_name(node.robot_id(), role), std::string(dds::topics::kStatus.reader_profile),
+          [this](const msg::ComponentStatus& s, const auto&) {
+            std::lock_guard<std::mutex> lock(mutex_);
+            peer_state_[s.role().to_string()] = s.state();
+            wake_.notify_all();
+          }));
+    }
+  }
+
+  int run() {
+    std::vector<std::pair<const dds::Endpoint*, int>> needs = {
+        {&profile_writer_, 2}, {&control_writer_, 2}, {&summary_writer_, 1},
+        {&joint_state_reader_, 1}, {&force_reader_, 1}, {&plant_state_reader_, 1}};
+    for (const auto& reader : status_readers_) needs.push_back({&reader, 1});
+    if (!node_.wait_for_peers(needs)) return 0;
+    if (!wait_until_peers_ready()) return component::stop_requested() ? 0 : 1;
+
+    FeedforwardProfile m = experiment_.learning_law().initial_profile(), next;
+    int first = 0;
+    if (state_.load(config_.task.steps, first, m))
+      spdlog::info("resuming from {}: trial {} is next", state_path(), first);
+    node_.set_state(msg::COMPONENT_RUNNING);
+    for (int k = first; k < config_.experiment.trials; ++k) {
+      start_trial(k, m);
+      if (!wait_for_trial(k)) return component::stop_requested() ? 0 : 1;
+      TrialRecord& record = assembler_.record();
+      experiment_.compute_impedance_error(record);
+      const TrialSummary summary = experiment_.summarise(record);
+      experiment_.learning_law().update(record.measured, record.impedance_error, m, next);
+      state_.save(k + 1, next);
+      publish_summary(summary);
+      publish_control(k, msg::TRIAL_END, "");
+      m.swap(next);
+    }
+    // Let the logger and the plant acknowledge the last samples before the participant goes away.
+    summary_writer_.wait_for_acknowledgments(std::chrono::seconds(5));
+    control_writer_.wait_for_acknowledgments(std::chrono::seconds(5));
+    spdlog::info("{} trials done; {} samples rejected", config_.experiment.trials, node_.counters().rejected.load());
+    return 0;
+  }
+
+ private:
+  template <class Sample, class Add>
+  void add(const Sample& sample, Add&& add_to_assembler) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    node_.counters().received++;
+    if (sample.robot_id() != node_.robot_id() || add_to_assembler() != TrialAssembler::Verdict::kAccepted) {
+      if (node_.counters().rejected++ < 10)
+        spdlog::warn("sample rejected: trial {} step {} (assembling trial {})", sample.trial(), sample.step(),
+                     assembler_.trial());
+      return;
+    }
+    if (assembler_.complete()) wake_.notify_all();
+  }
+
+  bool wait_until_peers_ready() {
+    const auto deadline = std::chrono::steady_clock::now() +
+                          std::chrono::milliseconds(static_cast<long>(node_.options().peer_timeout_s * 1000));
+    std::unique_lock<std::mutex> lock(mutex_);
+    while (!component::stop_requested()) {
+      std::string waiting;
+      for (const char* role : {"plant", "servo", "force_sensor", "logger"}) {
+        const auto it = peer_state_.find(role);
+        if (it == peer_state_.end() || it->second != msg::COMPONENT_READY) waiting += std::string(" ") + role;
+      }
+      if (waiting.empty()) return true;
+      if (std::chrono::steady_clock::now() > deadline) {
+        spdlog::error("not ready after {} s:{}", node_.options().peer_timeout_s, waiting);
+        return false;
+      }
+      wake_.wait_for(lock, std::chrono::milliseconds(50));
+    }
+    return false;
+  }
+
+  void start_trial(int k, const FeedforwardProfile& m) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      assembler_.begin(k, experiment_.desired(), m);
+    }
+    dds::stamp(profile_, node_.robot_id(), static_cast<std::uint32_t>(k), 0);
+    dds::from_profile(m, profile_);
+    profile_writer_.write(profile_);
+    publish_control(k, msg::TRIAL_START, "");
+    node_.counters().trial = static_cast<std::uint32_t>(k);
+  }
+
+  /// Waits until the trial is complete. A trial that makes no progress for the stall timeout is aborted.
+  bool wait_for_trial(int k) {
+    constexpr auto kStall = std::chrono::seconds(30);
+    std::unique_lock<std::mutex> lock(mutex_);
+    auto last_progress = std::chrono::steady_clock::now();
+    std::uint64_t last_received = node_.counters().received;
+    while (!assembler_.complete()) {
+      if (component::stop_requested()) return false;
+      wake_.wait_for(lock, std::chrono::milliseconds(50));
+      if (node_.counters().received != last_received) {
+        last_received = node_.counters().received;
+        last_progress = std::chrono::steady_clock::now();
+      } else if (std::chrono::steady_clock::now() - last_progress > kStall) {
+        const std::string reason =
+            "no samples for 30 s; missing " +
+            std::to_string(assembler_.missing(TrialAssembler::Stream::kJointState)) + " joint states, " +
+            std::to_string(assembler_.missing(TrialAssembler::Stream::kForce)) + " forces, " +
+            std::to_string(assembler_.missing(TrialAssembler::Stream::kPlantState)) + " plant states";
+        spdlog::error("trial {} aborted: {}", k, reason);
+        lock.unlock();
+        publish_control(k, msg::TRIAL_ABORT, reason.substr(0, 64));
+        return false;
+      }
+    }
+    return true;
+  }
+
+  void publish_control(int k, msg::TrialCommand command, const std::string& reason) {
+    dds::stamp(control_, node_.robot_id(), static_cast<std::uint32_t>(k), 0);
+    control_.command(command);
+    control_.num_steps(static_cast<std::uint32_t>(config_.task.steps));
+    control_.reason(reason);
+    control_writer_.write(control_);
+  }
+
+  void publish_summary(const TrialSummary& summary) {
+    dds::stamp(summary_, node_.robot_id(), static_cast<std::uint32_t>(summary.trial),
+               static_cast<std::uint32_t>(config_.task.steps));
+    dds::from_summary(summary, summary_);
+    summary_.deadline_misses(0);
+    summary_writer_.write(summary_);
+  }
+
+  std::string state_path() const { return (fs::path(node_.options().run_dir) / "learner_state.csv").string(); }
+
+  const Config config_;
+  dds::Node& node_;
+  Experiment experiment_;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  TrialAssembler assembler_;
+  std::map<std::string, msg::ComponentState> peer_state_;
+  LearnerState state_;
+  msg::FeedforwardProfile profile_;
+  msg::TrialControl control_;
+  msg::TrialSummary summary_;
+  dds::Writer<msg::FeedforwardProfilePubSubType> profile_writer_;
+  dds::Writer<msg::TrialControlPubSubType> control_writer_;
+  dds::Writer<msg::TrialSummaryPubSubType> summary_writer_;
+  dds::Reader<msg::JointStatePubSubType> joint_state_reader_;
+  dds::Reader<msg::ForceMeasurementPubSubType> force_reader_;
+  dds::Reader<msg::PlantStatePubSubType> plant_state_reader_;
+  std::vector<dds::Reader<msg::ComponentStatusPubSubType>> status_readers_;
+};
+
+}  // namespace
+}  // namespace mrlc
+
+int main(int argc, char** argv) {
+  const auto options = mrlc::component::parse_command_line(
+      argc, argv, "learner", "MRLC learner: the learning law (11)/(51)-(52) between trials, and the trial supervisor.");
+  const mrlc::LoadedConfig loaded = mrlc::component::load_configuration(options);
+  try {
+    mrlc::dds::Node node(options);
+    mrlc::LearnerNode learner(loaded.config, node);
+    return learner.run();
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,131 @@
+// mrlc_plant: the simulated SCARA arm, its surface and its encoders. It owns simulated time.
+//
+// Topics of robot r (QoS profiles in config/dds_profiles.xml):
+//   writes  mrlc/robot<r>/joint_state   JointState   lockstep   encoder measurement x_hat(j)   -> servo, learner, logger
+//           mrlc/robot<r>/plant_state   PlantState   lockstep   true x(j), f(j)               -> force_sensor, learner, logger
+//   reads   mrlc/robot<r>/servo_command ServoCommand lockstep   u(j)                          <- servo
+//           mrlc/robot<r>/trial_control TrialControl control    START(k)                      <- learner
+// Lockstep: START(k) resets the arm to x^0 + sigma_k (7) with the surface of trial k and publishes step 0;
+// the command of step j advances the arm one period Delta and publishes step j + 1, until N. A command
+// for any other trial or step is rejected and counted, never applied.
+#include <spdlog/spdlog.h>
+
+#include <mutex>
+
+#include "mrlc/component.h"
+#include "mrlc/disturbance.h"
+#include "mrlc/dds/convert.h"
+#include "mrlc/dds/node.h"
+#include "mrlc/measurement.h"
+#include "mrlc/plant.h"
+#include "mrlc/reference_trajectory.h"
+
+namespace mrlc {
+namespace {
+
+class PlantNode {
+ public:
+  PlantNode(const Config& config, dds::Node& node)
+      : config_(config),
+        node_(node),
+        plant_(config.plant, config.surface, config.task.control_period_s()),
+        encoders_(config.measurement, config.task.control_period_s()),
+        fluctuation_(config.disturbance.fluctuation_bound),
+        x0_(ReferenceTrajectory(config.task).at(0.0).state()),
+        joint_state_writer_(node.writer<msg::JointStatePubSubType>(dds::topics::kJointState)),
+        plant_state_writer_(node.writer<msg::PlantStatePubSubType>(dds::topics::kPlantState)),
+        command_reader_(node.reader<msg::ServoCommandPubSubType>(
+            dds::topics::kServoCommand, [this](const msg::ServoCommand& c, const auto&) { on_command(c); })),
+        control_reader_(node.reader<msg::TrialControlPubSubType>(
+            dds::topics::kTrialControl, [this](const msg::TrialControl& c, const auto&) { on_control(c); })) {}
+
+  bool wait_for_peers() {
+    // joint_state: servo, learner, logger; plant_state: force sensor, learner, logger.
+    return node_.wait_for_peers(
+        {{&joint_state_writer_, 3}, {&plant_state_writer_, 3}, {&command_reader_, 1}, {&control_reader_, 1}});
+  }
+
+ private:
+  void on_control(const msg::TrialControl& control) {
+    if (control.robot_id() != node_.robot_id()) return reject("trial control for another robot");
+    if (control.command() != msg::TRIAL_START) return;
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (trial_ >= 0 && next_command_ < config_.task.steps)
+      spdlog::warn("trial {} abandoned at step {}: trial {} starts", trial_, next_command_, control.trial());
+    trial_ = static_cast<int>(control.trial());
+    const TrialConditions conditions = draw_trial_conditions(config_, x0_, trial_);
+    plant_.reset(conditions.initial_state, conditions.surface_height);
+    encoders_.reset();
+    fluctuation_.reset(config_.experiment.seed, trial_);
+    next_command_ = 0;
+    node_.counters().trial = control.trial();
+    spdlog::info("trial {}: reset (surface at {:.4f} m)", trial_, conditions.surface_height);
+    publish(0);
+  }
+
+  void on_command(const msg::ServoCommand& command) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    node_.counters().received++;
+    if (command.robot_id() != node_.robot_id() || static_cast<int>(command.trial()) != trial_ ||
+        static_cast<int>(command.step()) != next_command_ || next_command_ >= config_.task.steps)
+      return reject("command out of order");
+    plant_.step(dds::to_vec3(command.command()), fluctuation_.next());
+    publish(++next_command_);
+  }
+
+  /// Publishes the measured and the true state of step j. The servo waits on the first: it goes first.
+  void publish(int j) {
+    const auto step = static_cast<std::uint32_t>(j);
+    const auto trial = static_cast<std::uint32_t>(trial_);
+    dds::stamp(joint_state_, node_.robot_id(), trial, step);
+    dds::from_state(encoders_.measure(plant_.state()).state(), joint_state_);
+    joint_state_writer_.write(joint_state_);
+    dds::stamp(plant_state_, node_.robot_id(), trial, step);
+    dds::from_state(plant_.state(), plant_.contact_force(), j * plant_.dt(), plant_state_);
+    plant_state_writer_.write(plant_state_);
+    node_.counters().published += 2;
+    node_.counters().step = step;
+  }
+
+  void reject(const char* why) {
+    if (node_.counters().rejected++ < 10) spdlog::warn("sample rejected: {}", why);
+  }
+
+  const Config config_;
+  dds::Node& node_;
+  std::mutex mutex_;
+  Plant plant_;
+  JointSensor encoders_;
+  Fluctuation fluctuation_;
+  const Vec6 x0_;
+  int trial_ = -1;
+  int next_command_ = 0;
+  msg::JointState joint_state_;
+  msg::PlantState plant_state_;
+  dds::Writer<msg::JointStatePubSubType> joint_state_writer_;
+  dds::Writer<msg::PlantStatePubSubType> plant_state_writer_;
+  dds::Reader<msg::ServoCommandPubSubType> command_reader_;
+  dds::Reader<msg::TrialControlPubSubType> control_reader_;
+};
+
+}  // namespace
+}  // namespace mrlc
+
+int main(int argc, char** argv) {
+  const auto options = mrlc::component::parse_command_line(
+      argc, argv, "plant", "MRLC plant: the simulated SCARA arm with its surface and encoders (lockstep).");
+  const mrlc::LoadedConfig loaded = mrlc::component::load_configuration(options);
+  try {
+    mrlc::dds::Node node(options);
+    mrlc::PlantNode plant(loaded.config, node);
+    if (!plant.wait_for_peers()) return 0;
+    while (!mrlc::component::wait_for_stop(std::chrono::milliseconds(200))) {
+    }
+    spdlog::info("stopped: {} samples published, {} commands received, {} rejected",
+                 node.counters().published.load(), node.counters().received.load(), node.counters().rejected.load());
+    return 0;
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 1;
+  }
+}

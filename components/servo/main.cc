@@ -1,0 +1,123 @@
+// mrlc_servo: the servo law (44), PD plus the learned feedforward m_k of the current trial.
+//
+// Topics of robot r:
+//   reads   mrlc/robot<r>/joint_state   JointState          lockstep     x_hat(j)        <- plant
+//           mrlc/robot<r>/feedforward   FeedforwardProfile  feedforward  m_k, N x 3      <- learner (transient local)
+//   writes  mrlc/robot<r>/servo_command ServoCommand        lockstep     u(j), m_k(j)    -> plant, logger
+// The command is computed and written inside the joint-state callback: one DDS hop back to the plant.
+// A joint state of a trial whose profile has not arrived yet waits for it (the two topics are not ordered
+// with respect to each other).
+#include <spdlog/spdlog.h>
+
+#include <map>
+#include <mutex>
+#include <optional>
+
+#include "mrlc/component.h"
+#include "mrlc/dds/convert.h"
+#include "mrlc/dds/node.h"
+#include "mrlc/reference_trajectory.h"
+#include "mrlc/servo.h"
+
+namespace mrlc {
+namespace {
+
+class ServoNode {
+ public:
+  ServoNode(const Config& config, dds::Node& node)
+      : steps_(config.task.steps),
+        node_(node),
+        servo_(config.servo),
+        command_writer_(node.writer<msg::ServoCommandPubSubType>(dds::topics::kServoCommand)),
+        joint_state_reader_(node.reader<msg::JointStatePubSubType>(
+            dds::topics::kJointState, [this](const msg::JointState& s, const auto&) { on_joint_state(s); })),
+        profile_reader_(node.reader<msg::FeedforwardProfilePubSubType>(
+            dds::topics::kFeedforward, [this](const msg::FeedforwardProfile& p, const auto&) { on_profile(p); })) {
+    const ReferenceTrajectory trajectory(config.task);
+    for (int j = 0; j <= steps_; ++j) desired_.push_back(trajectory.at_step(j).state());
+    command_.robot_id(node.robot_id());
+  }
+
+  bool wait_for_peers() {
+    // servo_command: plant and logger.
+    return node_.wait_for_peers({{&command_writer_, 2}, {&joint_state_reader_, 1}, {&profile_reader_, 1}});
+  }
+
+ private:
+  void on_profile(const msg::FeedforwardProfile& profile) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (profile.robot_id() != node_.robot_id() || static_cast<int>(profile.m().size()) != steps_) {
+      reject("feedforward profile of another robot or of the wrong length");
+      return;
+    }
+    profile_trial_ = static_cast<int>(profile.trial());
+    dds::to_profile(profile, feedforward_);
+    if (pending_ && static_cast<int>(pending_->trial()) == profile_trial_) {
+      respond(*pending_);
+      pending_.reset();
+    }
+  }
+
+  void on_joint_state(const msg::JointState& state) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    node_.counters().received++;
+    if (state.robot_id() != node_.robot_id()) return reject("joint state of another robot");
+    if (static_cast<int>(state.step()) >= steps_) return;  // x_hat(N) closes the trial; no command for it
+    if (static_cast<int>(state.trial()) != profile_trial_) {
+      pending_ = state;  // its profile is on its way
+      return;
+    }
+    respond(state);
+  }
+
+  void respond(const msg::JointState& state) {
+    const auto j = static_cast<std::size_t>(state.step());
+    const Vec3 u = servo_.command(desired_[j], dds::to_state(state), feedforward_[j]);
+    dds::stamp(command_, node_.robot_id(), state.trial(), state.step());
+    dds::from_vec3(u, command_.command());
+    dds::from_vec3(feedforward_[j], command_.feedforward());
+    command_writer_.write(command_);
+    node_.counters().published++;
+    node_.counters().trial = state.trial();
+    node_.counters().step = state.step();
+  }
+
+  void reject(const char* why) {
+    if (node_.counters().rejected++ < 10) spdlog::warn("sample rejected: {}", why);
+  }
+
+  const int steps_;
+  dds::Node& node_;
+  ServoLaw servo_;
+  std::vector<Vec6> desired_;
+  std::mutex mutex_;
+  int profile_trial_ = -1;
+  FeedforwardProfile feedforward_;
+  std::optional<msg::JointState> pending_;
+  msg::ServoCommand command_;
+  dds::Writer<msg::ServoCommandPubSubType> command_writer_;
+  dds::Reader<msg::JointStatePubSubType> joint_state_reader_;
+  dds::Reader<msg::FeedforwardProfilePubSubType> profile_reader_;
+};
+
+}  // namespace
+}  // namespace mrlc
+
+int main(int argc, char** argv) {
+  const auto options =
+      mrlc::component::parse_command_line(argc, argv, "servo", "MRLC servo: PD law (44) plus the learned feedforward.");
+  const mrlc::LoadedConfig loaded = mrlc::component::load_configuration(options);
+  try {
+    mrlc::dds::Node node(options);
+    mrlc::ServoNode servo(loaded.config, node);
+    if (!servo.wait_for_peers()) return 0;
+    while (!mrlc::component::wait_for_stop(std::chrono::milliseconds(200))) {
+    }
+    spdlog::info("stopped: {} commands, {} joint states received, {} rejected", node.counters().published.load(),
+                 node.counters().received.load(), node.counters().rejected.load());
+    return 0;
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 1;
+  }
+}

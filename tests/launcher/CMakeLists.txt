@@ -1,0 +1,14 @@
+# mrlc_launch: the library (deployment file, command resolution, argv, output lines, launch.yaml, the
+# supervisor on shell one-liners) and the program itself with fake roles (fake/role.sh).
+add_executable(launcher_tests launcher_test.cc)
+target_link_libraries(launcher_tests PRIVATE mrlc_launcher yaml-cpp GTest::gtest_main mrlc_warnings)
+target_compile_definitions(launcher_tests PRIVATE MRLC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(launcher_tests PROPERTIES TIMEOUT 20)
+
+foreach(case output complete role_fails killed sigint ctrl_c launcher_killed sigint_twice ignore_term bad_deployment arguments resolution
+             out_refused fastdds_fails)
+  add_test(NAME launcher.cli.${case}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/launch_test.sh $<TARGET_FILE:mrlc_launch>
+                   ${CMAKE_CURRENT_SOURCE_DIR}/fake/role.sh ${case})
+  set_tests_properties(launcher.cli.${case} PROPERTIES TIMEOUT 30)
+endforeach()

@@ -1,0 +1,451 @@
+#!/usr/bin/env bash
+# Tests of mrlc_launch as a program, with fake roles (fake/role.sh): output, supervision, signals,
+# launch.yaml, refused deployments, the common arguments.
+#
+#   launch_test.sh <path of mrlc_launch> <path of fake/role.sh> <case>
+#
+# Every case runs in a fresh temporary directory, removed at the end with every fake role still alive.
+# A fake fastdds comes first on PATH: it records its arguments and never touches real shared memory.
+set -euo pipefail
+
+launch=$1
+fake=$2
+case_name=$3
+
+tmp=$(mktemp -d "${TMPDIR:-/tmp}/mrlc-launch-test.XXXXXX")
+launcher_pid=
+cleanup() {
+  if [ -n "$launcher_pid" ] && kill -0 "$launcher_pid" 2>/dev/null; then kill -KILL "$launcher_pid" 2>/dev/null || true; fi
+  local f pid
+  for f in "$tmp"/*.pid; do
+    [ -f "$f" ] || continue
+    pid=$(cat "$f")
+    # Only a process that is still one of our fake roles.
+    if grep -qs "role" "/proc/$pid/cmdline"; then kill -KILL "$pid" 2>/dev/null || true; fi
+  done
+  rm -rf "$tmp"
+}
+trap cleanup EXIT
+
+export FAKE_DIR=$tmp
+mkdir "$tmp/bin"
+cat >"$tmp/bin/fastdds" <<'EOF'
+#!/usr/bin/env bash
+echo "$*" >>"$FAKE_DIR/fastdds.calls"
+exit "${FAKE_FASTDDS_STATUS:-0}"
+EOF
+chmod +x "$tmp/bin/fastdds"
+export PATH="$tmp/bin:$PATH"
+cd "$tmp"
+
+fail() {
+  echo "FAIL [$case_name]: $*" >&2
+  for f in out err run/launch.yaml; do
+    [ -f "$tmp/$f" ] && { echo "--- $f" >&2; cat "$tmp/$f" >&2; }
+  done
+  exit 1
+}
+now() { date +%s.%N; }
+elapsed_since() { awk -v a="$1" -v b="$(now)" 'BEGIN { printf "%.2f", b - a }'; }
+less_than() { awk -v a="$1" -v b="$2" 'BEGIN { exit !(a < b) }'; }
+
+# Runs the launcher in the foreground (15 s watchdog): status, out, err.
+run() {
+  set +e
+  timeout -k 2 15 "$launch" "$@" >"$tmp/out" 2>"$tmp/err"
+  status=$?
+  set -e
+}
+# Starts the launcher in the background: launcher_pid, out, err.
+start() {
+  "$launch" "$@" >"$tmp/out" 2>"$tmp/err" &
+  launcher_pid=$!
+}
+# Waits (at most 10 s) for the background launcher to exit: status.
+wait_launcher() {
+  local n
+  for ((n = 0; n < 200; n++)); do
+    kill -0 "$launcher_pid" 2>/dev/null || break
+    sleep 0.05
+  done
+  kill -0 "$launcher_pid" 2>/dev/null && fail "the launcher is still running after 10 s"
+  set +e
+  wait "$launcher_pid"
+  status=$?
+  set -e
+  launcher_pid=
+}
+# Waits (at most 5 s) for the pid files of the given roles.
+wait_pids() {
+  local role n
+  for role in "$@"; do
+    for ((n = 0; n < 100; n++)); do
+      [ -s "$tmp/$role.pid" ] && break
+      sleep 0.05
+    done
+    [ -s "$tmp/$role.pid" ] || fail "role $role did not start"
+  done
+}
+alive() { kill -0 "$(cat "$tmp/$1.pid")" 2>/dev/null; }
+expect_status() { [ "$status" -eq "$1" ] || fail "exit status $status, expected $1"; }
+expect_in() { grep -qF -- "$2" "$tmp/$1" || fail "$1 lacks: $2"; }
+expect_not_in() { ! grep -qF -- "$2" "$tmp/$1" || fail "$1 has: $2"; }
+expect_line() { grep -qxF -- "$2" "$tmp/$1" || fail "$1 lacks the line: $2"; }
+# The value of a top-level key of launch.yaml, or of a key of one role's section (outer quotes removed).
+unquote() { sed 's/^"\(.*\)"$/\1/'; }
+record() { awk -v key="$1" '$0 ~ "^" key ":" { sub("^" key ": *", ""); print; exit }' "$tmp/run/launch.yaml" | unquote; }
+role_record() {
+  awk -v role="$1" -v key="$2" '
+    /^  [a-z_]+:$/ { in_role = ($0 == "  " role ":") }
+    in_role && $0 ~ "^    " key ":" { sub("^    " key ": *", ""); print; exit }' "$tmp/run/launch.yaml" | unquote
+}
+expect_record() { local v; v=$(record "$1"); [[ "$v" == $2 ]] || fail "launch.yaml $1 is '$v', expected '$2'"; }
+expect_role_record() {
+  local v; v=$(role_record "$1" "$2"); [[ "$v" == $3 ]] || fail "launch.yaml roles.$1.$2 is '$v', expected '$3'"
+}
+# Writes run.yaml: one role a line, "name: {...}" with FAKE standing for the fake role's path.
+deployment() {
+  { echo "roles:"; sed "s|FAKE|$fake|g; s|^|  |"; } >"$tmp/${1:-run.yaml}"
+}
+sleeper='+trap-term, "+sleep:30"'
+
+case "$case_name" in
+  output)
+    deployment <<EOF
+logger: {command: FAKE, args: ["+out:hello", "+out:|table| trial 0 | 1.5e-3", "+err:a warning", "+err:|table| not a table", "+partial:no newline"], finishes_run: true}
+servo: {command: FAKE, args: [$sleeper]}
+EOF
+    run --deployment run.yaml --out run
+    expect_status 0
+    expect_line out "[logger] hello"
+    expect_line out "trial 0 | 1.5e-3"
+    expect_line out "[logger] no newline"
+    expect_not_in out "|table| trial"
+    expect_not_in out "a warning"
+    expect_line err "[logger] a warning"
+    expect_line err "[logger] |table| not a table"
+    expect_not_in err "[logger] hello"
+    expect_not_in err "trial 0"
+    ;;
+
+  complete)
+    deployment <<EOF
+logger: {command: FAKE, args: ["+out:logging", "+sleep:0.3"], finishes_run: true}
+learner: {command: FAKE, args: ["+sleep:0.6"], finishes_run: true}
+servo: {command: FAKE, args: [$sleeper]}
+plant: {command: FAKE, args: [$sleeper]}
+EOF
+    t0=$(now)
+    run --deployment run.yaml --out run
+    t=$(elapsed_since "$t0")
+    expect_status 0
+    less_than "$t" 3 || fail "took $t s"
+    expect_record outcome complete
+    expect_record exit_status 0
+    expect_record reason "every finishes_run role exited 0: logger, learner"
+    for role in logger learner; do expect_role_record $role stopped_by self; expect_role_record $role exit_status 0; done
+    for role in servo plant; do
+      expect_role_record $role stopped_by launcher
+      expect_role_record $role exit_status 0
+      [ -f "$tmp/$role.term" ] || fail "role $role got no SIGTERM"
+      alive $role && fail "role $role still running"
+    done
+    [ -f "$tmp/logger.term" ] && fail "the logger got a SIGTERM after it had exited"
+    expect_line fastdds.calls "shm clean"
+    expect_in err "run complete"
+    ;;
+
+  role_fails)
+    deployment <<EOF
+logger: {command: FAKE, args: [$sleeper], finishes_run: true}
+servo: {command: FAKE, args: ["+sleep:0.5", "+exit:3"]}
+plant: {command: FAKE, args: [$sleeper]}
+EOF
+    t0=$(now)
+    run --deployment run.yaml --out run
+    t=$(elapsed_since "$t0")
+    expect_status 1
+    less_than "$t" 3 || fail "took $t s"
+    servo_pid=$(cat servo.pid)
+    expect_in err "[launch] [error] role servo (pid $servo_pid, $fake) died: exit status 3 at 20"
+    expect_in err "s after start; stopping the run"
+    expect_record outcome failed
+    expect_record reason 'role servo died: exit status 3 at 20*'
+    expect_role_record servo exit_status 3
+    expect_role_record servo status "exit status 3"
+    expect_role_record servo stopped_by self
+    expect_role_record servo pid "$servo_pid"
+    expect_role_record servo ended '20*Z'
+    for role in logger plant; do
+      [ -f "$tmp/$role.term" ] || fail "role $role got no SIGTERM"
+      expect_role_record $role stopped_by launcher
+      alive $role && fail "role $role still running"
+    done
+    ;;
+
+  killed)
+    deployment <<EOF
+logger: {command: FAKE, args: [$sleeper], finishes_run: true}
+servo: {command: FAKE, args: ["+sleep:30"]}
+EOF
+    start --deployment run.yaml --out run
+    wait_pids logger servo
+    sleep 0.2
+    kill -KILL "$(cat servo.pid)"
+    wait_launcher
+    expect_status 1
+    expect_in err "role servo (pid $(cat servo.pid), $fake) died: killed by signal 9"
+    expect_record outcome failed
+    expect_record reason 'role servo died: killed by signal 9 (SIGKILL) at *'
+    expect_role_record servo signal 9
+    expect_role_record servo exit_status "~"
+    expect_role_record servo stopped_by self
+    expect_role_record logger stopped_by launcher
+    ;;
+
+  sigint)
+    deployment <<EOF
+logger: {command: FAKE, args: [$sleeper], finishes_run: true}
+learner: {command: FAKE, args: [$sleeper], finishes_run: true}
+servo: {command: FAKE, args: [$sleeper]}
+plant: {command: FAKE, args: [$sleeper]}
+EOF
+    # Started in the background of a script, so with SIGINT ignored: the launcher must handle it anyway.
+    start --deployment run.yaml --out run
+    wait_pids logger learner servo plant
+    sleep 0.2
+    expect_record outcome running
+    t0=$(now)
+    kill -INT "$launcher_pid"
+    wait_launcher
+    t=$(elapsed_since "$t0")
+    expect_status 0
+    less_than "$t" 3 || fail "took $t s to stop after SIGINT"
+    for role in logger learner servo plant; do
+      alive $role && fail "role $role still running"
+      [ -f "$tmp/$role.term" ] || fail "role $role got no SIGTERM"
+      expect_role_record $role stopped_by launcher
+    done
+    expect_record outcome interrupted
+    expect_record reason 'received SIGINT at *'
+    expect_record exit_status 0
+    expect_in err "received SIGINT"
+    ;;
+
+  ctrl_c)
+    # A terminal's Ctrl-C: SIGINT to the whole process group, launcher and roles at once. The roles that die
+    # of it end cleanly; the launcher must see its SIGINT before their deaths (no "failed" run).
+    deployment <<EOF
+logger: {command: FAKE, args: ["+sleep:30"], finishes_run: true}
+servo: {command: FAKE, args: ["+sleep:30"]}
+plant: {command: FAKE, args: [$sleeper]}
+EOF
+    # setsid: a process group of its own (in a script's background it is no group leader, so no fork).
+    setsid "$launch" --deployment run.yaml --out run >"$tmp/out" 2>"$tmp/err" &
+    launcher_pid=$!
+    wait_pids logger servo plant
+    sleep 0.2
+    [ "$(ps -o pgid= -p "$launcher_pid" | tr -d ' ')" = "$launcher_pid" ] || fail "the launcher is not a group leader"
+    kill -INT -- "-$launcher_pid"
+    wait_launcher
+    expect_status 0
+    for role in logger servo plant; do
+      alive $role && fail "role $role still running"
+      expect_role_record $role stopped_by launcher
+    done
+    for role in logger servo; do  # SIGINT, or our SIGTERM if it came first: either is a clean end
+      sig=$(role_record $role signal)
+      [ "$sig" = 2 ] || [ "$sig" = 15 ] || fail "role $role: signal '$sig', expected 2 or 15"
+    done
+    expect_record outcome interrupted
+    expect_record exit_status 0
+    ;;
+
+  launcher_killed)
+    # SIGKILL to the launcher: every role gets SIGTERM from the kernel (PR_SET_PDEATHSIG).
+    deployment <<EOF
+logger: {command: FAKE, args: [$sleeper], finishes_run: true}
+servo: {command: FAKE, args: [$sleeper]}
+EOF
+    start --deployment run.yaml --out run
+    wait_pids logger servo
+    sleep 0.2
+    kill -KILL "$launcher_pid"
+    wait_launcher
+    for role in logger servo; do
+      for ((n = 0; n < 40; n++)); do alive $role || break; sleep 0.05; done
+      alive $role && fail "role $role outlived the launcher"
+      [ -f "$tmp/$role.term" ] || fail "role $role got no SIGTERM when the launcher died"
+    done
+    ;;
+
+  sigint_twice)
+    deployment <<EOF
+logger: {command: FAKE, args: [+ignore-term, "+sleep:30"], finishes_run: true}
+EOF
+    start --deployment run.yaml --out run --stop-timeout-s 8
+    wait_pids logger
+    sleep 0.2
+    kill -INT "$launcher_pid"
+    sleep 0.5
+    alive logger || fail "the logger stopped on SIGTERM although it ignores it"
+    t0=$(now)
+    kill -INT "$launcher_pid"
+    wait_launcher
+    t=$(elapsed_since "$t0")
+    less_than "$t" 2 || fail "took $t s after the second SIGINT"
+    expect_status 1
+    alive logger && fail "the logger is still running"
+    expect_record outcome interrupted
+    expect_role_record logger signal 9
+    expect_in err "killing every role now"
+    ;;
+
+  ignore_term)
+    deployment <<EOF
+logger: {command: FAKE, args: ["+sleep:0.3"], finishes_run: true}
+stubborn: {command: FAKE, args: [+ignore-term, "+sleep:30"]}
+EOF
+    t0=$(now)
+    run --deployment run.yaml --out run --stop-timeout-s 1
+    t=$(elapsed_since "$t0")
+    expect_status 1
+    less_than 1.2 "$t" || fail "SIGKILL came after $t s, before the stop timeout"
+    less_than "$t" 4 || fail "took $t s"
+    expect_in err "role stubborn (pid $(cat stubborn.pid)) was still running 1 s after SIGTERM: sending SIGKILL"
+    expect_record outcome complete
+    expect_record exit_status 1
+    expect_role_record stubborn signal 9
+    expect_role_record stubborn stopped_by launcher
+    alive stubborn && fail "the stubborn role is still running"
+    grep -qF "role stubborn was still running 1 s after SIGTERM and was killed with SIGKILL" run/launch.yaml ||
+      fail "launch.yaml does not list the SIGKILL among the problems"
+    ;;
+
+  bad_deployment)
+    check_refused() {  # file, expected message
+      rm -rf run
+      run --deployment "$1" --out run
+      expect_status 2
+      expect_in err "$2"
+      [ -e run ] && fail "$1: the run directory was created"
+      [ -e logger.pid ] && fail "$1: a role was started"
+      return 0
+    }
+    good="logger: {command: FAKE, args: [+argv], finishes_run: true}"
+    printf '%s\n' "$good" "servo: {command: FAKE, colour: red}" | deployment unknown.yaml
+    check_refused unknown.yaml "unknown.yaml: roles.servo.colour: unknown key"
+    printf '%s\n' "$good" "servo: {args: [a]}" | deployment missing.yaml
+    check_refused missing.yaml "missing.yaml: roles.servo.command: missing key"
+    printf '%s\n' "$good" "servo: {command: FAKE, args: a}" | deployment type.yaml
+    check_refused type.yaml "type.yaml: roles.servo.args: expected a sequence of strings"
+    printf '%s\n' "$good" "servo: {command: FAKE, finishes_run: 1}" | deployment bool.yaml
+    check_refused bool.yaml "bool.yaml: roles.servo.finishes_run: expected true or false"
+    printf '%s\n' "$good" "servo: {command: FAKE, host: pc2}" | deployment host.yaml
+    check_refused host.yaml "host.yaml: roles.servo.host: role servo: host 'pc2': only local hosts are supported so far"
+    printf '%s\n' "$good" "servo: {command: mrlc_no_such_role}" | deployment notfound.yaml
+    check_refused notfound.yaml "notfound.yaml: roles.servo.command: role servo: command 'mrlc_no_such_role' not found"
+    printf '%s\n' "$good" "servo: {command: ./no_such_file}" | deployment notfound2.yaml
+    check_refused notfound2.yaml "roles.servo.command: role servo: command './no_such_file' not found"
+    printf 'roles:\n  servo: {command: a\n' >syntax.yaml
+    check_refused syntax.yaml "syntax.yaml:"
+    check_refused absent.yaml "absent.yaml: deployment file not found"
+    run --deployment unknown.yaml --trials 0
+    expect_status 2
+    run --no-such-option
+    expect_status 2
+    run --help
+    expect_status 0
+    expect_in out "|table| "
+    expect_in out "--stop-timeout-s"
+    ;;
+
+  arguments)
+    deployment <<EOF
+logger: {command: FAKE, args: [+argv, "two words"], finishes_run: true}
+EOF
+    echo "a: 1" >a.yaml
+    echo "b: 2" >b.yaml
+    run --deployment run.yaml --config a.yaml --config b.yaml --set x=1 --set 'y=[1, 2]' --trials 4 --domain 7 \
+      --robot-id 3 --log-level debug --out run
+    expect_status 0
+    printf '%s\n' +argv "two words" --config a.yaml --config b.yaml --set x=1 --set "y=[1, 2]" \
+      --set experiment.trials=4 --domain 7 --robot-id 3 --run-dir run --log-level debug --role logger >expected.argv
+    diff expected.argv logger.argv >&2 || fail "the role's arguments differ from the expected ones (above)"
+    expect_role_record logger command "$fake"
+    expect_record command_line "[$launch, --deployment, run.yaml, --config, a.yaml, --config, b.yaml, --set, x=1, --set, *"
+    # The defaults, from another directory: runs/<UTC timestamp> relative to the cwd.
+    mkdir elsewhere
+    (cd elsewhere && timeout 15 "$launch" --deployment ../run.yaml >/dev/null 2>&1) || fail "the default run failed"
+    dir=$(awk 'prev == "--run-dir" { print } { prev = $0 }' logger.argv)
+    [[ "$dir" =~ ^runs/[0-9]{8}T[0-9]{6}Z$ ]] || fail "default run directory '$dir'"
+    [ -f "elsewhere/$dir/launch.yaml" ] || fail "no elsewhere/$dir/launch.yaml"
+    tail -n 10 logger.argv | tr '\n' ' ' >tail.argv
+    [ "$(cat tail.argv)" = "--domain 0 --robot-id 0 --run-dir $dir --log-level info --role logger " ] ||
+      fail "default arguments: $(cat tail.argv)"
+    # Bad values are refused before anything starts.
+    run --deployment run.yaml --config missing.yaml --out run2
+    expect_status 2
+    expect_in err "--config missing.yaml: configuration file not found"
+    run --deployment run.yaml --set novalue --out run2
+    expect_status 2
+    [ -e run2 ] && fail "run2 was created"
+    ;;
+
+  resolution)
+    # Relative to the deployment file's directory, and a bare name on PATH.
+    mkdir -p dep tools
+    cp "$fake" tools/fake_role.sh
+    cp "$fake" bin/mrlc_fake_role
+    cat >dep/d.yaml <<EOF
+roles:
+  logger: {command: ../tools/fake_role.sh, args: [+argv], finishes_run: true}
+  learner: {command: mrlc_fake_role, args: [+argv], finishes_run: true}
+EOF
+    run --deployment dep/d.yaml --out run
+    expect_status 0
+    expect_role_record logger command "$tmp/tools/fake_role.sh"
+    expect_role_record learner command "$tmp/bin/mrlc_fake_role"
+    [ "$(head -n 1 logger.argv)" = "+argv" ] || fail "the logger did not run"
+    [ "$(head -n 1 learner.argv)" = "+argv" ] || fail "the learner did not run"
+    ;;
+
+  out_refused)
+    deployment <<EOF
+logger: {command: FAKE, args: [+argv], finishes_run: true}
+EOF
+    for file in summary.csv steps.csv; do
+      rm -rf run
+      mkdir run
+      touch "run/$file"
+      run --deployment run.yaml --out run
+      expect_status 2
+      expect_in err "already holds a run"
+      [ -e logger.pid ] && fail "a role was started"
+      [ -e run/launch.yaml ] && fail "launch.yaml was written into a refused directory"
+    done
+    # A directory without a run is accepted.
+    rm -rf run
+    mkdir run
+    touch run/notes.txt
+    run --deployment run.yaml --out run
+    expect_status 0
+    ;;
+
+  fastdds_fails)
+    deployment <<EOF
+logger: {command: FAKE, args: ["+out:ran"], finishes_run: true}
+EOF
+    export FAKE_FASTDDS_STATUS=1
+    run --deployment run.yaml --out run
+    expect_status 0
+    expect_line fastdds.calls "shm clean"
+    expect_in err "shm clean failed: exit status 1"
+    expect_line out "[logger] ran"
+    ;;
+
+  *)
+    echo "launch_test.sh: unknown case '$case_name'" >&2
+    exit 2 ;;
+esac
+echo "ok [$case_name]"

@@ -1,0 +1,550 @@
+// Unit tests of mrlc_launcher: the deployment file, command resolution, the roles' argv, the output lines,
+// launch.yaml, and the supervisor on small shell commands.
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "deployment.h"
+#include "output.h"
+#include "plan.h"
+#include "process.h"
+#include "record.h"
+#include "supervisor.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace mrlc::launch;
+
+/// A fresh directory, removed with everything in it at the end of the test.
+class TempDir {
+ public:
+  TempDir() {
+    std::string pattern = (fs::temp_directory_path() / "mrlc-launcher-test.XXXXXX").string();
+    if (mkdtemp(pattern.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
+    path_ = pattern;
+  }
+  ~TempDir() {
+    std::error_code error;
+    fs::remove_all(path_, error);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const fs::path& path() const { return path_; }
+
+  fs::path write(const std::string& name, const std::string& text, bool executable = false) const {
+    const fs::path file = path_ / name;
+    fs::create_directories(file.parent_path());
+    std::ofstream(file) << text;
+    if (executable) fs::permissions(file, fs::perms::owner_all, fs::perm_options::replace);
+    return file;
+  }
+
+ private:
+  fs::path path_;
+};
+
+Deployment parse(const std::string& text) { return parse_deployment(text, "test.yaml", "/deploy"); }
+
+/// The what() of the DeploymentError that parsing text throws, or "" if it does not throw.
+std::string parse_error(const std::string& text) {
+  try {
+    parse(text);
+  } catch (const DeploymentError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// The deployment file.
+
+TEST(LaunchDeployment, TheDefaultDeploymentHasTheFiveRolesInOrder) {
+  const Deployment deployment = load_deployment(std::string(MRLC_SOURCE_DIR) + "/deploy/local.yaml");
+  ASSERT_EQ(deployment.roles.size(), 5u);
+  const std::vector<std::string> names = {"logger", "learner", "force_sensor", "servo", "plant"};
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    const RoleSpec& role = deployment.roles[i];
+    EXPECT_EQ(role.name, names[i]);
+    EXPECT_EQ(role.command, "mrlc_" + names[i]);
+    EXPECT_TRUE(role.args.empty());
+    EXPECT_EQ(role.host, "local");
+    EXPECT_TRUE(role.required);
+    EXPECT_EQ(role.finishes_run, i < 2) << role.name;
+  }
+  EXPECT_EQ(deployment.directory, fs::path(MRLC_SOURCE_DIR) / "deploy");
+}
+
+TEST(LaunchDeployment, OptionalKeysTakeTheirDefaultsAndOrderIsKept) {
+  const Deployment deployment = parse(
+      "roles:\n"
+      "  zeta: {command: a}\n"
+      "  alpha: {command: b, args: [x, '--y', 3], host: local, finishes_run: true, required: false}\n"
+      "  extra_role: {command: c}\n");
+  ASSERT_EQ(deployment.roles.size(), 3u);
+  EXPECT_EQ(deployment.roles[0].name, "zeta");
+  EXPECT_EQ(deployment.roles[1].name, "alpha");
+  EXPECT_EQ(deployment.roles[2].name, "extra_role");
+  const RoleSpec& zeta = deployment.roles[0];
+  EXPECT_TRUE(zeta.args.empty());
+  EXPECT_EQ(zeta.host, "local");
+  EXPECT_FALSE(zeta.finishes_run);
+  EXPECT_TRUE(zeta.required);
+  const RoleSpec& alpha = deployment.roles[1];
+  EXPECT_EQ(alpha.args, (std::vector<std::string>{"x", "--y", "3"}));
+  EXPECT_TRUE(alpha.finishes_run);
+  EXPECT_FALSE(alpha.required);
+  EXPECT_EQ(deployment.file, "test.yaml");
+}
+
+TEST(LaunchDeployment, RefusesUnknownKeysWithTheirKeyPath) {
+  EXPECT_EQ(parse_error("roles:\n  servo: {command: a, colour: red}\n"),
+            "test.yaml: roles.servo.colour: unknown key; the keys here are command, args, host, finishes_run, required");
+  EXPECT_EQ(parse_error("roles:\n  servo: {comand: a}\n"), "test.yaml: roles.servo.comand: unknown key; did you mean command?");
+  EXPECT_EQ(parse_error("roles:\n  servo: {command: a}\nhosts: []\n"), "test.yaml: hosts: unknown key; the keys here are roles");
+}
+
+TEST(LaunchDeployment, RefusesMissingKeys) {
+  EXPECT_EQ(parse_error("roles:\n  servo: {args: [a]}\n"), "test.yaml: roles.servo.command: missing key");
+  EXPECT_EQ(parse_error("roles:\n  servo: {}\n"), "test.yaml: roles.servo.command: missing key");
+  EXPECT_EQ(parse_error("{}\n"), "test.yaml: roles: missing key");
+  EXPECT_EQ(parse_error(""), "test.yaml: roles: missing key (the file is empty)");
+  EXPECT_EQ(parse_error("roles: {}\n"), "test.yaml: roles: expected at least one role");
+}
+
+TEST(LaunchDeployment, RefusesWrongTypes) {
+  EXPECT_EQ(parse_error("roles:\n  servo: {command: a, args: b}\n"),
+            "test.yaml: roles.servo.args: expected a sequence of strings, got 'b'");
+  EXPECT_EQ(parse_error("roles:\n  servo: {command: a, args: [b, [c]]}\n"),
+            "test.yaml: roles.servo.args[1]: expected a string, got a sequence");
+  EXPECT_EQ(parse_error("roles:\n  servo: {command: [a]}\n"), "test.yaml: roles.servo.command: expected a string, got a sequence");
+  EXPECT_EQ(parse_error("roles:\n  servo: {command: }\n"), "test.yaml: roles.servo.command: expected a string, got null");
+  EXPECT_EQ(parse_error("roles:\n  servo: {command: a, finishes_run: yes}\n"),
+            "test.yaml: roles.servo.finishes_run: expected true or false, got 'yes'");
+  EXPECT_EQ(parse_error("roles:\n  servo: {command: a, required: 'true'}\n"),
+            "test.yaml: roles.servo.required: expected true or false, got 'true'");
+  EXPECT_EQ(parse_error("roles:\n  servo: mrlc_servo\n"), "test.yaml: roles.servo: expected a map with the key command, got 'mrlc_servo'");
+  EXPECT_EQ(parse_error("roles: [servo]\n"),
+            "test.yaml: roles: expected a map of roles (name: {command: ...}), got a sequence");
+  EXPECT_EQ(parse_error("- roles\n"), "test.yaml: the top level must be a map with the key roles, got a sequence");
+}
+
+TEST(LaunchDeployment, RefusesBadRoleNamesAndDuplicates) {
+  EXPECT_EQ(parse_error("roles:\n  Servo: {command: a}\n"), "test.yaml: roles.Servo: a role name is made of the letters a-z and '_'");
+  EXPECT_EQ(parse_error("roles:\n  servo2: {command: a}\n"), "test.yaml: roles.servo2: a role name is made of the letters a-z and '_'");
+  EXPECT_EQ(parse_error("roles:\n  servo: {command: a}\n  servo: {command: b}\n"), "test.yaml: roles.servo: duplicate role");
+  EXPECT_EQ(parse_error("roles:\n  servo: {command: a, command: b}\n"), "test.yaml: roles.servo.command: duplicate key");
+}
+
+TEST(LaunchDeployment, ReportsSyntaxErrorsWithTheLine) {
+  const std::string error = parse_error("roles:\n  servo: {command: a\n");
+  EXPECT_EQ(error.rfind("test.yaml:", 0), 0u) << error;
+  EXPECT_NE(error.find("YAML syntax error"), std::string::npos) << error;
+}
+
+TEST(LaunchDeployment, AMissingFileIsRefused) {
+  TempDir dir;
+  try {
+    load_deployment((dir.path() / "none.yaml").string());
+    FAIL() << "no error";
+  } catch (const DeploymentError& e) {
+    EXPECT_EQ(e.reason(), "deployment file not found");
+  }
+}
+
+TEST(LaunchDeployment, OnlyLocalHostsAreAccepted) {
+  const Deployment deployment = parse("roles:\n  servo: {command: a, host: pc2}\n");
+  try {
+    check_host(deployment, deployment.roles[0]);
+    FAIL() << "no error";
+  } catch (const DeploymentError& e) {
+    EXPECT_EQ(std::string(e.what()), "test.yaml: roles.servo.host: role servo: host 'pc2': only local hosts are supported so far");
+  }
+  const Deployment local = parse("roles:\n  servo: {command: a, host: local}\n");
+  EXPECT_NO_THROW(check_host(local, local.roles[0]));
+  EXPECT_TRUE(host_prefix("local").empty());
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Command resolution.
+
+class LaunchResolve : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    self = dir.path() / "self";
+    on_path = dir.path() / "on_path";
+    fs::create_directories(self);
+    fs::create_directories(on_path);
+    dir.write("self/both", "#!/bin/sh\n", true);
+    dir.write("on_path/both", "#!/bin/sh\n", true);
+    dir.write("on_path/only_on_path", "#!/bin/sh\n", true);
+    dir.write("on_path/not_executable", "#!/bin/sh\n", false);
+    dir.write("deploy/tools/relative", "#!/bin/sh\n", true);
+    deployment = parse_deployment("roles:\n  x: {command: a}\n", "d.yaml", dir.path() / "deploy");
+    search.self_directory = self;
+    search.path_variable = (dir.path() / "missing").string() + ":" + on_path.string();
+  }
+  fs::path resolve(const std::string& command) {
+    RoleSpec role;
+    role.name = "servo";
+    role.command = command;
+    return resolve_command(deployment, role, search);
+  }
+  std::string resolve_error(const std::string& command) {
+    try {
+      resolve(command);
+    } catch (const DeploymentError& e) {
+      EXPECT_EQ(e.key_path(), "roles.servo.command");
+      return e.reason();
+    }
+    return "";
+  }
+  TempDir dir;
+  fs::path self, on_path;
+  Deployment deployment;
+  SearchPaths search;
+};
+
+TEST_F(LaunchResolve, ABareNameIsLookedForBesideTheLauncherFirstThenOnPath) {
+  EXPECT_EQ(resolve("both"), self / "both");
+  EXPECT_EQ(resolve("only_on_path"), on_path / "only_on_path");
+}
+
+TEST_F(LaunchResolve, ARelativePathIsRelativeToTheDeploymentFile) {
+  EXPECT_EQ(resolve("tools/relative"), dir.path() / "deploy/tools/relative");
+  EXPECT_EQ(resolve("../on_path/both"), on_path / "both");
+}
+
+TEST_F(LaunchResolve, AnAbsolutePathIsTakenAsIs) { EXPECT_EQ(resolve((on_path / "both").string()), on_path / "both"); }
+
+TEST_F(LaunchResolve, MissingOrNonExecutableCommandsNameTheRoleAndTheCommand) {
+  const std::string missing = resolve_error("mrlc_nothing");
+  EXPECT_EQ(missing.rfind("role servo: command 'mrlc_nothing' not found", 0), 0u) << missing;
+  EXPECT_EQ(resolve_error("not_executable").rfind("role servo: command 'not_executable' not found", 0), 0u);
+  EXPECT_EQ(resolve_error("tools/none").rfind("role servo: command 'tools/none' not found", 0), 0u);
+  const std::string not_executable = resolve_error((on_path / "not_executable").string());
+  EXPECT_NE(not_executable.find("is not an executable file"), std::string::npos) << not_executable;
+  EXPECT_NE(resolve_error("./tools").find("is not an executable file"), std::string::npos);  // a directory
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// The roles' argv.
+
+TEST(LaunchPlan, CommonArgumentsComeInTheDocumentedOrder) {
+  CommonArguments common;
+  common.configs = {"a.yaml", "b.yaml"};
+  common.overrides = {"x=1", "y=[1, 2]"};
+  common.trials = 4;
+  common.domain = 7;
+  common.robot_id = 3;
+  common.run_directory = "runs/r";
+  common.log_level = "debug";
+  EXPECT_EQ(common_arguments(common, "servo"),
+            (std::vector<std::string>{"--config", "a.yaml", "--config", "b.yaml", "--set", "x=1", "--set", "y=[1, 2]", "--set",
+                                      "experiment.trials=4", "--domain", "7", "--robot-id", "3", "--run-dir", "runs/r",
+                                      "--log-level", "debug", "--role", "servo"}));
+}
+
+TEST(LaunchPlan, DefaultsAreDomainZeroRobotZeroAndInfo) {
+  CommonArguments common;
+  common.run_directory = "d";
+  EXPECT_EQ(common_arguments(common, "plant"),
+            (std::vector<std::string>{"--domain", "0", "--robot-id", "0", "--run-dir", "d", "--log-level", "info", "--role", "plant"}));
+}
+
+TEST(LaunchPlan, ArgvIsTheCommandItsArgsThenTheCommonArguments) {
+  TempDir dir;
+  const fs::path tool = dir.write("tool", "#!/bin/sh\n", true);
+  const Deployment deployment = parse_deployment(
+      "roles:\n  one: {command: tool, args: [-v, 'two words'], finishes_run: true}\n  two: {command: ./tool, required: false}\n",
+      "d.yaml", dir.path());
+  SearchPaths search;
+  search.self_directory = dir.path();
+  CommonArguments common;
+  common.run_directory = "out";
+  const auto plans = plan_roles(deployment, search, common);
+  ASSERT_EQ(plans.size(), 2u);
+  EXPECT_EQ(plans[0].name, "one");
+  EXPECT_EQ(plans[0].command, tool);
+  EXPECT_EQ(plans[0].argv, (std::vector<std::string>{tool.string(), "-v", "two words", "--domain", "0", "--robot-id", "0",
+                                                     "--run-dir", "out", "--log-level", "info", "--role", "one"}));
+  EXPECT_TRUE(plans[0].finishes_run);
+  EXPECT_TRUE(plans[0].required);
+  EXPECT_EQ(plans[1].argv.front(), tool.string());
+  EXPECT_EQ(plans[1].argv.back(), "two");
+  EXPECT_FALSE(plans[1].required);
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Output lines.
+
+struct Captured {
+  std::vector<std::pair<Stream, std::string>> lines;
+  LineSink sink() {
+    return [this](Stream stream, const std::string& text) { lines.emplace_back(stream, text); };
+  }
+};
+
+TEST(LaunchOutput, LinesArePrefixedWithTheRole) {
+  EXPECT_EQ(format_line("servo", Stream::kOut, "hello"), "[servo] hello\n");
+  EXPECT_EQ(format_line("servo", Stream::kErr, "oops"), "[servo] oops\n");
+  EXPECT_EQ(format_line("servo", Stream::kOut, ""), "[servo] \n");
+}
+
+TEST(LaunchOutput, TableLinesOnStdoutAreBareWithoutTheMarker) {
+  EXPECT_EQ(format_line("logger", Stream::kOut, "|table| trial | w_inf"), "trial | w_inf\n");
+  EXPECT_EQ(format_line("logger", Stream::kOut, "|table| "), "\n");
+  EXPECT_EQ(format_line("logger", Stream::kErr, "|table| trial"), "[logger] |table| trial\n");  // stdout only
+  EXPECT_EQ(format_line("logger", Stream::kOut, "|table|trial"), "[logger] |table|trial\n");    // the space is part of it
+  EXPECT_EQ(format_line("logger", Stream::kOut, " |table| trial"), "[logger]  |table| trial\n");
+}
+
+TEST(LaunchOutput, SplitsChunksIntoLinesAndPrintsAPartialLastLineAtTheEnd) {
+  Captured captured;
+  LineSplitter splitter("plant", Stream::kOut, captured.sink());
+  splitter.feed("a\nb", 3);
+  ASSERT_EQ(captured.lines.size(), 1u);
+  splitter.feed("c\n\n|table| row\nrest", 19);
+  splitter.finish();
+  splitter.finish();  // twice: nothing more
+  const std::vector<std::pair<Stream, std::string>> expected = {
+      {Stream::kOut, "[plant] a\n"}, {Stream::kOut, "[plant] bc\n"}, {Stream::kOut, "[plant] \n"},
+      {Stream::kOut, "row\n"},       {Stream::kOut, "[plant] rest\n"}};
+  EXPECT_EQ(captured.lines, expected);
+}
+
+TEST(LaunchOutput, CutsOverlongLines) {
+  Captured captured;
+  LineSplitter splitter("x", Stream::kErr, captured.sink(), 4);
+  splitter.feed("abcdefghij\n", 11);
+  ASSERT_EQ(captured.lines.size(), 3u);
+  EXPECT_EQ(captured.lines[0].second, "[x] abcd\n");
+  EXPECT_EQ(captured.lines[1].second, "[x] efgh\n");
+  EXPECT_EQ(captured.lines[2].second, "[x] ij\n");
+  EXPECT_EQ(captured.lines[2].first, Stream::kErr);
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// launch.yaml.
+
+TEST(LaunchRecord, TimesAreUtcIso8601WithMilliseconds) {
+  const WallTime time = std::chrono::system_clock::time_point(std::chrono::milliseconds(1797063300123LL));
+  EXPECT_EQ(iso_utc(time), "2026-12-12T08:15:00.123Z");
+}
+
+TEST(LaunchRecord, StatusTextAndCleanEnds) {
+  RoleRun role;
+  EXPECT_EQ(status_text(role), "not started");
+  EXPECT_TRUE(ended_cleanly(role, Outcome::kComplete));
+  role.started = role.running = true;
+  EXPECT_EQ(status_text(role), "running");
+  EXPECT_FALSE(ended_cleanly(role, Outcome::kComplete));
+  role.running = false;
+  role.exit_status = 3;
+  EXPECT_EQ(status_text(role), "exit status 3");
+  EXPECT_FALSE(ended_cleanly(role, Outcome::kComplete));
+  role.exit_status = 0;
+  EXPECT_TRUE(ended_cleanly(role, Outcome::kComplete));
+  role.exit_status.reset();
+  role.signal = SIGKILL;
+  EXPECT_EQ(status_text(role), "killed by signal 9 (SIGKILL)");
+  role.stopped_by_launcher = role.term_sent = role.kill_sent = true;
+  EXPECT_FALSE(ended_cleanly(role, Outcome::kComplete));  // SIGKILL after the stop timeout
+  role.kill_sent = false;
+  role.signal = SIGTERM;
+  EXPECT_TRUE(ended_cleanly(role, Outcome::kComplete));  // our SIGTERM
+  role.stopped_by_launcher = false;
+  EXPECT_FALSE(ended_cleanly(role, Outcome::kComplete));  // someone else's SIGTERM
+  role.stopped_by_launcher = true;
+  role.signal = SIGINT;
+  EXPECT_FALSE(ended_cleanly(role, Outcome::kComplete));
+  EXPECT_TRUE(ended_cleanly(role, Outcome::kInterrupted));  // a terminal Ctrl-C reaches every role
+}
+
+TEST(LaunchRecord, NamesEveryRoleItsProcessAndTheOutcome) {
+  LaunchInfo info;
+  info.version = "9.9.9";
+  info.deployment = "/d/local.yaml";
+  info.command_line = {"mrlc_launch", "--trials", "3"};
+  info.run_directory = "runs/x";
+  RunState state;
+  state.outcome = Outcome::kFailed;
+  state.reason = "role servo died: exit status 3 at 2026-12-12T08:15:00.123Z";
+  state.exit_status = 1;
+  state.ended = std::chrono::system_clock::now();
+  std::vector<RoleRun> roles(2);
+  roles[0].plan.name = "servo";
+  roles[0].plan.command = "/bin/servo";
+  roles[0].plan.argv = {"/bin/servo", "--role", "servo"};
+  roles[0].plan.host = "local";
+  roles[0].started = true;
+  roles[0].pid = 1234;
+  roles[0].exit_status = 3;
+  roles[1].plan.name = "plant";
+  roles[1].plan.command = "/bin/plant";
+  roles[1].started = true;
+  roles[1].pid = 1235;
+  roles[1].signal = SIGTERM;
+  roles[1].stopped_by_launcher = true;
+
+  const YAML::Node record = YAML::Load(format_launch_record(info, state, roles));
+  EXPECT_EQ(record["launcher"]["version"].as<std::string>(), "9.9.9");
+  EXPECT_EQ(record["deployment"].as<std::string>(), "/d/local.yaml");
+  EXPECT_EQ(record["command_line"].as<std::vector<std::string>>(), info.command_line);
+  EXPECT_EQ(record["outcome"].as<std::string>(), "failed");
+  EXPECT_EQ(record["reason"].as<std::string>(), state.reason);
+  EXPECT_EQ(record["exit_status"].as<int>(), 1);
+  const YAML::Node servo = record["roles"]["servo"];
+  EXPECT_EQ(servo["command"].as<std::string>(), "/bin/servo");
+  EXPECT_EQ(servo["argv"].as<std::vector<std::string>>(), roles[0].plan.argv);
+  EXPECT_EQ(servo["host"].as<std::string>(), "local");
+  EXPECT_EQ(servo["pid"].as<int>(), 1234);
+  EXPECT_EQ(servo["exit_status"].as<int>(), 3);
+  EXPECT_TRUE(servo["signal"].IsNull());
+  EXPECT_EQ(servo["stopped_by"].as<std::string>(), "self");
+  EXPECT_EQ(servo["started"].as<std::string>().size(), std::string("2026-12-12T08:15:00.123Z").size());
+  const YAML::Node plant = record["roles"]["plant"];
+  EXPECT_EQ(plant["signal"].as<int>(), SIGTERM);
+  EXPECT_EQ(plant["status"].as<std::string>(), "killed by signal 15 (SIGTERM)");
+  EXPECT_EQ(plant["stopped_by"].as<std::string>(), "launcher");
+}
+
+TEST(LaunchRecord, WritesAtomically) {
+  TempDir dir;
+  const fs::path file = dir.path() / "launch.yaml";
+  write_file_atomically(file, "a: 1\n");
+  write_file_atomically(file, "a: 2\n");
+  std::ifstream in(file);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(text, "a: 2\n");
+  EXPECT_FALSE(fs::exists(dir.path() / "launch.yaml.tmp"));
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// The supervisor, on /bin/sh one-liners (each test runs in its own process under ctest).
+
+RolePlan shell_role(const std::string& name, const std::string& script, bool finishes_run = false, bool required = true) {
+  RolePlan plan;
+  plan.name = name;
+  plan.command = "/bin/sh";
+  plan.argv = {"/bin/sh", "-c", script};
+  plan.host = "local";
+  plan.finishes_run = finishes_run;
+  plan.required = required;
+  return plan;
+}
+
+bool contains(const Captured& captured, Stream stream, const std::string& text) {
+  for (const auto& line : captured.lines)
+    if (line.first == stream && line.second == text) return true;
+  return false;
+}
+
+TEST(LaunchSupervisor, CompletesWhenEveryFinishingRoleExitsZeroAndStopsTheOthers) {
+  SignalChannel signals;
+  Captured captured;
+  TempDir dir;
+  SupervisorOptions options;
+  options.record_path = dir.path() / "launch.yaml";
+  Supervisor supervisor({shell_role("logger", "echo hello; echo '|table| row 0'; echo warn >&2; sleep 0.2", true),
+                         shell_role("learner", "sleep 0.3; printf partial", true),
+                         shell_role("servo", "trap 'exit 0' TERM; while :; do sleep 0.05; done")},
+                        options, signals, captured.sink());
+  EXPECT_EQ(supervisor.run(), 0);
+  EXPECT_EQ(supervisor.state().outcome, Outcome::kComplete);
+  EXPECT_TRUE(contains(captured, Stream::kOut, "[logger] hello\n"));
+  EXPECT_TRUE(contains(captured, Stream::kOut, "row 0\n"));
+  EXPECT_TRUE(contains(captured, Stream::kErr, "[logger] warn\n"));
+  EXPECT_TRUE(contains(captured, Stream::kOut, "[learner] partial\n"));
+  const auto& roles = supervisor.roles();
+  EXPECT_FALSE(roles[0].stopped_by_launcher);
+  EXPECT_FALSE(roles[1].stopped_by_launcher);
+  EXPECT_TRUE(roles[2].stopped_by_launcher);
+  EXPECT_EQ(roles[2].exit_status, 0);
+  const YAML::Node record = YAML::LoadFile(options.record_path.string());
+  EXPECT_EQ(record["outcome"].as<std::string>(), "complete");
+  EXPECT_EQ(record["roles"]["servo"]["stopped_by"].as<std::string>(), "launcher");
+}
+
+TEST(LaunchSupervisor, ARequiredRoleEndingEarlyFailsTheRun) {
+  SignalChannel signals;
+  Captured captured;
+  SupervisorOptions options;
+  Supervisor supervisor({shell_role("logger", "trap 'exit 0' TERM; while :; do sleep 0.05; done", true),
+                         shell_role("servo", "sleep 0.2; exit 3")},
+                        options, signals, captured.sink());
+  EXPECT_EQ(supervisor.run(), 1);
+  EXPECT_EQ(supervisor.state().outcome, Outcome::kFailed);
+  EXPECT_EQ(supervisor.state().reason.rfind("role servo died: exit status 3 at ", 0), 0u) << supervisor.state().reason;
+  EXPECT_EQ(supervisor.roles()[1].exit_status, 3);
+  EXPECT_FALSE(supervisor.roles()[1].stopped_by_launcher);
+  EXPECT_TRUE(supervisor.roles()[0].term_sent);
+}
+
+TEST(LaunchSupervisor, ANonRequiredRoleMayDieButTheExitStatusSaysSo) {
+  SignalChannel signals;
+  Captured captured;
+  SupervisorOptions options;
+  Supervisor supervisor({shell_role("logger", "sleep 0.4", true), shell_role("viewer", "exit 5", false, false)}, options,
+                        signals, captured.sink());
+  EXPECT_EQ(supervisor.run(), 1);
+  EXPECT_EQ(supervisor.state().outcome, Outcome::kComplete);
+  ASSERT_EQ(supervisor.state().problems.size(), 1u);
+  EXPECT_NE(supervisor.state().problems[0].find("role viewer (not required) died: exit status 5"), std::string::npos);
+}
+
+TEST(LaunchSupervisor, AFinishingRoleExitingNonZeroFailsTheRunEvenIfNotRequired) {
+  SignalChannel signals;
+  Captured captured;
+  SupervisorOptions options;
+  Supervisor supervisor({shell_role("logger", "exit 4", true, false),
+                         shell_role("servo", "trap 'exit 0' TERM; while :; do sleep 0.05; done")},
+                        options, signals, captured.sink());
+  EXPECT_EQ(supervisor.run(), 1);
+  EXPECT_EQ(supervisor.state().outcome, Outcome::kFailed);
+}
+
+TEST(LaunchSupervisor, ARoleIgnoringSigtermIsKilledAfterTheStopTimeout) {
+  SignalChannel signals;
+  Captured captured;
+  SupervisorOptions options;
+  options.stop_timeout_s = 0.5;
+  // The logger lingers so that the stubborn role has set its trap before it is told to stop.
+  Supervisor supervisor({shell_role("logger", "sleep 0.3; exit 0", true),
+                         shell_role("stubborn", "trap '' TERM; while :; do sleep 0.05; done")},
+                        options, signals, captured.sink());
+  const auto start = std::chrono::steady_clock::now();
+  EXPECT_EQ(supervisor.run(), 1);
+  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_GE(elapsed, 0.5);
+  EXPECT_LT(elapsed, 3.0);
+  EXPECT_EQ(supervisor.state().outcome, Outcome::kComplete);
+  EXPECT_EQ(supervisor.roles()[1].signal, SIGKILL);
+  EXPECT_TRUE(supervisor.roles()[1].kill_sent);
+}
+
+TEST(LaunchSupervisor, ACommandThatCannotBeExecutedFailsTheRun) {
+  SignalChannel signals;
+  Captured captured;
+  SupervisorOptions options;
+  RolePlan plan = shell_role("servo", "");
+  plan.command = "/nonexistent/mrlc_servo";
+  plan.argv = {plan.command.string()};
+  Supervisor supervisor({plan}, options, signals, captured.sink());
+  EXPECT_EQ(supervisor.run(), 1);
+  EXPECT_EQ(supervisor.roles()[0].exit_status, 127);
+  EXPECT_NE(supervisor.roles()[0].start_error.find("cannot execute"), std::string::npos);
+}
+
+}  // namespace
