@@ -10,6 +10,7 @@ add_executable(core_tests
   core/reference_model_test.cc
   core/reference_trajectory_test.cc
   core/run_files_test.cc
+  core/trial_assembly_test.cc
 )
 target_link_libraries(core_tests PRIVATE mrlc_core mrlc_config mrlc_runio GTest::gtest_main mrlc_warnings)
 target_compile_definitions(core_tests PRIVATE MRLC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -26,3 +27,14 @@ add_test(NAME cli.inprocess
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/inprocess_cli_test.sh $<TARGET_FILE:mrlc_inprocess> ${PROJECT_SOURCE_DIR})
 add_subdirectory(launcher)
 add_subdirectory(dds)
+
+# End to end: the five real processes over Fast DDS, each case on its own private domain, one at a time
+# (five processes each on a 2-core machine).
+set(mrlc_e2e_domain 181)
+foreach(case equals swap shutdown dead)
+  add_test(NAME e2e.${case}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/distributed_test.sh $<TARGET_FILE_DIR:mrlc_launch>
+                   ${PROJECT_SOURCE_DIR} ${case} ${mrlc_e2e_domain})
+  set_tests_properties(e2e.${case} PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
+  math(EXPR mrlc_e2e_domain "${mrlc_e2e_domain} + 1")
+endforeach()

@@ -22,6 +22,10 @@ std::vector<std::string> host_prefix(const std::string& host) {
   return {};
 }
 
+namespace {
+const std::string kDeploymentDir = "{deployment_dir}";
+}  // namespace
+
 void check_host(const Deployment& deployment, const RoleSpec& role) {
   if (role.host == "local") return;
   throw DeploymentError(deployment.file, "roles." + role.name + ".host",
@@ -40,7 +44,11 @@ std::vector<RolePlan> plan_roles(const Deployment& deployment, const SearchPaths
     plan.required = role.required;
     plan.argv = host_prefix(role.host);
     plan.argv.push_back(plan.command.string());
-    plan.argv.insert(plan.argv.end(), role.args.begin(), role.args.end());
+    for (std::string arg : role.args) {  // {deployment_dir}: where the deployment file is, for data files beside it
+      for (auto at = arg.find(kDeploymentDir); at != std::string::npos; at = arg.find(kDeploymentDir))
+        arg.replace(at, kDeploymentDir.size(), deployment.directory.string());
+      plan.argv.push_back(arg);
+    }
     const auto common_args = common_arguments(common, role.name);
     plan.argv.insert(plan.argv.end(), common_args.begin(), common_args.end());
     plans.push_back(std::move(plan));

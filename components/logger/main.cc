@@ -1,0 +1,701 @@
+// mrlc_logger: records the run of one robot into its run directory, the same files as the in-process runner.
+//
+// Topics of robot r (all read, none written; QoS profiles in config/dds_profiles.xml):
+//   reads   mrlc/robot<r>/joint_state    JointState          lockstep     x_hat_k(j), j = 0..N      <- plant
+//           mrlc/robot<r>/plant_state    PlantState          lockstep     x_k(j), f_k(j)            <- plant
+//           mrlc/robot<r>/force          ForceMeasurement    lockstep     f_hat_k(j)                <- force_sensor
+//           mrlc/robot<r>/servo_command  ServoCommand        lockstep     u_k(j), m_k(j), j < N     <- servo
+//           mrlc/robot<r>/feedforward    FeedforwardProfile  feedforward  m_k as published          <- learner
+//           mrlc/robot<r>/trial_summary  TrialSummary        control      figures of trial k        <- learner
+//           mrlc/robot<r>/trial_control  TrialControl        control      START(k), END(k), ABORT   <- learner
+// Run directory:
+//   config.yaml    the effective configuration
+//   metadata.yaml  version, seed, robot, domain, configuration sources, start time, executable; rewritten at
+//                  the end with the end time, the trials written, the samples received and rejected per
+//                  topic, and the trials that could not be recorded
+//   summary.csv    one row per trial, from the learner's TrialSummary, plus deadline_misses
+//   steps.csv      one row per trial and step (mrlc::StepsWriter), w_hat computed here by the same core
+//                  function as the in-process runner: same configuration and seed, same bytes
+// The samples of a trial come from several writers and are not ordered with respect to each other: trial k
+// is assembled from its first sample on, whatever the topic. The DDS callbacks only check a sample and copy
+// it into its trial's assembler; the main thread writes the trials, in order, once a trial's record is
+// complete and its summary has arrived. A trial that can no longer complete (the summary of a later trial
+// arrived, or it stayed incomplete for a while after its own summary or its ABORT) is reported and left out,
+// never written in part. The run is recorded when the last trial is: exit 0 (1 if a trial was left out).
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <ctime>
+#include <exception>
+#include <filesystem>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <system_error>
+#include <utility>
+#include <vector>
+
+#include "mrlc/component.h"
+#include "mrlc/dds/convert.h"
+#include "mrlc/dds/node.h"
+#include "mrlc/disturbance.h"
+#include "mrlc/experiment.h"
+#include "mrlc/reference_trajectory.h"
+#include "mrlc/run_files.h"
+#include "mrlc/table.h"
+#include "mrlc/trial_assembly.h"
+
+namespace mrlc {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+using Stream = TrialAssembler::Stream;
+
+/// The launcher prints stdout lines with this prefix bare, as the run's table.
+constexpr std::string_view kTableMarker = "|table| ";
+/// Trials assembled at the same time (normally two at most: the one being closed and the next).
+constexpr std::size_t kSlots = 4;
+/// How long a trial may stay incomplete after its summary (or its ABORT) before it is given up.
+constexpr auto kIncompleteGrace = std::chrono::seconds(5);
+/// Rejected samples logged per topic: the first ones, then one in kRejectLogEvery.
+constexpr std::uint64_t kRejectLogFirst = 10;
+constexpr std::uint64_t kRejectLogEvery = 1000;
+
+constexpr std::array<Stream, 4> kStreams = {Stream::kJointState, Stream::kForce, Stream::kPlantState,
+                                            Stream::kCommand};
+
+const char* stream_name(Stream stream) {
+  switch (stream) {
+    case Stream::kJointState: return "joint_state";
+    case Stream::kForce: return "force";
+    case Stream::kPlantState: return "plant_state";
+    case Stream::kCommand: return "servo_command";
+  }
+  return "?";
+}
+
+/// The topics read, for the counters.
+enum Topic : std::size_t {
+  kTopicJointState,
+  kTopicPlantState,
+  kTopicForce,
+  kTopicServoCommand,
+  kTopicFeedforward,
+  kTopicSummary,
+  kTopicControl,
+  kTopics
+};
+constexpr std::array<const char*, kTopics> kTopicNames = {"joint_state",   "plant_state", "force",
+                                                          "servo_command", "feedforward", "trial_summary",
+                                                          "trial_control"};
+
+const char* verdict_text(TrialAssembler::Verdict verdict) {
+  switch (verdict) {
+    case TrialAssembler::Verdict::kAccepted: return "accepted";
+    case TrialAssembler::Verdict::kOtherTrial: return "not the trial being assembled";
+    case TrialAssembler::Verdict::kStepOutOfRange: return "step out of range";
+    case TrialAssembler::Verdict::kDuplicate: return "duplicate step";
+  }
+  return "?";
+}
+
+std::string utc_now() {
+  const auto now = std::chrono::system_clock::now();
+  const std::time_t seconds = std::chrono::system_clock::to_time_t(now);
+  std::tm utc{};
+  gmtime_r(&seconds, &utc);
+  char date[32];
+  std::strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%S", &utc);
+  const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000;
+  char stamp[48];
+  std::snprintf(stamp, sizeof stamp, "%s.%03dZ", date, static_cast<int>(ms));
+  return stamp;
+}
+
+/// A YAML double-quoted scalar.
+std::string yaml_quoted(std::string_view text) {
+  std::string out = "\"";
+  for (const char c : text) {
+    switch (c) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      case '\t': out += "\\t"; break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20) {
+          char escaped[8];
+          std::snprintf(escaped, sizeof escaped, "\\x%02x", static_cast<unsigned>(static_cast<unsigned char>(c)));
+          out += escaped;
+        } else {
+          out += c;
+        }
+    }
+  }
+  return out + "\"";
+}
+
+std::string executable_path(const char* argv0) {
+  std::error_code error;
+  const fs::path self = fs::read_symlink("/proc/self/exe", error);
+  if (!error) return self.string();
+  const fs::path absolute = fs::absolute(argv0, error);
+  return error ? std::string(argv0) : absolute.lexically_normal().string();
+}
+
+struct TopicCounts {
+  std::uint64_t received = 0;
+  std::uint64_t rejected = 0;
+};
+
+struct IncompleteTrial {
+  int trial = 0;
+  std::string reason;
+};
+
+/// What the run recorded; filled by the Recorder (under its mutex), read for metadata.yaml.
+struct Report {
+  std::string status = "running";  ///< completed, stopped, failed, ...
+  std::array<TopicCounts, kTopics> counts{};
+  int trials_written = 0;
+  std::vector<IncompleteTrial> incomplete;
+  std::uint64_t feedforward_mismatches = 0;  ///< steps where the servo's m_k(j) differs from the published m_k
+};
+
+/// metadata.yaml: written at the start, rewritten at the end.
+class Metadata {
+ public:
+  Metadata(fs::path path, const component::Options& options, const LoadedConfig& loaded, std::string executable)
+      : path_(std::move(path)),
+        options_(options),
+        sources_(loaded.sources),
+        seed_(loaded.config.experiment.seed),
+        trials_(loaded.config.experiment.trials),
+        steps_(loaded.config.task.steps),
+        executable_(std::move(executable)),
+        start_(utc_now()) {}
+
+  void write_start() const { write_text_file(path_, common()); }
+
+  void write_end(const Report& report) const {
+    std::string text = common();
+    text += "end_time_utc: " + yaml_quoted(utc_now()) + "\n";
+    text += "status: " + yaml_quoted(report.status) + "\n";
+    text += "trials_written: " + std::to_string(report.trials_written) + "\n";
+    text += "samples:\n";
+    for (std::size_t t = 0; t < kTopics; ++t)
+      text += std::string("  ") + kTopicNames[t] + ": {received: " + std::to_string(report.counts[t].received) +
+              ", rejected: " + std::to_string(report.counts[t].rejected) + "}\n";
+    text += "feedforward_mismatches: " + std::to_string(report.feedforward_mismatches) + "\n";
+    if (report.incomplete.empty()) {
+      text += "incomplete_trials: []\n";
+    } else {
+      text += "incomplete_trials:\n";
+      for (const auto& trial : report.incomplete)
+        text += "  - {trial: " + std::to_string(trial.trial) + ", reason: " + yaml_quoted(trial.reason) + "}\n";
+    }
+    write_text_file(path_, text);
+  }
+
+ private:
+  std::string common() const {
+    std::string text = "# mrlc_logger: how this run was recorded\n";
+    text += "version: " + yaml_quoted(MRLC_VERSION) + "\n";
+    text += "role: " + yaml_quoted(options_.role) + "\n";
+    text += "seed: " + std::to_string(seed_) + "\n";
+    text += "robot_id: " + std::to_string(options_.robot_id) + "\n";
+    text += "domain: " + std::to_string(options_.domain) + "\n";
+    text += "trials: " + std::to_string(trials_) + "\n";
+    text += "steps_per_trial: " + std::to_string(steps_) + "\n";
+    text += "config_sources:\n";
+    for (const auto& source : sources_) text += "  - " + yaml_quoted(source) + "\n";
+    text += "start_time_utc: " + yaml_quoted(start_) + "\n";
+    text += "executable: " + yaml_quoted(executable_) + "\n";
+    return text;
+  }
+
+  fs::path path_;
+  component::Options options_;
+  std::vector<std::string> sources_;
+  std::uint64_t seed_;
+  int trials_;
+  int steps_;
+  std::string executable_;
+  std::string start_;
+};
+
+/// The run directory's CSV files and the live table.
+class RunFiles {
+ public:
+  explicit RunFiles(const fs::path& dir)
+      : summary_(dir / "summary.csv", {"deadline_misses"}), steps_(dir / "steps.csv") {}
+
+  void write(const TrialRecord& record, const msg::TrialSummary& sample) {
+    steps_.write(record);
+    const TrialSummary summary = dds::to_summary(sample);
+    summary_.write(summary, {static_cast<double>(sample.deadline_misses())});
+    if (!header_printed_) {
+      const std::string header = format_table_header();
+      const auto newline = header.find('\n');
+      std::printf("%.*s%s\n", static_cast<int>(kTableMarker.size()), kTableMarker.data(),
+                  header.substr(0, newline).c_str());
+      if (newline != std::string::npos)
+        std::printf("%.*s%s\n", static_cast<int>(kTableMarker.size()), kTableMarker.data(),
+                    header.substr(newline + 1).c_str());
+      header_printed_ = true;
+    }
+    std::printf("%.*s%s\n", static_cast<int>(kTableMarker.size()), kTableMarker.data(),
+                format_table_row(summary).c_str());
+    std::fflush(stdout);
+  }
+
+ private:
+  SummaryWriter summary_;
+  StepsWriter steps_;
+  bool header_printed_ = false;
+};
+
+/// One trial being assembled. Slots and their buffers are reused from trial to trial.
+struct Slot {
+  int trial = -1;        ///< -1: free
+  bool writing = false;  ///< handed to the main thread: callbacks leave it alone
+  std::unique_ptr<TrialAssembler> assembler;
+  bool started = false;
+  bool has_summary = false;
+  msg::TrialSummary summary;
+  bool has_profile = false;
+  FeedforwardProfile profile;  ///< m_k as the learner published it
+  bool aborted = false;
+  std::string abort_reason;
+  Clock::time_point closing_since;  ///< when the summary or the ABORT arrived
+};
+
+class Recorder {
+ public:
+  Recorder(const Config& config, dds::Node& node, RunFiles& files, Report& report)
+      : config_(config),
+        steps_(config.task.steps),
+        trials_(config.experiment.trials),
+        experiment_(config),
+        node_(node),
+        files_(files),
+        report_(report),
+        no_feedforward_(static_cast<std::size_t>(config.task.steps), Vec3::Zero()),
+        joint_state_reader_(node.reader<msg::JointStatePubSubType>(
+            dds::topics::kJointState,
+            [this](const msg::JointState& s, const auto&) {
+              on_sample(kTopicJointState, s, [&](TrialAssembler& a) {
+                return a.add_joint_state(s.trial(), s.step(), dds::to_state(s));
+              });
+            })),
+        plant_state_reader_(node.reader<msg::PlantStatePubSubType>(
+            dds::topics::kPlantState,
+            [this](const msg::PlantState& s, const auto&) {
+              on_sample(kTopicPlantState, s, [&](TrialAssembler& a) {
+                return a.add_plant_state(s.trial(), s.step(), dds::to_state(s), dds::to_vec3(s.f()));
+              });
+            })),
+        force_reader_(node.reader<msg::ForceMeasurementPubSubType>(
+            dds::topics::kForce,
+            [this](const msg::ForceMeasurement& s, const auto&) {
+              on_sample(kTopicForce, s, [&](TrialAssembler& a) {
+                return a.add_force(s.trial(), s.step(), dds::to_vec3(s.force()));
+              });
+            })),
+        command_reader_(node.reader<msg::ServoCommandPubSubType>(
+            dds::topics::kServoCommand,
+            [this](const msg::ServoCommand& s, const auto&) {
+              on_sample(kTopicServoCommand, s, [&](TrialAssembler& a) {
+                return a.add_command(s.trial(), s.step(), dds::to_vec3(s.command()), dds::to_vec3(s.feedforward()));
+              });
+            })),
+        feedforward_reader_(node.reader<msg::FeedforwardProfilePubSubType>(
+            dds::topics::kFeedforward, [this](const msg::FeedforwardProfile& p, const auto&) { on_profile(p); })),
+        summary_reader_(node.reader<msg::TrialSummaryPubSubType>(
+            dds::topics::kTrialSummary, [this](const msg::TrialSummary& s, const auto&) { on_summary(s); })),
+        control_reader_(node.reader<msg::TrialControlPubSubType>(
+            dds::topics::kTrialControl, [this](const msg::TrialControl& c, const auto&) { on_control(c); })) {
+    const ReferenceTrajectory trajectory(config.task);
+    desired_.reserve(static_cast<std::size_t>(steps_) + 1);
+    for (int j = 0; j <= steps_; ++j) desired_.push_back(trajectory.at_step(j).state());
+    for (Slot& slot : slots_) {
+      slot.profile.resize(static_cast<std::size_t>(steps_));
+      slot.abort_reason.reserve(80);
+    }
+  }
+
+  /// Waits for the peers, then records until the last trial is written or a stop is requested.
+  /// Returns the exit status.
+  int run() {
+    // Each topic has exactly one writer.
+    if (!node_.wait_for_peers({{&joint_state_reader_, 1},
+                               {&plant_state_reader_, 1},
+                               {&force_reader_, 1},
+                               {&command_reader_, 1},
+                               {&feedforward_reader_, 1},
+                               {&summary_reader_, 1},
+                               {&control_reader_, 1}})) {
+      spdlog::info("stopped before every peer matched; nothing recorded");
+      report_.status = "stopped before every peer matched";
+      return 0;
+    }
+    const auto start = Clock::now();
+    std::unique_lock<std::mutex> lock(mutex_);
+    while (next_ < trials_ && !component::stop_requested()) {
+      if (Slot* slot = ready(next_)) {
+        write(*slot, lock);
+        continue;
+      }
+      if (give_up_if_hopeless(Clock::now())) continue;
+      wake_.wait_for(lock, std::chrono::milliseconds(100));
+    }
+    if (next_ < trials_) {
+      spdlog::info("stopping at trial {} of {}: writing the complete trials still pending", next_, trials_);
+      write_pending_at_stop(lock);
+    }
+    const double wall = std::chrono::duration<double>(Clock::now() - start).count();
+    log_summary(wall);
+    if (next_ < trials_) {  // interrupted: whatever was complete is written
+      report_.status = "stopped at trial " + std::to_string(next_);
+      return 0;
+    }
+    if (!report_.incomplete.empty()) {
+      report_.status = "completed with " + std::to_string(report_.incomplete.size()) + " trial(s) not recorded";
+      return 1;
+    }
+    report_.status = "completed";
+    return 0;
+  }
+
+ private:
+  // ---- DDS callbacks (Fast DDS threads): check, copy into the trial's assembler, wake the main thread.
+
+  template <class Sample, class Add>
+  void on_sample(Topic topic, const Sample& sample, Add&& add) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    count_received(topic);
+    if (sample.robot_id() != node_.robot_id()) return reject(topic, sample, "sample of another robot");
+    Slot* slot = slot_for(topic, sample);
+    if (slot == nullptr) return;
+    const TrialAssembler::Verdict verdict = add(*slot->assembler);
+    if (verdict != TrialAssembler::Verdict::kAccepted) return reject(topic, sample, verdict_text(verdict));
+    node_.counters().trial = sample.trial();
+    node_.counters().step = sample.step();
+    if (slot->assembler->complete()) wake_.notify_one();
+  }
+
+  void on_profile(const msg::FeedforwardProfile& profile) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    count_received(kTopicFeedforward);
+    if (profile.robot_id() != node_.robot_id()) return reject(kTopicFeedforward, profile, "profile of another robot");
+    if (static_cast<int>(profile.m().size()) != steps_)
+      return reject(kTopicFeedforward, profile, "profile of the wrong length");
+    Slot* slot = slot_for(kTopicFeedforward, profile);
+    if (slot == nullptr) return;
+    if (slot->has_profile) return reject(kTopicFeedforward, profile, "second profile for the trial");
+    dds::to_profile(profile, slot->profile);
+    slot->has_profile = true;
+  }
+
+  void on_summary(const msg::TrialSummary& summary) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    count_received(kTopicSummary);
+    if (summary.robot_id() != node_.robot_id()) return reject(kTopicSummary, summary, "summary of another robot");
+    Slot* slot = slot_for(kTopicSummary, summary);
+    if (slot == nullptr) return;
+    if (slot->has_summary) return reject(kTopicSummary, summary, "duplicate summary");
+    slot->summary = summary;
+    slot->has_summary = true;
+    if (!slot->aborted) slot->closing_since = Clock::now();
+    latest_summary_ = std::max(latest_summary_, static_cast<int>(summary.trial()));
+    wake_.notify_one();
+  }
+
+  void on_control(const msg::TrialControl& control) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    count_received(kTopicControl);
+    if (control.robot_id() != node_.robot_id()) return reject(kTopicControl, control, "control of another robot");
+    const int k = static_cast<int>(control.trial());
+    switch (control.command()) {
+      case msg::TRIAL_START: {
+        if (static_cast<int>(control.num_steps()) != steps_) {
+          spdlog::error("START({}) announces {} steps, the configuration has {}: is every role on the same "
+                        "configuration?", k, control.num_steps(), steps_);
+          return reject(kTopicControl, control, "START with another number of steps");
+        }
+        Slot* slot = slot_for(kTopicControl, control);
+        if (slot == nullptr) return;
+        if (slot->started) {  // the learner runs trial k again (it was restarted): start the record over
+          spdlog::warn("trial {} started again: its record starts over", k);
+          reset(*slot, k);
+        }
+        slot->started = true;
+        spdlog::debug("trial {} started", k);
+        return;
+      }
+      case msg::TRIAL_END:
+        spdlog::debug("trial {} ended", k);
+        return;
+      case msg::TRIAL_ABORT: {
+        spdlog::error("trial {} aborted by the learner at step {}: {}", k, control.step(), control.reason().c_str());
+        if (k < next_) return;  // already written or given up
+        Slot* slot = slot_for(kTopicControl, control);
+        if (slot == nullptr) return;
+        slot->aborted = true;
+        slot->abort_reason = control.reason().c_str();
+        slot->closing_since = Clock::now();
+        wake_.notify_one();
+        return;
+      }
+    }
+    reject(kTopicControl, control, "unknown trial command");
+  }
+
+  void count_received(Topic topic) {
+    ++report_.counts[topic].received;
+    node_.counters().received++;
+  }
+
+  /// The slot of the sample's trial, taken from the free ones at the trial's first sample; nullptr (and the
+  /// sample rejected) for a trial already closed, beyond the run, or when every slot is busy.
+  template <class Sample>
+  Slot* slot_for(Topic topic, const Sample& sample) {
+    const int k = static_cast<int>(sample.trial());
+    const char* refused = k < next_ ? "trial already written or given up"
+                          : k >= trials_ ? "trial beyond the configured trials"
+                                         : nullptr;
+    if (refused != nullptr) {
+      reject(topic, sample, refused);
+      return nullptr;
+    }
+    Slot* free_slot = nullptr;
+    for (Slot& slot : slots_) {
+      if (slot.trial == k) return &slot;
+      if (slot.trial < 0 && !slot.writing && free_slot == nullptr) free_slot = &slot;
+    }
+    if (free_slot == nullptr) {
+      reject(topic, sample, "too many trials in flight");
+      return nullptr;
+    }
+    if (!free_slot->assembler)
+      free_slot->assembler = std::make_unique<TrialAssembler>(
+          steps_, std::vector<Stream>(kStreams.begin(), kStreams.end()));
+    reset(*free_slot, k);
+    return free_slot;
+  }
+
+  void reset(Slot& slot, int k) {
+    slot.trial = k;
+    slot.writing = false;
+    slot.assembler->begin(k, desired_, no_feedforward_);
+    slot.started = slot.has_summary = slot.has_profile = slot.aborted = false;
+    slot.abort_reason.clear();
+  }
+
+  template <class Sample>
+  void reject(Topic topic, const Sample& sample, const char* why) {
+    node_.counters().rejected++;
+    const std::uint64_t n = ++report_.counts[topic].rejected;
+    if (n <= kRejectLogFirst || n % kRejectLogEvery == 0)
+      spdlog::warn("{} sample rejected (robot {}, trial {}, step {}): {} [{} rejected on this topic]",
+                   kTopicNames[topic], sample.robot_id(), sample.trial(), sample.step(), why, n);
+  }
+
+  // ---- Main thread, mutex held unless said otherwise.
+
+  Slot* find(int k) {
+    for (Slot& slot : slots_)
+      if (slot.trial == k && !slot.writing) return &slot;
+    return nullptr;
+  }
+
+  Slot* ready(int k) {
+    Slot* slot = find(k);
+    return slot != nullptr && slot->has_summary && slot->assembler->complete() ? slot : nullptr;
+  }
+
+  /// What trial k still lacks, e.g. "force 3 of 721, servo_command 720 of 720, the summary".
+  std::string missing(int k) {
+    const Slot* slot = find(k);
+    if (slot == nullptr) return "every sample and the summary";
+    std::string text;
+    for (const Stream stream : kStreams) {
+      const int n = slot->assembler->missing(stream);
+      if (n == 0) continue;
+      const int total = stream == Stream::kCommand ? steps_ : steps_ + 1;
+      text += (text.empty() ? "" : ", ") + std::string(stream_name(stream)) + " " + std::to_string(n) + " of " +
+              std::to_string(total);
+    }
+    if (!slot->has_summary) text += (text.empty() ? "" : ", ") + std::string("the summary");
+    return text.empty() ? "nothing" : text;
+  }
+
+  /// Gives trial next_ up when it cannot complete any more: a later trial's summary arrived, or it stayed
+  /// incomplete for the grace period after its summary or its ABORT. True if it was given up.
+  bool give_up_if_hopeless(Clock::time_point now) {
+    const int k = next_;
+    const Slot* slot = find(k);
+    std::string why;
+    if (latest_summary_ > k) {
+      why = "the summary of trial " + std::to_string(latest_summary_) + " arrived first";
+    } else if (slot != nullptr && (slot->has_summary || slot->aborted) &&
+               now - slot->closing_since > kIncompleteGrace) {
+      const auto grace_s = std::chrono::duration_cast<std::chrono::seconds>(kIncompleteGrace).count();
+      why = "still incomplete " + std::to_string(grace_s) + " s after its " + (slot->aborted ? "ABORT" : "summary");
+    } else {
+      return false;
+    }
+    give_up(k, why);
+    return true;
+  }
+
+  void give_up(int k, const std::string& why) {
+    Slot* slot = find(k);
+    std::string reason = why + "; missing " + missing(k);
+    if (slot != nullptr && slot->aborted) reason += "; aborted by the learner: " + slot->abort_reason;
+    spdlog::error("trial {} not recorded: {}", k, reason);
+    report_.incomplete.push_back({k, reason});
+    if (slot != nullptr) slot->trial = -1;
+    if (next_ == k) next_ = k + 1;
+  }
+
+  /// Writes trial next_, whose record is complete and whose summary is in. The files are written with the
+  /// mutex released; the slot is marked so that the callbacks leave it alone meanwhile.
+  void write(Slot& slot, std::unique_lock<std::mutex>& lock) {
+    const int k = next_;
+    slot.writing = true;
+    next_ = k + 1;  // from now on samples of trial k are rejected
+    const msg::TrialSummary summary = slot.summary;
+    lock.unlock();
+
+    TrialRecord& record = slot.assembler->record();
+    record.surface_height = draw_trial_conditions(config_, desired_.front(), k).surface_height;
+    experiment_.compute_impedance_error(record);
+    std::uint64_t mismatches = 0;
+    if (slot.has_profile)
+      for (std::size_t j = 0; j < record.feedforward.size(); ++j)
+        if (record.feedforward[j] != slot.profile[j]) ++mismatches;
+    if (mismatches > 0)
+      spdlog::error("trial {}: the servo's feedforward differs from the learner's m_{} at {} of {} steps", k, k,
+                    mismatches, steps_);
+    if (summary.trial() != static_cast<std::uint32_t>(record.trial))
+      throw std::logic_error("summary and record of different trials");
+    files_.write(record, summary);
+
+    lock.lock();
+    report_.feedforward_mismatches += mismatches;
+    ++report_.trials_written;
+    slot.writing = false;
+    slot.trial = -1;
+    spdlog::debug("trial {} written", k);
+  }
+
+  /// On a stop: writes, in order, every trial that is complete; a trial in the way is given up, and the
+  /// trials left in flight are reported.
+  void write_pending_at_stop(std::unique_lock<std::mutex>& lock) {
+    while (next_ < trials_) {
+      if (Slot* slot = ready(next_)) {
+        write(*slot, lock);
+        continue;
+      }
+      bool later_ready = false;
+      for (const Slot& slot : slots_)
+        if (slot.trial > next_ && !slot.writing && slot.has_summary && slot.assembler->complete()) later_ready = true;
+      if (!later_ready) break;
+      give_up(next_, "incomplete when the logger stopped, with a later trial complete");
+    }
+    std::vector<int> in_flight;
+    for (const Slot& slot : slots_)
+      if (slot.trial >= next_) in_flight.push_back(slot.trial);
+    std::sort(in_flight.begin(), in_flight.end());
+    for (const int k : in_flight) {
+      const std::string reason = "in flight when the logger stopped; missing " + missing(k);
+      spdlog::warn("trial {} not recorded: {}", k, reason);
+      report_.incomplete.push_back({k, reason});
+    }
+  }
+
+  void log_summary(double wall_s) {
+    std::string counts;
+    for (std::size_t t = 0; t < kTopics; ++t)
+      counts += (counts.empty() ? "" : ", ") + std::string(kTopicNames[t]) + " " +
+                std::to_string(report_.counts[t].received) + "/" + std::to_string(report_.counts[t].rejected);
+    spdlog::info("{} of {} trials written in {:.2f} s, {} not recorded; samples received/rejected: {}",
+                 report_.trials_written, trials_, wall_s, report_.incomplete.size(), counts);
+  }
+
+  const Config config_;
+  const int steps_;
+  const int trials_;
+  const Experiment experiment_;
+  dds::Node& node_;
+  RunFiles& files_;
+  Report& report_;
+  std::vector<Vec6> desired_;
+  const FeedforwardProfile no_feedforward_;  ///< begin()'s placeholder: the commands carry the m_k(j) used
+
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  std::array<Slot, kSlots> slots_;
+  int next_ = 0;            ///< the next trial to write; earlier ones are closed
+  int latest_summary_ = -1;  ///< the latest trial whose summary arrived
+
+  // Last: destroyed first, so that no callback runs on a member already gone.
+  dds::Reader<msg::JointStatePubSubType> joint_state_reader_;
+  dds::Reader<msg::PlantStatePubSubType> plant_state_reader_;
+  dds::Reader<msg::ForceMeasurementPubSubType> force_reader_;
+  dds::Reader<msg::ServoCommandPubSubType> command_reader_;
+  dds::Reader<msg::FeedforwardProfilePubSubType> feedforward_reader_;
+  dds::Reader<msg::TrialSummaryPubSubType> summary_reader_;
+  dds::Reader<msg::TrialControlPubSubType> control_reader_;
+};
+
+}  // namespace
+}  // namespace mrlc
+
+int main(int argc, char** argv) {
+  namespace fs = std::filesystem;
+  const auto options = mrlc::component::parse_command_line(
+      argc, argv, "logger", "MRLC logger: records every topic of the robot's run into the run directory.");
+  const mrlc::LoadedConfig loaded = mrlc::component::load_configuration(options);
+  const fs::path dir(options.run_dir);
+  try {
+    mrlc::create_run_directory(dir);  // refuses a directory that already holds a run
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 2;
+  }
+
+  std::optional<mrlc::Metadata> metadata;
+  mrlc::Report report;
+  try {
+    mrlc::write_text_file(dir / "config.yaml", loaded.effective_yaml);
+    metadata.emplace(dir / "metadata.yaml", options, loaded, mrlc::executable_path(argv[0]));
+    metadata->write_start();
+    mrlc::RunFiles files(dir);
+    mrlc::dds::Node node(options);
+    spdlog::info("recording robot {} into {}", options.robot_id, dir.string());
+    int status = 0;
+    {
+      mrlc::Recorder recorder(loaded.config, node, files, report);
+      status = recorder.run();
+    }  // readers gone: the report is no longer touched
+    metadata->write_end(report);
+    return status;
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    try {
+      report.status = std::string("failed: ") + e.what();
+      if (metadata) metadata->write_end(report);
+    } catch (const std::exception& again) {
+      spdlog::error("metadata.yaml not rewritten: {}", again.what());
+    }
+    return 1;
+  }
+}

@@ -1,0 +1,173 @@
+#!/usr/bin/env bash
+# End-to-end tests of the distributed system: the five real processes over real Fast DDS, launched by
+# mrlc_launch on a private domain, compared with the in-process runner.
+#
+#   distributed_test.sh BIN_DIR SOURCE_DIR CASE DOMAIN
+#
+# CASE: equals     5 trials of `ideal`: steps.csv equals the in-process one byte for byte
+#       swap       the replay noise component: f = f_true + trace, and only what depends on f changes
+#       shutdown   SIGINT to the launcher: every process gone within 2 s, exit 0, files complete
+#       dead       SIGKILL to the servo mid-run: non-zero exit, a clear message, completed trials kept
+# Everything it starts is stopped and its temporary directory removed on exit, pass or fail.
+set -euo pipefail
+
+bin=$1 src=$2 case=$3 domain=$4
+tmp=$(mktemp -d)
+launcher_pid=""
+
+cleanup() {
+  if [ -n "$launcher_pid" ] && kill -0 "$launcher_pid" 2>/dev/null; then
+    kill -TERM "$launcher_pid" 2>/dev/null || true
+    sleep 2
+    kill -KILL "$launcher_pid" 2>/dev/null || true
+  fi
+  # Roles die with the launcher (PR_SET_PDEATHSIG); make sure of it for this domain.
+  pkill -KILL -f -- "--domain $domain --robot-id" 2>/dev/null || true
+  rm -rf "$tmp"
+  command -v fastdds >/dev/null && fastdds shm clean >/dev/null 2>&1 || true
+}
+trap cleanup EXIT
+
+fail() {
+  echo "FAIL [$case]: $*" >&2
+  for f in "$tmp"/*.log; do [ -f "$f" ] && { echo "--- $f (last 30 lines)" >&2; tail -30 "$f" >&2; }; done
+  exit 1
+}
+check() { echo "check [$case]: $*"; }
+
+robot="$src/config/seiko_tt3000.yaml"
+ideal="$src/config/scenarios/ideal.yaml"
+
+# Runs the distributed system in the background; sets launcher_pid.
+launch_background() {
+  local out=$1; shift
+  "$bin/mrlc_launch" --deployment "${deployment:-$src/deploy/local.yaml}" --config "$robot" --config "$ideal" \
+    --domain "$domain" --out "$out" "$@" >"$tmp/launch.log" 2>&1 &
+  launcher_pid=$!
+}
+
+# Waits until a file has at least n lines (or the launcher ended); 0 if it got there.
+wait_lines() {
+  local file=$1 n=$2 timeout_s=$3 waited=0
+  while [ "$( { [ -f "$file" ] && wc -l <"$file"; } || echo 0)" -lt "$n" ]; do
+    kill -0 "$launcher_pid" 2>/dev/null || return 1
+    sleep 0.1
+    waited=$((waited + 1))
+    [ "$waited" -lt $((timeout_s * 10)) ] || return 1
+  done
+}
+
+# Every row of a CSV file has as many fields as its header, and every field is a number.
+check_csv_complete() {
+  awk -F, 'NR == 1 { n = NF; next }
+           NF != n { print FILENAME ": row " NR " has " NF " fields, header " n; bad = 1; exit }
+           { for (i = 1; i <= NF; ++i) if ($i !~ /^-?[0-9.]+([eE][-+]?[0-9]+)?$|^-?inf$|^nan$/) {
+               print FILENAME ": row " NR " field " i " is not a number: " $i; bad = 1; exit } }
+           END { exit bad }' "$1"
+}
+
+in_process() {
+  "$bin/mrlc_inprocess" --robot "$robot" --config "$ideal" --quiet --out "$1" "${@:2}" >"$tmp/inprocess.log" 2>&1 ||
+    fail "the in-process reference run failed"
+}
+
+case "$case" in
+  equals)
+    in_process "$tmp/reference" --trials 5
+    check "5 trials of ideal over DDS"
+    launch_background "$tmp/run" --trials 5
+    wait "$launcher_pid" || fail "mrlc_launch exited $?"
+    launcher_pid=""
+    check "steps.csv equals the in-process run's, byte for byte"
+    cmp "$tmp/reference/steps.csv" "$tmp/run/steps.csv" || fail "steps.csv differs from the in-process run"
+    check "summary.csv: the in-process columns are equal; deadline_misses is 0"
+    cols=$(head -1 "$tmp/reference/summary.csv" | awk -F, '{print NF}')
+    cmp <(cut -d, -f1-"$cols" "$tmp/reference/summary.csv") <(cut -d, -f1-"$cols" "$tmp/run/summary.csv") ||
+      fail "summary.csv differs from the in-process run"
+    [ "$(head -1 "$tmp/run/summary.csv" | awk -F, '{print $NF}')" = deadline_misses ] || fail "no deadline_misses column"
+    awk -F, 'NR > 1 && $NF != 0 { exit 1 }' "$tmp/run/summary.csv" || fail "deadline misses in lockstep"
+    check "the run directory has its metadata"
+    for f in config.yaml metadata.yaml launch.yaml learner_state.csv; do [ -s "$tmp/run/$f" ] || fail "no $f"; done
+    grep -q "outcome: complete" "$tmp/run/launch.yaml" || fail "launch.yaml does not say complete"
+    ;;
+
+  swap)
+    in_process "$tmp/reference" --trials 2
+    check "the force_sensor role filled by mrlc_force_replay"
+    deployment="$src/deploy/examples/replay-noise.yaml" launch_background "$tmp/run" --trials 2
+    wait "$launcher_pid" || fail "mrlc_launch exited $?"
+    launcher_pid=""
+    grep -q "mrlc_force_replay" "$tmp/run/launch.yaml" || fail "launch.yaml does not name the replay executable"
+    check "measured force = true force + the replayed trace, every step of every trial"
+    # steps.csv columns: trial,step, then per joint: theta_d 3-5, theta_dot_d 6-8, theta 9-11, theta_dot 12-14,
+    # f 15-17, f_true 18-20, u 21-23, m 24-26, w 27-29. The trace row of (k, j) is k (N + 1) + j mod 721.
+    awk -F, -v trace="$src/deploy/examples/noise-trace.csv" '
+      BEGIN { while ((getline line < trace) > 0) { if (n++ == 0) continue; split(line, v, ","); t1[n-2] = v[1]; t2[n-2] = v[2]; t3[n-2] = v[3] }; rows = n - 1 }
+      NR == 1 { next }
+      { i = ($1 * 721 + $2) % rows
+        d1 = $15 - ($18 + t1[i]); d2 = $16 - ($19 + t2[i]); d3 = $17 - ($20 + t3[i])
+        if (d1 < -1e-12 || d1 > 1e-12 || d2 < -1e-12 || d2 > 1e-12 || d3 < -1e-12 || d3 > 1e-12) {
+          print "row " NR ": f - f_true - trace = " d1 ", " d2 ", " d3; exit 1 } }' "$tmp/run/steps.csv" ||
+      fail "the measured force is not the true force plus the trace"
+    check "trial 0: the motion and the commands are unchanged (the servo does not read f), f and w are not"
+    # The configured scenario has no noise: f differs (trace added), w differs through f, the rest is equal.
+    for cols in 1-14 18-26; do
+      cmp <(awk -F, '$1 == 0' "$tmp/reference/steps.csv" | cut -d, -f"$cols") \
+          <(awk -F, '$1 == 0' "$tmp/run/steps.csv" | cut -d, -f"$cols") || fail "trial 0 columns $cols changed"
+    done
+    ! cmp -s <(cut -d, -f15 "$tmp/reference/steps.csv") <(cut -d, -f15 "$tmp/run/steps.csv") || fail "f did not change"
+    ! cmp -s <(cut -d, -f27 "$tmp/reference/steps.csv") <(cut -d, -f27 "$tmp/run/steps.csv") || fail "w did not change"
+    check "trial 1 learned from the noisy force: its motion differs"
+    ! cmp -s <(awk -F, '$1 == 1' "$tmp/reference/steps.csv" | cut -d, -f9) \
+             <(awk -F, '$1 == 1' "$tmp/run/steps.csv" | cut -d, -f9) || fail "trial 1 did not change"
+    ;;
+
+  shutdown)
+    launch_background "$tmp/run" --trials 200
+    wait_lines "$tmp/run/summary.csv" 3 60 || fail "the run did not get through two trials"
+    check "SIGINT to the launcher mid-run"
+    start=$(date +%s%N)
+    kill -INT "$launcher_pid"
+    status=0
+    wait "$launcher_pid" || status=$?
+    launcher_pid=""
+    elapsed_ms=$((($(date +%s%N) - start) / 1000000))
+    [ "$status" -eq 0 ] || fail "the launcher exited $status after SIGINT"
+    check "ended in $elapsed_ms ms, every process gone"
+    [ "$elapsed_ms" -le 2500 ] || fail "shutdown took $elapsed_ms ms (limit 2000 + 500 of scheduling slack)"
+    ! pgrep -f -- "--domain $domain --robot-id" >/dev/null || fail "processes left behind"
+    grep -q "outcome: interrupted" "$tmp/run/launch.yaml" || fail "launch.yaml does not say interrupted"
+    check "summary.csv and steps.csv are complete and parse"
+    check_csv_complete "$tmp/run/summary.csv" || fail "summary.csv is not complete"
+    check_csv_complete "$tmp/run/steps.csv" || fail "steps.csv is not complete"
+    trials=$(($(wc -l <"$tmp/run/summary.csv") - 1))
+    steps=$(($(wc -l <"$tmp/run/steps.csv") - 1))
+    [ "$steps" -eq $((trials * 720)) ] || fail "$steps step rows for $trials trials"
+    ;;
+
+  dead)
+    launch_background "$tmp/run" --trials 200
+    wait_lines "$tmp/run/summary.csv" 3 60 || fail "the run did not get through two trials"
+    servo=$(pgrep -f -- "mrlc_servo .*--domain $domain --robot-id" | head -1)
+    [ -n "$servo" ] || fail "no servo process found"
+    check "SIGKILL to the servo (pid $servo) mid-trial"
+    kill -KILL "$servo"
+    status=0
+    wait "$launcher_pid" || status=$?
+    launcher_pid=""
+    [ "$status" -ne 0 ] || fail "the launcher exited 0 after the servo died"
+    grep -q "role servo .*died: killed by signal 9" "$tmp/launch.log" || fail "no clear message naming the servo"
+    grep -q "outcome: failed" "$tmp/run/launch.yaml" || fail "launch.yaml does not say failed"
+    grep -q "servo" "$tmp/run/launch.yaml" || fail "launch.yaml does not name the servo"
+    check "summary.csv holds every completed trial"
+    check_csv_complete "$tmp/run/summary.csv" || fail "summary.csv is not complete"
+    trials=$(($(wc -l <"$tmp/run/summary.csv") - 1))
+    [ "$trials" -ge 2 ] || fail "only $trials trials in summary.csv"
+    [ -s "$tmp/run/learner_state.csv" ] || fail "no learner state to resume from"
+    completed=$(head -1 "$tmp/run/learner_state.csv" | cut -d, -f2)
+    [ "$trials" -eq "$completed" ] || fail "summary.csv has $trials trials, the learner completed $completed"
+    ;;
+
+  *) echo "unknown case $case" >&2; exit 2 ;;
+esac
+echo "ok [$case]"
