@@ -228,6 +228,14 @@
                     <kind>OFF</kind>
                 </data_sharing>
             </qos>
+            <!-- A heartbeat every 100 ms instead of the default 3 s: a reliable sample that needs a repair,
+                 and the final wait for acknowledgments, take that long at most. -->
+            <times>
+                <heartbeatPeriod>
+                    <sec>0</sec>
+                    <nanosec>100000000</nanosec>
+                </heartbeatPeriod>
+            </times>
             <!-- The type is bounded, so Fast DDS preallocates the bound
                  (MAX_TRIAL_STEPS, 196 KB) per history slot. -->
             <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
@@ -285,6 +293,14 @@
                     <kind>OFF</kind>
                 </data_sharing>
             </qos>
+            <!-- A heartbeat every 100 ms instead of the default 3 s: a reliable sample that needs a repair,
+                 and the final wait for acknowledgments, take that long at most. -->
+            <times>
+                <heartbeatPeriod>
+                    <sec>0</sec>
+                    <nanosec>100000000</nanosec>
+                </heartbeatPeriod>
+            </times>
             <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
         </data_writer>
 

@@ -115,6 +115,9 @@ std::string format_launch_record(const LaunchInfo& info, const RunState& state, 
     out << YAML::Key << "stopped_by" << YAML::Value;
     if (role.started && !role.running) out << (role.stopped_by_launcher ? "launcher" : "self");
     else out << YAML::Null;
+    out << YAML::Key << "peak_rss_mb" << YAML::Value;
+    if (role.peak_rss_kb) out << static_cast<double>(*role.peak_rss_kb) / 1024.0;
+    else out << YAML::Null;
     if (!role.start_error.empty()) out << YAML::Key << "start_error" << YAML::Value << role.start_error;
     out << YAML::EndMap;
   }

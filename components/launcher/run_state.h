@@ -25,6 +25,7 @@ struct RoleRun {
   SteadyTime start_steady{}, end_steady{};
   std::optional<int> exit_status;  ///< when it exited
   std::optional<int> signal;       ///< when a signal killed it
+  std::optional<long> peak_rss_kb; ///< its largest resident set (getrusage ru_maxrss) [KiB]
   bool term_sent = false;          ///< the launcher sent it SIGTERM
   bool kill_sent = false;          ///< the launcher sent it SIGKILL
   bool stopped_by_launcher = false;  ///< it ended after the launcher signalled it

@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <spdlog/spdlog.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -193,20 +194,22 @@ void Supervisor::on_signal(int signal) {
 void Supervisor::reap() {
   for (;;) {
     int status = 0;
-    const pid_t pid = waitpid(-1, &status, WNOHANG);
+    struct rusage usage {};
+    const pid_t pid = wait4(-1, &status, WNOHANG, &usage);  // wait4: also the child's peak memory
     if (pid == 0) return;
     if (pid < 0) {
       if (errno == EINTR) continue;
       return;  // ECHILD: no children left
     }
     for (std::size_t i = 0; i < roles_.size(); ++i)
-      if (roles_[i].running && roles_[i].pid == pid) on_end(i, status);
+      if (roles_[i].running && roles_[i].pid == pid) on_end(i, status, usage.ru_maxrss);
   }
 }
 
-void Supervisor::on_end(std::size_t index, int wait_status) {
+void Supervisor::on_end(std::size_t index, int wait_status, long peak_rss_kb) {
   RoleRun& role = roles_[index];
   role.running = false;
+  role.peak_rss_kb = peak_rss_kb;
   role.end_time = std::chrono::system_clock::now();
   role.end_steady = std::chrono::steady_clock::now();
   if (WIFEXITED(wait_status)) role.exit_status = WEXITSTATUS(wait_status);

@@ -52,7 +52,7 @@ class Supervisor {
   void service_signals();
   void on_signal(int signal);
   void reap();
-  void on_end(std::size_t index, int wait_status);
+  void on_end(std::size_t index, int wait_status, long peak_rss_kb);
   void begin_stop();
   /// SIGKILL to every role still running; why says what they did (empty: a second signal).
   void kill_all(const std::string& why);

@@ -8,9 +8,16 @@
 // Lockstep: START(k) resets the arm to x^0 + sigma_k (7) with the surface of trial k and publishes step 0;
 // the command of step j advances the arm one period Delta and publishes step j + 1, until N. A command
 // for any other trial or step is rejected and counted, never applied.
+// The time from publishing a state to receiving its command is the lockstep step latency (two DDS hops and
+// the servo law); its median and p99 go to <run-dir>/plant_timing.yaml at exit.
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
 #include <mutex>
+#include <string>
+#include <vector>
 
 #include "mrlc/component.h"
 #include "mrlc/disturbance.h"
@@ -19,6 +26,7 @@
 #include "mrlc/measurement.h"
 #include "mrlc/plant.h"
 #include "mrlc/reference_trajectory.h"
+#include "mrlc/run_files.h"
 
 namespace mrlc {
 namespace {
@@ -37,7 +45,9 @@ class PlantNode {
         command_reader_(node.reader<msg::ServoCommandPubSubType>(
             dds::topics::kServoCommand, [this](const msg::ServoCommand& c, const auto&) { on_command(c); })),
         control_reader_(node.reader<msg::TrialControlPubSubType>(
-            dds::topics::kTrialControl, [this](const msg::TrialControl& c, const auto&) { on_control(c); })) {}
+            dds::topics::kTrialControl, [this](const msg::TrialControl& c, const auto&) { on_control(c); })) {
+    latency_us_.reserve(static_cast<std::size_t>(config.experiment.trials) * static_cast<std::size_t>(config.task.steps));
+  }
 
   bool wait_for_peers() {
     // joint_state: servo, learner, logger; plant_state: force sensor, learner, logger.
@@ -69,6 +79,8 @@ class PlantNode {
     if (command.robot_id() != node_.robot_id() || static_cast<int>(command.trial()) != trial_ ||
         static_cast<int>(command.step()) != next_command_ || next_command_ >= config_.task.steps)
       return reject("command out of order");
+    if (latency_us_.size() < latency_us_.capacity())
+      latency_us_.push_back(std::chrono::duration<double, std::micro>(Clock::now() - published_at_).count());
     plant_.step(dds::to_vec3(command.command()), fluctuation_.next());
     publish(++next_command_);
   }
@@ -85,7 +97,23 @@ class PlantNode {
     plant_state_writer_.write(plant_state_);
     node_.counters().published += 2;
     node_.counters().step = step;
+    published_at_ = Clock::now();
   }
+
+ public:
+  /// Median, p99 and max of the lockstep step latency, as YAML.
+  std::string timing_report() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::vector<double> v = latency_us_;
+    if (v.empty()) return "steps: 0\n";
+    std::sort(v.begin(), v.end());
+    auto at = [&](double q) { return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))]; };
+    return "# lockstep step latency: from publishing x(j) to receiving u(j) [us]\nsteps: " + std::to_string(v.size()) +
+           "\nmedian_us: " + std::to_string(at(0.5)) + "\np99_us: " + std::to_string(at(0.99)) +
+           "\nmax_us: " + std::to_string(v.back()) + "\n";
+  }
+
+ private:
 
   void reject(const char* why) {
     if (node_.counters().rejected++ < 10) spdlog::warn("sample rejected: {}", why);
@@ -100,6 +128,9 @@ class PlantNode {
   const Vec6 x0_;
   int trial_ = -1;
   int next_command_ = 0;
+  using Clock = std::chrono::steady_clock;
+  Clock::time_point published_at_{};
+  std::vector<double> latency_us_;  // reserved once: the per-step path does not allocate
   msg::JointState joint_state_;
   msg::PlantState plant_state_;
   dds::Writer<msg::JointStatePubSubType> joint_state_writer_;
@@ -121,6 +152,7 @@ int main(int argc, char** argv) {
     if (!plant.wait_for_peers()) return 0;
     while (!mrlc::component::wait_for_stop(std::chrono::milliseconds(200))) {
     }
+    mrlc::write_text_file(std::filesystem::path(options.run_dir) / "plant_timing.yaml", plant.timing_report());
     spdlog::info("stopped: {} samples published, {} commands received, {} rejected",
                  node.counters().published.load(), node.counters().received.load(), node.counters().rejected.load());
     return 0;
