@@ -137,6 +137,7 @@ class LearnerNode {
     if (state_.load(config_.task.steps, first, m))
       spdlog::info("resuming from {}: trial {} is next", state_path(), first);
     node_.set_state(msg::COMPONENT_RUNNING);
+    const auto experiment_start = std::chrono::steady_clock::now();
     for (int k = first; k < config_.experiment.trials; ++k) {
       start_trial(k, m);
       if (!wait_for_trial(k)) return component::stop_requested() ? 0 : 1;
@@ -149,6 +150,14 @@ class LearnerNode {
       publish_control(k, msg::TRIAL_END, "");
       m.swap(next);
     }
+    const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - experiment_start).count();
+    const double simulated_s = (config_.experiment.trials - first) * config_.task.steps * config_.task.control_period_s();
+    write_text_file(fs::path(node_.options().run_dir) / "learner_timing.yaml",
+                    "# from START of the first trial to the end of the last, this learner's trials only\ntrials: " +
+                        std::to_string(config_.experiment.trials - first) + "\nexperiment_wall_s: " +
+                        std::to_string(wall_s) + "\nsimulated_s: " + std::to_string(simulated_s) +
+                        "\nrealtime_factor: " + std::to_string(simulated_s / wall_s) + "\n");
+    spdlog::info("{:.1f} s simulated in {:.2f} s ({:.0f}x real time)", simulated_s, wall_s, simulated_s / wall_s);
     // Let the logger and the plant acknowledge the last samples before the participant goes away.
     summary_writer_.wait_for_acknowledgments(std::chrono::seconds(5));
     control_writer_.wait_for_acknowledgments(std::chrono::seconds(5));
