@@ -95,6 +95,10 @@ analysis:                          # convergence analysis of the lifted trial-to
   growth_limit: 10.0               # largest tolerated predicted transient growth of ||w||_inf [-], > 1
   lifted_each_trial: false         # also recompute the lifted map after every trial: true | false
 
+timing:                            # how the distributed plant keeps time (the in-process runner ignores it)
+  mode: lockstep                   # lockstep (step j waits for command j) | realtime (wall clock; late commands held)
+  realtime_rate_Hz: 48.8           # wall-clock steps per second in realtime mode; 48.8 = 1 / Delta [Hz]
+
 experiment:
   trials: 50                       # number of trials [-]
   seed: 1                          # random seed, unsigned 64-bit integer [-]

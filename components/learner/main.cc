@@ -15,6 +15,7 @@
 // never the learning.
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <charconv>
 #include <condition_variable>
 #include <filesystem>
@@ -111,7 +112,11 @@ class LearnerNode {
             })),
         plant_state_reader_(node.reader<msg::PlantStatePubSubType>(
             dds::topics::kPlantState, [this](const msg::PlantState& s, const auto&) {
-              add(s, [&] { return assembler_.add_plant_state(s.trial(), s.step(), dds::to_state(s), dds::to_vec3(s.f())); });
+              add(s, [&] {
+                const auto verdict = assembler_.add_plant_state(s.trial(), s.step(), dds::to_state(s), dds::to_vec3(s.f()));
+                if (verdict == TrialAssembler::Verdict::kAccepted) deadline_misses_ = std::max(deadline_misses_, s.deadline_misses());
+                return verdict;
+              });
             })) {
     for (const char* role : {"plant", "servo", "force_sensor", "logger"}) {
       status_readers_.push_back(node.participant().create_reader<msg::ComponentStatusPubSubType>(
@@ -203,6 +208,7 @@ class LearnerNode {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       assembler_.begin(k, experiment_.desired(), m);
+      deadline_misses_ = 0;
     }
     dds::stamp(profile_, node_.robot_id(), static_cast<std::uint32_t>(k), 0);
     dds::from_profile(m, profile_);
@@ -250,7 +256,7 @@ class LearnerNode {
     dds::stamp(summary_, node_.robot_id(), static_cast<std::uint32_t>(summary.trial),
                static_cast<std::uint32_t>(config_.task.steps));
     dds::from_summary(summary, summary_);
-    summary_.deadline_misses(0);
+    summary_.deadline_misses(deadline_misses_);  // the plant's count (realtime mode), complete with step N
     summary_writer_.write(summary_);
   }
 
@@ -263,6 +269,7 @@ class LearnerNode {
   std::condition_variable wake_;
   TrialAssembler assembler_;
   std::map<std::string, msg::ComponentState> peer_state_;
+  std::uint32_t deadline_misses_ = 0;  // of the trial being assembled
   LearnerState state_;
   msg::FeedforwardProfile profile_;
   msg::TrialControl control_;

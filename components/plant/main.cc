@@ -8,6 +8,9 @@
 // Lockstep: START(k) resets the arm to x^0 + sigma_k (7) with the surface of trial k and publishes step 0;
 // the command of step j advances the arm one period Delta and publishes step j + 1, until N. A command
 // for any other trial or step is rejected and counted, never applied.
+// Realtime mode (timing.mode: realtime): the steps advance on the wall clock at timing.realtime_rate_Hz
+// instead; a command that has not arrived by its step's tick is replaced by the last one (held), counted
+// in PlantState.deadline_misses and logged.
 // The time from publishing a state to receiving its command is the lockstep step latency (two DDS hops and
 // the servo law); its median and p99 go to <run-dir>/plant_timing.yaml at exit.
 #include <spdlog/spdlog.h>
@@ -17,6 +20,7 @@
 #include <filesystem>
 #include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "mrlc/component.h"
@@ -40,6 +44,8 @@ class PlantNode {
         encoders_(config.measurement, config.task.control_period_s()),
         fluctuation_(config.disturbance.fluctuation_bound),
         x0_(ReferenceTrajectory(config.task).at(0.0).state()),
+        realtime_(config.timing.mode == TimingConfig::Mode::kRealtime),
+        rate_Hz_(config.timing.realtime_rate_Hz),
         joint_state_writer_(node.writer<msg::JointStatePubSubType>(dds::topics::kJointState)),
         plant_state_writer_(node.writer<msg::PlantStatePubSubType>(dds::topics::kPlantState)),
         command_reader_(node.reader<msg::ServoCommandPubSubType>(
@@ -68,6 +74,10 @@ class PlantNode {
     encoders_.reset();
     fluctuation_.reset(config_.experiment.seed, trial_);
     next_command_ = 0;
+    last_command_.setZero();
+    command_ready_ = false;
+    deadline_misses_ = 0;
+    new_trial_ = true;
     node_.counters().trial = control.trial();
     spdlog::info("trial {}: reset (surface at {:.4f} m)", trial_, conditions.surface_height);
     publish(0);
@@ -81,9 +91,59 @@ class PlantNode {
       return reject("command out of order");
     if (latency_us_.size() < latency_us_.capacity())
       latency_us_.push_back(std::chrono::duration<double, std::micro>(Clock::now() - published_at_).count());
-    plant_.step(dds::to_vec3(command.command()), fluctuation_.next());
+    last_command_ = dds::to_vec3(command.command());
+    if (realtime_) {
+      command_ready_ = true;  // applied at the next tick
+      return;
+    }
+    advance();
+  }
+
+  /// One period under the last command, then the next state.
+  void advance() {
+    plant_.step(last_command_, fluctuation_.next());
     publish(++next_command_);
   }
+
+ public:
+  /// Realtime mode: ticks at the configured rate while a trial runs; returns when stop is requested.
+  void run_realtime() {
+    const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / rate_Hz_));
+    Clock::time_point tick = Clock::now();
+    while (!component::stop_requested()) {
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        if (trial_ < 0 || next_command_ >= config_.task.steps) {  // between trials: wait for START
+          lock.unlock();
+          component::wait_for_stop(std::chrono::milliseconds(1));
+          tick = Clock::now() + period;
+          continue;
+        }
+      }
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (new_trial_) {  // the first tick is one period after step 0 was published
+          tick = published_at_ + period;
+          new_trial_ = false;
+        }
+      }
+      std::this_thread::sleep_until(tick);
+      tick += period;
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (trial_ < 0 || next_command_ >= config_.task.steps) continue;
+      if (!command_ready_) {
+        ++deadline_misses_;
+        node_.counters().deadline_misses++;
+        if (deadline_misses_ <= 10 || deadline_misses_ % 1000 == 0)
+          spdlog::warn("trial {} step {}: command late, holding the last one ({} late this trial)", trial_,
+                       next_command_, deadline_misses_);
+      }
+      command_ready_ = false;
+      advance();
+    }
+  }
+
+ private:
 
   /// Publishes the measured and the true state of step j. The servo waits on the first: it goes first.
   void publish(int j) {
@@ -94,6 +154,7 @@ class PlantNode {
     joint_state_writer_.write(joint_state_);
     dds::stamp(plant_state_, node_.robot_id(), trial, step);
     dds::from_state(plant_.state(), plant_.contact_force(), j * plant_.dt(), plant_state_);
+    plant_state_.deadline_misses(deadline_misses_);
     plant_state_writer_.write(plant_state_);
     node_.counters().published += 2;
     node_.counters().step = step;
@@ -128,6 +189,12 @@ class PlantNode {
   const Vec6 x0_;
   int trial_ = -1;
   int next_command_ = 0;
+  const bool realtime_;
+  const double rate_Hz_;
+  Vec3 last_command_ = Vec3::Zero();
+  bool command_ready_ = false;
+  std::uint32_t deadline_misses_ = 0;
+  bool new_trial_ = false;
   using Clock = std::chrono::steady_clock;
   Clock::time_point published_at_{};
   std::vector<double> latency_us_;  // reserved once: the per-step path does not allocate
@@ -150,7 +217,12 @@ int main(int argc, char** argv) {
     mrlc::dds::Node node(options);
     mrlc::PlantNode plant(loaded.config, node);
     if (!plant.wait_for_peers()) return 0;
-    while (!mrlc::component::wait_for_stop(std::chrono::milliseconds(200))) {
+    if (loaded.config.timing.mode == mrlc::TimingConfig::Mode::kRealtime) {
+      spdlog::info("realtime: {} steps per second of wall clock", loaded.config.timing.realtime_rate_Hz);
+      plant.run_realtime();
+    } else {
+      while (!mrlc::component::wait_for_stop(std::chrono::milliseconds(200))) {
+      }
     }
     mrlc::write_text_file(std::filesystem::path(options.run_dir) / "plant_timing.yaml", plant.timing_report());
     spdlog::info("stopped: {} samples published, {} commands received, {} rejected",

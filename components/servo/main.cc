@@ -5,13 +5,13 @@
 //           mrlc/robot<r>/feedforward   FeedforwardProfile  feedforward  m_k, N x 3      <- learner (transient local)
 //   writes  mrlc/robot<r>/servo_command ServoCommand        lockstep     u(j), m_k(j)    -> plant, logger
 // The command is computed and written inside the joint-state callback: one DDS hop back to the plant.
-// A joint state of a trial whose profile has not arrived yet waits for it (the two topics are not ordered
-// with respect to each other).
+// Joint states of a trial whose profile has not arrived yet wait for it, in order (the two topics are not
+// ordered with respect to each other).
 #include <spdlog/spdlog.h>
 
 #include <map>
 #include <mutex>
-#include <optional>
+#include <vector>
 
 #include "mrlc/component.h"
 #include "mrlc/dds/convert.h"
@@ -36,6 +36,7 @@ class ServoNode {
     const ReferenceTrajectory trajectory(config.task);
     for (int j = 0; j <= steps_; ++j) desired_.push_back(trajectory.at_step(j).state());
     command_.robot_id(node.robot_id());
+    pending_.reserve(static_cast<std::size_t>(steps_) + 1);
   }
 
   bool wait_for_peers() {
@@ -52,10 +53,9 @@ class ServoNode {
     }
     profile_trial_ = static_cast<int>(profile.trial());
     dds::to_profile(profile, feedforward_);
-    if (pending_ && static_cast<int>(pending_->trial()) == profile_trial_) {
-      respond(*pending_);
-      pending_.reset();
-    }
+    for (const msg::JointState& state : pending_)
+      if (static_cast<int>(state.trial()) == profile_trial_) respond(state);
+    pending_.clear();
   }
 
   void on_joint_state(const msg::JointState& state) {
@@ -64,7 +64,9 @@ class ServoNode {
     if (state.robot_id() != node_.robot_id()) return reject("joint state of another robot");
     if (static_cast<int>(state.step()) >= steps_) return;  // x_hat(N) closes the trial; no command for it
     if (static_cast<int>(state.trial()) != profile_trial_) {
-      pending_ = state;  // its profile is on its way
+      // Its profile is on its way. In lockstep one state waits; in realtime the plant goes on ticking.
+      if (pending_.size() < pending_.capacity()) pending_.push_back(state);
+      else reject("joint state waiting for its feedforward profile: queue full");
       return;
     }
     respond(state);
@@ -93,7 +95,7 @@ class ServoNode {
   std::mutex mutex_;
   int profile_trial_ = -1;
   FeedforwardProfile feedforward_;
-  std::optional<msg::JointState> pending_;
+  std::vector<msg::JointState> pending_;  // capacity N + 1, reserved once
   msg::ServoCommand command_;
   dds::Writer<msg::ServoCommandPubSubType> command_writer_;
   dds::Reader<msg::JointStatePubSubType> joint_state_reader_;

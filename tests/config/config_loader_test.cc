@@ -100,6 +100,9 @@ void ExpectSameConfig(const Config& a, const Config& b) {
   EXPECT_EQ(a.analysis.growth_limit, b.analysis.growth_limit);
   EXPECT_EQ(a.analysis.lifted_each_trial, b.analysis.lifted_each_trial);
 
+  EXPECT_EQ(a.timing.mode, b.timing.mode);
+  EXPECT_EQ(a.timing.realtime_rate_Hz, b.timing.realtime_rate_Hz);
+
   EXPECT_EQ(a.experiment.trials, b.experiment.trials);
   EXPECT_EQ(a.experiment.seed, b.experiment.seed);
 }

@@ -8,6 +8,7 @@
 #       swap       the replay noise component: f = f_true + trace, and only what depends on f changes
 #       shutdown   SIGINT to the launcher: every process gone within 2 s, exit 0, files complete
 #       dead       SIGKILL to the servo mid-run: non-zero exit, a clear message, completed trials kept
+#       realtime   the wall-clock mode, too fast to keep up: late commands held, counted and logged
 # Everything it starts is stopped and its temporary directory removed on exit, pass or fail.
 set -euo pipefail
 
@@ -166,6 +167,18 @@ case "$case" in
     [ -s "$tmp/run/learner_state.csv" ] || fail "no learner state to resume from"
     completed=$(head -1 "$tmp/run/learner_state.csv" | cut -d, -f2)
     [ "$trials" -eq "$completed" ] || fail "summary.csv has $trials trials, the learner completed $completed"
+    ;;
+
+  realtime)
+    check "realtime mode at 20 kHz: faster than a DDS round trip, so commands come late"
+    launch_background "$tmp/run" --trials 2 --set timing.mode=realtime --set timing.realtime_rate_Hz=20000
+    wait "$launcher_pid" || fail "mrlc_launch exited $?"
+    launcher_pid=""
+    check "late commands are counted per trial in summary.csv, and the run is complete"
+    awk -F, 'NR > 1 && $NF + 0 < 1 { exit 1 }' "$tmp/run/summary.csv" || fail "no deadline misses counted"
+    [ "$(($(wc -l <"$tmp/run/summary.csv") - 1))" -eq 2 ] || fail "summary.csv does not have 2 trials"
+    [ "$(($(wc -l <"$tmp/run/steps.csv") - 1))" -eq 1440 ] || fail "steps.csv does not have 2 x 720 rows"
+    grep -q "command late, holding the last one" "$tmp/launch.log" || fail "late commands are not logged"
     ;;
 
   *) echo "unknown case $case" >&2; exit 2 ;;

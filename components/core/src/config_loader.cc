@@ -691,6 +691,12 @@ void read_analysis(Section& s, AnalysisConfig& c) {
   s.boolean("lifted_each_trial", c.lifted_each_trial);
 }
 
+void read_timing(Section& s, TimingConfig& c) {
+  using M = TimingConfig::Mode;
+  s.choice("mode", c.mode, {{"lockstep", M::kLockstep}, {"realtime", M::kRealtime}});
+  s.number("realtime_rate_Hz", c.realtime_rate_Hz, closed(0.1, 100000.0));
+}
+
 void read_experiment(Section& s, ExperimentConfig& c) {
   s.integer("trials", c.trials, {1, 1000000});
   s.unsigned64("seed", c.seed);
@@ -718,6 +724,7 @@ void read_config(Reader& reader, const Node& root, Config& c) {
     }
     s.map("disturbance", [&](Section& t) { read_disturbance(t, c.disturbance); });
     s.map("analysis", [&](Section& t) { read_analysis(t, c.analysis); });
+    s.map("timing", [&](Section& t) { read_timing(t, c.timing); });
     s.map("experiment", [&](Section& t) { read_experiment(t, c.experiment); });
   });
 }

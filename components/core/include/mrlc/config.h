@@ -126,6 +126,16 @@ struct AnalysisConfig {
   bool lifted_each_trial = false;  ///< also recompute the lifted map after every trial (costs ~ one trial each).
 };
 
+/// How the distributed plant keeps time (the in-process runner always runs as fast as it can).
+struct TimingConfig {
+  enum class Mode {
+    kLockstep,  ///< step j advances when the command of step j has arrived: deterministic, as fast as DDS allows
+    kRealtime,  ///< steps advance on the wall clock; a late command is replaced by the last one, and counted
+  };
+  Mode mode = Mode::kLockstep;
+  double realtime_rate_Hz = 48.8;  ///< wall-clock steps per second in realtime mode (48.8 = 1 / Delta) [Hz]
+};
+
 struct ExperimentConfig {
   int trials = 50;
   std::uint64_t seed = 1;
@@ -143,6 +153,7 @@ struct Config {
   std::vector<ForceNoiseStage> force_noise;
   DisturbanceConfig disturbance;
   AnalysisConfig analysis;
+  TimingConfig timing;
   ExperimentConfig experiment;
 };
 
