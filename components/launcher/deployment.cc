@@ -1,5 +1,7 @@
 #include "deployment.h"
 
+#include "mrlc/closest_match.h"
+
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
@@ -47,24 +49,9 @@ std::string describe(const YAML::Node& node) {
   return "nothing";
 }
 
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t above = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diagonal = above;
-    }
-  }
-  return row[b.size()];
-}
-
 std::string unknown_key_reason(const std::string& key, const std::vector<std::string>& known) {
-  for (const auto& candidate : known)
-    if (edit_distance(key, candidate) <= 2) return "unknown key; did you mean " + candidate + "?";
+  const std::string suggestion = closest_match(key, known);
+  if (!suggestion.empty()) return "unknown key; did you mean " + suggestion + "?";
   return "unknown key; the keys here are " + join(known, ", ");
 }
 

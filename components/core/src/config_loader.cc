@@ -8,6 +8,7 @@
 // key it was meant to be. Reading an empty tree the same way lists the whole schema, which is how the key
 // paths of overrides are checked.
 #include "mrlc/config_loader.h"
+#include "mrlc/closest_match.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -73,35 +74,6 @@ std::string trim(const std::string& text) {
   if (first == std::string::npos) return "";
   const auto last = text.find_last_not_of(" \t");
   return text.substr(first, last - first + 1);
-}
-
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t above = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diagonal = above;
-    }
-  }
-  return row[b.size()];
-}
-
-/// The candidate closest to `wanted`, or "" when none is close enough to be a plausible misspelling.
-std::string closest(const std::string& wanted, const std::vector<std::string>& candidates) {
-  std::string best;
-  std::size_t best_distance = std::max<std::size_t>(2, wanted.size() / 3) + 1;
-  for (const auto& candidate : candidates) {
-    const std::size_t distance = edit_distance(wanted, candidate);
-    if (distance < best_distance) {
-      best = candidate;
-      best_distance = distance;
-    }
-  }
-  return best;
 }
 
 std::string format_number(double value) {
@@ -285,10 +257,10 @@ std::string suggest_key_path(const std::string& path, const std::vector<std::str
     if (parent_of(known) == parent) siblings.push_back(parent.empty() ? known : known.substr(parent.size() + 1));
     if (depth_of(known) == depth_of(path)) same_depth.push_back(known);
   }
-  const std::string sibling = closest(parent.empty() ? path : path.substr(parent.size() + 1), siblings);
+  const std::string sibling = closest_match(parent.empty() ? path : path.substr(parent.size() + 1), siblings);
   if (!sibling.empty()) return child_path(parent, sibling);
   const bool parent_known = parent.empty() || std::find(schema_paths.begin(), schema_paths.end(), parent) != schema_paths.end();
-  return parent_known ? "" : closest(path, same_depth);
+  return parent_known ? "" : closest_match(path, same_depth);
 }
 
 /// "key.path=value" as the tree {key: {path: value}}, after checking the path against the schema.
@@ -541,7 +513,7 @@ class Section {
     if (map_ == nullptr) return;
     for (const auto& entry : map_->entries) {
       if (std::find(asked_.begin(), asked_.end(), entry.first) != asked_.end()) continue;
-      const std::string suggestion = closest(entry.first, asked_);
+      const std::string suggestion = closest_match(entry.first, asked_);
       throw ConfigError(entry.second.source, child_path(path_, entry.first),
                         suggestion.empty() ? "unknown key; the keys here are " + join(asked_, ", ")
                                            : "unknown key; did you mean " + child_path(path_, suggestion) + "?");
