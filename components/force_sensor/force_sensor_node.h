@@ -40,8 +40,7 @@ class ForceSensorNode {
       dds::Node node(options);
       ForceSensorNode sensor(std::move(noise), node);
       if (!sensor.wait_for_peers()) return 0;
-      while (!component::wait_for_stop(std::chrono::milliseconds(200))) {
-      }
+      component::wait_until_stopped();
       spdlog::info("stopped: {} forces published, {} rejected", node.counters().published.load(),
                    node.counters().rejected.load());
       return 0;
@@ -56,13 +55,13 @@ class ForceSensorNode {
     std::lock_guard<std::mutex> lock(mutex_);
     node_.counters().received++;
     const int k = static_cast<int>(state.trial()), j = static_cast<int>(state.step());
-    if (state.robot_id() != node_.robot_id()) return reject("plant state of another robot");
+    if (state.robot_id() != node_.robot_id()) return node_.reject("plant state of another robot");
     if (j == 0) {  // a new trial: restart the noise streams
       trial_ = k;
       next_step_ = 0;
       noise_.start_trial(k);
     }
-    if (k != trial_ || j != next_step_) return reject("plant state out of order");
+    if (k != trial_ || j != next_step_) return node_.reject("plant state out of order");
     ++next_step_;
     dds::stamp(force_, node_.robot_id(), state.trial(), state.step());
     dds::from_vec3(noise_.measure(dds::to_vec3(state.f()), k, j), force_.force());
@@ -70,10 +69,6 @@ class ForceSensorNode {
     node_.counters().published++;
     node_.counters().trial = state.trial();
     node_.counters().step = state.step();
-  }
-
-  void reject(const char* why) {
-    if (node_.counters().rejected++ < 10) spdlog::warn("sample rejected: {}", why);
   }
 
   NoiseModel noise_;

@@ -63,7 +63,7 @@ class PlantNode {
 
  private:
   void on_control(const msg::TrialControl& control) {
-    if (control.robot_id() != node_.robot_id()) return reject("trial control for another robot");
+    if (control.robot_id() != node_.robot_id()) return node_.reject("trial control for another robot");
     if (control.command() != msg::TRIAL_START) return;
     std::lock_guard<std::mutex> lock(mutex_);
     if (trial_ >= 0 && next_command_ < config_.task.steps)
@@ -88,7 +88,7 @@ class PlantNode {
     node_.counters().received++;
     if (command.robot_id() != node_.robot_id() || static_cast<int>(command.trial()) != trial_ ||
         static_cast<int>(command.step()) != next_command_ || next_command_ >= config_.task.steps)
-      return reject("command out of order");
+      return node_.reject("command out of order");
     if (latency_us_.size() < latency_us_.capacity())
       latency_us_.push_back(std::chrono::duration<double, std::micro>(Clock::now() - published_at_).count());
     last_command_ = dds::to_vec3(command.command());
@@ -176,10 +176,6 @@ class PlantNode {
 
  private:
 
-  void reject(const char* why) {
-    if (node_.counters().rejected++ < 10) spdlog::warn("sample rejected: {}", why);
-  }
-
   const Config config_;
   dds::Node& node_;
   std::mutex mutex_;
@@ -221,8 +217,7 @@ int main(int argc, char** argv) {
       spdlog::info("realtime: {} steps per second of wall clock", loaded.config.timing.realtime_rate_Hz);
       plant.run_realtime();
     } else {
-      while (!mrlc::component::wait_for_stop(std::chrono::milliseconds(200))) {
-      }
+      mrlc::component::wait_until_stopped();
     }
     mrlc::write_text_file(std::filesystem::path(options.run_dir) / "plant_timing.yaml", plant.timing_report());
     spdlog::info("stopped: {} samples published, {} commands received, {} rejected",

@@ -48,7 +48,7 @@ class ServoNode {
   void on_profile(const msg::FeedforwardProfile& profile) {
     std::lock_guard<std::mutex> lock(mutex_);
     if (profile.robot_id() != node_.robot_id() || static_cast<int>(profile.m().size()) != steps_) {
-      reject("feedforward profile of another robot or of the wrong length");
+      node_.reject("feedforward profile of another robot or of the wrong length");
       return;
     }
     profile_trial_ = static_cast<int>(profile.trial());
@@ -61,12 +61,12 @@ class ServoNode {
   void on_joint_state(const msg::JointState& state) {
     std::lock_guard<std::mutex> lock(mutex_);
     node_.counters().received++;
-    if (state.robot_id() != node_.robot_id()) return reject("joint state of another robot");
+    if (state.robot_id() != node_.robot_id()) return node_.reject("joint state of another robot");
     if (static_cast<int>(state.step()) >= steps_) return;  // x_hat(N) closes the trial; no command for it
     if (static_cast<int>(state.trial()) != profile_trial_) {
       // Its profile is on its way. In lockstep one state waits; in realtime the plant goes on ticking.
       if (pending_.size() < pending_.capacity()) pending_.push_back(state);
-      else reject("joint state waiting for its feedforward profile: queue full");
+      else node_.reject("joint state waiting for its feedforward profile: queue full");
       return;
     }
     respond(state);
@@ -82,10 +82,6 @@ class ServoNode {
     node_.counters().published++;
     node_.counters().trial = state.trial();
     node_.counters().step = state.step();
-  }
-
-  void reject(const char* why) {
-    if (node_.counters().rejected++ < 10) spdlog::warn("sample rejected: {}", why);
   }
 
   const int steps_;
@@ -113,8 +109,7 @@ int main(int argc, char** argv) {
     mrlc::dds::Node node(options);
     mrlc::ServoNode servo(loaded.config, node);
     if (!servo.wait_for_peers()) return 0;
-    while (!mrlc::component::wait_for_stop(std::chrono::milliseconds(200))) {
-    }
+    mrlc::component::wait_until_stopped();
     spdlog::info("stopped: {} commands, {} joint states received, {} rejected", node.counters().published.load(),
                  node.counters().received.load(), node.counters().rejected.load());
     return 0;

@@ -88,4 +88,9 @@ bool wait_for_stop(std::chrono::milliseconds timeout) {
   return g_stop.load();
 }
 
+void wait_until_stopped() {
+  std::unique_lock<std::mutex> lock(g_mutex);
+  g_wake.wait(lock, [] { return g_stop.load(); });
+}
+
 }  // namespace mrlc::component

@@ -58,6 +58,10 @@ bool Node::wait_for_peers(const std::vector<std::pair<const Endpoint*, int>>& ne
   return true;
 }
 
+void Node::reject(const char* why) {
+  if (counters_.rejected++ < 10) spdlog::warn("sample rejected: {}", why);
+}
+
 void Node::heartbeat_loop() {
   msg::ComponentStatus status;
   status.robot_id(robot_id_);

@@ -46,5 +46,7 @@ bool stop_requested();
 void request_stop();
 /// Sleeps until stop is requested or the timeout passes; returns stop_requested().
 bool wait_for_stop(std::chrono::milliseconds timeout);
+/// Sleeps until stop is requested.
+void wait_until_stopped();
 
 }  // namespace mrlc::component

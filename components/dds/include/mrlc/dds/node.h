@@ -53,6 +53,8 @@ class Node {
   /// ones after the peer timeout, or returns false if a stop was requested meanwhile. Then reports READY.
   bool wait_for_peers(const std::vector<std::pair<const Endpoint*, int>>& needs);
   void set_state(msg::ComponentState state) { state_ = state; }
+  /// Counts a sample that was not used, and says why (the first ten times).
+  void reject(const char* why);
 
   Participant& participant() { return participant_; }
   Counters& counters() { return counters_; }
