@@ -6,7 +6,7 @@ MRLC_BUILD="${MRLC_BUILD:-$MRLC_ROOT/build}"
 
 # Debian 12 packages the project needs to build, test and run.
 MRLC_PACKAGES=(
-  cmake ninja-build g++ pkgconf
+  cmake ninja-build g++ pkgconf procps   # procps: pgrep, pkill in the end-to-end tests
   libeigen3-dev libyaml-cpp-dev libspdlog-dev libgtest-dev libcli11-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
 )
