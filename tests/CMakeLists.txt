@@ -31,7 +31,7 @@ add_subdirectory(dds)
 # End to end: the five real processes over Fast DDS, each case on its own private domain, one at a time
 # (five processes each on a 2-core machine).
 set(mrlc_e2e_domain 181)
-foreach(case equals swap shutdown dead realtime)
+foreach(case equals swap shutdown dead resume realtime)
   add_test(NAME e2e.${case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/distributed_test.sh $<TARGET_FILE_DIR:mrlc_launch>
                    ${PROJECT_SOURCE_DIR} ${case} ${mrlc_e2e_domain})

@@ -35,6 +35,7 @@ struct Options {
   std::vector<std::string> overrides;
   std::optional<int> trials;
   std::string out;
+  bool resume = false;
   int domain = 0;
   int robot_id = 0;
   std::string log_level = "info";
@@ -115,6 +116,8 @@ int main(int argc, char** argv) {
   app.add_option("--trials", options.trials, "number of trials: adds --set experiment.trials=K after the --set")
       ->check(CLI::PositiveNumber);
   app.add_option("--out", options.out, "run directory (default runs/<UTC timestamp>); refused if it holds a run");
+  app.add_flag("--resume", options.resume,
+               "continue the run in --out DIR from the learner's last completed trial (its learner_state.csv)");
   app.add_option("--domain", options.domain, "DDS domain id passed to every role")
       ->check(CLI::Range(0, 232))
       ->capture_default_str();
@@ -166,7 +169,18 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    mrlc::create_run_directory(run_directory);
+    if (options.resume) {
+      // The roles find the saved state in the directory; keep the record of the earlier launch.
+      mrlc::LearnerState saved;
+      if (options.out.empty() || !saved.load(run_directory))
+        throw std::runtime_error("--resume needs --out DIR with the learner_state.csv of an earlier run");
+      if (fs::exists(run_directory / "launch.yaml"))
+        fs::rename(run_directory / "launch.yaml",
+                   run_directory / ("launch.until-trial-" + std::to_string(saved.next_trial) + ".yaml"));
+      spdlog::info("resuming {} at trial {}", run_directory.string(), saved.next_trial);
+    } else {
+      mrlc::create_run_directory(run_directory);
+    }
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return 2;

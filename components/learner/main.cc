@@ -11,7 +11,7 @@
 // For each trial k: publish m_k, START(k); once every sample of the trial is in, compute w_hat (48) from
 // the measured signals, m_{k+1} by (11), the summary with p_bar; save {k + 1, m_{k+1}} to
 // <run-dir>/learner_state.csv (so a restarted learner resumes from the last completed trial); publish the
-// summary and END(k). The true plant state enters the summary's true-error and contact columns only,
+// summary and END(k) (LearnerState in run_files.h). The true plant state enters the summary's true-error and contact columns only,
 // never the learning.
 #include <spdlog/spdlog.h>
 
@@ -36,58 +36,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-/// {next trial, m_next} on disk, written atomically (temporary file, then rename).
-class LearnerState {
- public:
-  explicit LearnerState(fs::path path) : path_(std::move(path)) {}
-
-  /// Reads a saved state; false if there is none. Throws on a malformed or mismatched file.
-  bool load(int steps, int& next_trial, FeedforwardProfile& m) const {
-    std::ifstream in(path_);
-    if (!in) return false;
-    std::string line;
-    if (!std::getline(in, line) || line.rfind("next_trial,", 0) != 0)
-      throw std::runtime_error(path_.string() + ":1: expected next_trial,<k>");
-    next_trial = std::stoi(line.substr(11));
-    std::getline(in, line);  // header m_1,m_2,m_3
-    m.clear();
-    while (std::getline(in, line)) {
-      Vec3 v;
-      const char* p = line.data();
-      const char* end = line.data() + line.size();
-      for (int i = 0; i < kJoints; ++i) {
-        const auto r = std::from_chars(p, end, v[i]);
-        if (r.ec != std::errc()) throw std::runtime_error(path_.string() + ": malformed row " + line);
-        p = r.ptr + (r.ptr < end ? 1 : 0);
-      }
-      m.push_back(v);
-    }
-    if (static_cast<int>(m.size()) != steps)
-      throw std::runtime_error(path_.string() + ": holds " + std::to_string(m.size()) + " steps, the task has " +
-                               std::to_string(steps));
-    return true;
-  }
-
-  void save(int next_trial, const FeedforwardProfile& m) const {
-    const fs::path temporary = path_.string() + ".tmp";
-    // Shortest round-trip form: the resumed profile is the saved one, bit for bit.
-    std::string text = "next_trial," + std::to_string(next_trial) + "\nm_1,m_2,m_3\n";
-    char buffer[32];
-    for (const Vec3& v : m) {
-      for (int i = 0; i < kJoints; ++i) {
-        const auto r = std::to_chars(buffer, buffer + sizeof buffer, v[i]);
-        text.append(buffer, r.ptr);
-        text += i + 1 < kJoints ? ',' : '\n';
-      }
-    }
-    write_text_file(temporary, text);
-    fs::rename(temporary, path_);
-  }
-
- private:
-  fs::path path_;
-};
-
 class LearnerNode {
  public:
   LearnerNode(const Config& config, dds::Node& node)
@@ -96,7 +44,6 @@ class LearnerNode {
         experiment_(config),
         assembler_(config.task.steps, {TrialAssembler::Stream::kJointState, TrialAssembler::Stream::kForce,
                                         TrialAssembler::Stream::kPlantState}),
-        state_(fs::path(node.options().run_dir) / "learner_state.csv"),
         profile_writer_(node.writer<msg::FeedforwardProfilePubSubType>(dds::topics::kFeedforward)),
         control_writer_(node.writer<msg::TrialControlPubSubType>(dds::topics::kTrialControl)),
         summary_writer_(node.writer<msg::TrialSummaryPubSubType>(dds::topics::kTrialSummary)),
@@ -139,8 +86,17 @@ class LearnerNode {
 
     FeedforwardProfile m = experiment_.learning_law().initial_profile(), next;
     int first = 0;
-    if (state_.load(config_.task.steps, first, m))
-      spdlog::info("resuming from {}: trial {} is next", state_path(), first);
+    const fs::path run_dir(node_.options().run_dir);
+    LearnerState saved;
+    if (saved.load(run_dir)) {
+      if (static_cast<int>(saved.feedforward.size()) != config_.task.steps)
+        throw std::runtime_error(LearnerState::path_in(run_dir).string() + ": holds " +
+                                 std::to_string(saved.feedforward.size()) + " steps, the task has " +
+                                 std::to_string(config_.task.steps));
+      first = saved.next_trial;
+      m = saved.feedforward;
+      spdlog::info("resuming from {}: trial {} is next", LearnerState::path_in(run_dir).string(), first);
+    }
     node_.set_state(msg::COMPONENT_RUNNING);
     const auto experiment_start = std::chrono::steady_clock::now();
     for (int k = first; k < config_.experiment.trials; ++k) {
@@ -150,7 +106,7 @@ class LearnerNode {
       experiment_.compute_impedance_error(record);
       const TrialSummary summary = experiment_.summarise(record);
       experiment_.learning_law().update(record.measured, record.impedance_error, m, next);
-      state_.save(k + 1, next);
+      LearnerState{k + 1, next}.save(run_dir);
       publish_summary(summary);
       publish_control(k, msg::TRIAL_END, "");
       m.swap(next);
@@ -260,8 +216,6 @@ class LearnerNode {
     summary_writer_.write(summary_);
   }
 
-  std::string state_path() const { return (fs::path(node_.options().run_dir) / "learner_state.csv").string(); }
-
   const Config config_;
   dds::Node& node_;
   Experiment experiment_;
@@ -270,7 +224,6 @@ class LearnerNode {
   TrialAssembler assembler_;
   std::map<std::string, msg::ComponentState> peer_state_;
   std::uint32_t deadline_misses_ = 0;  // of the trial being assembled
-  LearnerState state_;
   msg::FeedforwardProfile profile_;
   msg::TrialControl control_;
   msg::TrialSummary summary_;

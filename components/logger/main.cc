@@ -32,6 +32,8 @@
 #include <ctime>
 #include <exception>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -233,8 +235,9 @@ class Metadata {
 /// The run directory's CSV files and the live table.
 class RunFiles {
  public:
-  explicit RunFiles(const fs::path& dir)
-      : summary_(dir / "summary.csv", {"deadline_misses"}), steps_(dir / "steps.csv") {}
+  /// append: continue the files of a resumed run.
+  RunFiles(const fs::path& dir, bool append)
+      : summary_(dir / "summary.csv", {"deadline_misses"}, append), steps_(dir / "steps.csv", append) {}
 
   void write(const TrialRecord& record, const msg::TrialSummary& sample) {
     steps_.write(record);
@@ -278,7 +281,8 @@ struct Slot {
 
 class Recorder {
  public:
-  Recorder(const Config& config, dds::Node& node, RunFiles& files, Report& report)
+  /// first_trial: where a resumed run continues (0 for a new run).
+  Recorder(const Config& config, dds::Node& node, RunFiles& files, Report& report, int first_trial)
       : config_(config),
         steps_(config.task.steps),
         trials_(config.experiment.trials),
@@ -321,6 +325,7 @@ class Recorder {
             dds::topics::kTrialSummary, [this](const msg::TrialSummary& s, const auto&) { on_summary(s); })),
         control_reader_(node.reader<msg::TrialControlPubSubType>(
             dds::topics::kTrialControl, [this](const msg::TrialControl& c, const auto&) { on_control(c); })) {
+    next_ = first_trial;  // no sample arrives yet: the learner starts only once this logger reports READY
     const ReferenceTrajectory trajectory(config.task);
     desired_.reserve(static_cast<std::size_t>(steps_) + 1);
     for (int j = 0; j <= steps_; ++j) desired_.push_back(trajectory.at_step(j).state());
@@ -665,8 +670,27 @@ int main(int argc, char** argv) {
       argc, argv, "logger", "MRLC logger: records every topic of the robot's run into the run directory.");
   const mrlc::LoadedConfig loaded = mrlc::component::load_configuration(options);
   const fs::path dir(options.run_dir);
+  // A run directory with a learner state and a summary is a run to resume (mrlc_launch --resume): append
+  // from the learner's next trial. Anything else that already holds a run is refused.
+  mrlc::LearnerState saved;
+  bool resuming = false;
   try {
-    mrlc::create_run_directory(dir);  // refuses a directory that already holds a run
+    resuming = saved.load(dir) && fs::exists(dir / "summary.csv");
+    if (resuming) {
+      const int recorded = mrlc::count_csv_rows(dir / "summary.csv");
+      if (recorded != saved.next_trial)
+        throw std::runtime_error("cannot resume " + dir.string() + ": summary.csv holds " + std::to_string(recorded) +
+                                 " trials, learner_state.csv says " + std::to_string(saved.next_trial) + " are done");
+      std::ifstream previous(dir / "config.yaml");
+      const std::string before((std::istreambuf_iterator<char>(previous)), std::istreambuf_iterator<char>());
+      if (before != loaded.effective_yaml)
+        throw std::runtime_error("cannot resume " + dir.string() + " with another configuration than its config.yaml");
+      if (fs::exists(dir / "metadata.yaml"))
+        fs::rename(dir / "metadata.yaml", dir / ("metadata.until-trial-" + std::to_string(saved.next_trial) + ".yaml"));
+      spdlog::info("resuming the run in {} at trial {}", dir.string(), saved.next_trial);
+    } else {
+      mrlc::create_run_directory(dir);  // refuses a directory that already holds a run
+    }
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return 2;
@@ -678,12 +702,12 @@ int main(int argc, char** argv) {
     mrlc::write_text_file(dir / "config.yaml", loaded.effective_yaml);
     metadata.emplace(dir / "metadata.yaml", options, loaded, mrlc::executable_path(argv[0]));
     metadata->write_start();
-    mrlc::RunFiles files(dir);
+    mrlc::RunFiles files(dir, resuming);
     mrlc::dds::Node node(options);
     spdlog::info("recording robot {} into {}", options.robot_id, dir.string());
     int status = 0;
     {
-      mrlc::Recorder recorder(loaded.config, node, files, report);
+      mrlc::Recorder recorder(loaded.config, node, files, report, resuming ? saved.next_trial : 0);
       status = recorder.run();
     }  // readers gone: the report is no longer touched
     metadata->write_end(report);

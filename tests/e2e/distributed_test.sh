@@ -8,6 +8,7 @@
 #       swap       the replay noise component: f = f_true + trace, and only what depends on f changes
 #       shutdown   SIGINT to the launcher: every process gone within 2 s, exit 0, files complete
 #       dead       SIGKILL to the servo mid-run: non-zero exit, a clear message, completed trials kept
+#       resume     SIGKILL to the learner, then mrlc_launch --resume: the same result as an uninterrupted run
 #       realtime   the wall-clock mode, too fast to keep up: late commands held, counted and logged
 # Everything it starts is stopped and its temporary directory removed on exit, pass or fail.
 set -euo pipefail
@@ -167,6 +168,31 @@ case "$case" in
     [ -s "$tmp/run/learner_state.csv" ] || fail "no learner state to resume from"
     completed=$(head -1 "$tmp/run/learner_state.csv" | cut -d, -f2)
     [ "$trials" -eq "$completed" ] || fail "summary.csv has $trials trials, the learner completed $completed"
+    ;;
+
+  resume)
+    in_process "$tmp/reference" --trials 6
+    launch_background "$tmp/run" --trials 6
+    wait_lines "$tmp/run/summary.csv" 3 60 || fail "the run did not get through two trials"
+    learner=$(pgrep -f -- "mrlc_learner .*--domain $domain --robot-id" | head -1)
+    [ -n "$learner" ] || fail "no learner process found"
+    check "SIGKILL to the learner (pid $learner): the run stops"
+    kill -KILL "$learner"
+    status=0
+    wait "$launcher_pid" || status=$?
+    launcher_pid=""
+    [ "$status" -ne 0 ] || fail "the launcher exited 0 after the learner died"
+    done_trials=$(head -1 "$tmp/run/learner_state.csv" | cut -d, -f2)
+    check "mrlc_launch --resume continues from trial $done_trials"
+    "$bin/mrlc_launch" --resume --deployment "$src/deploy/local.yaml" --config "$robot" --config "$ideal" \
+      --domain "$domain" --out "$tmp/run" --trials 6 >"$tmp/resume.log" 2>&1 || fail "the resumed run failed"
+    grep -q "resuming from .*trial $done_trials is next" "$tmp/resume.log" || fail "the learner did not resume"
+    check "the resumed run's steps.csv equals the uninterrupted in-process run's, byte for byte"
+    cmp "$tmp/reference/steps.csv" "$tmp/run/steps.csv" || fail "steps.csv differs"
+    cols=$(head -1 "$tmp/reference/summary.csv" | awk -F, '{print NF}')
+    cmp <(cut -d, -f1-"$cols" "$tmp/reference/summary.csv") <(cut -d, -f1-"$cols" "$tmp/run/summary.csv") ||
+      fail "summary.csv differs"
+    [ -f "$tmp/run/launch.until-trial-$done_trials.yaml" ] || fail "the first launch's record was not kept"
     ;;
 
   realtime)

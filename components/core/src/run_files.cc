@@ -30,15 +30,28 @@ fs::path default_run_directory(const fs::path& parent) {
   return dir;
 }
 
-CsvWriter::CsvWriter(const fs::path& path, const std::vector<std::string>& header) {
-  file_ = std::fopen(path.c_str(), "w");
-  if (!file_) throw std::runtime_error("cannot open " + path.string() + " for writing");
+CsvWriter::CsvWriter(const fs::path& path, const std::vector<std::string>& header, bool append) {
   row_.reserve(4096);
   for (const auto& name : header) {
     separator();
     row_ += name;
   }
-  end_row();
+  const bool continuing = append && fs::exists(path) && fs::file_size(path) > 0;
+  if (continuing) {
+    std::ifstream in(path);
+    std::string first;
+    std::getline(in, first);
+    if (first != row_)
+      throw std::runtime_error(path.string() + ": cannot append, its header is not " + row_);
+  }
+  file_ = std::fopen(path.c_str(), continuing ? "a" : "w");
+  if (!file_) throw std::runtime_error("cannot open " + path.string() + " for writing");
+  if (continuing) {
+    row_.clear();
+    first_in_row_ = true;
+  } else {
+    end_row();
+  }
 }
 
 CsvWriter::~CsvWriter() {
@@ -96,8 +109,8 @@ std::vector<std::string> steps_header() {
 
 }  // namespace
 
-SummaryWriter::SummaryWriter(const fs::path& path, const std::vector<std::string>& extra_columns)
-    : csv_(path, summary_header(extra_columns)) {}
+SummaryWriter::SummaryWriter(const fs::path& path, const std::vector<std::string>& extra_columns, bool append)
+    : csv_(path, summary_header(extra_columns), append) {}
 
 void SummaryWriter::write(const TrialSummary& s, const std::vector<double>& extra) {
   csv_.add(s.trial);
@@ -110,7 +123,7 @@ void SummaryWriter::write(const TrialSummary& s, const std::vector<double>& extr
   csv_.flush();
 }
 
-StepsWriter::StepsWriter(const fs::path& path) : csv_(path, steps_header()) {}
+StepsWriter::StepsWriter(const fs::path& path, bool append) : csv_(path, steps_header(), append) {}
 
 void StepsWriter::write(const TrialRecord& r) {
   for (int j = 0; j < r.steps(); ++j) {
@@ -130,6 +143,54 @@ void write_text_file(const fs::path& path, const std::string& text) {
   std::ofstream out(path);
   out << text;
   if (!out) throw std::runtime_error("cannot write " + path.string());
+}
+
+bool LearnerState::load(const fs::path& run_dir) {
+  const fs::path path = path_in(run_dir);
+  std::ifstream in(path);
+  if (!in) return false;
+  std::string line;
+  if (!std::getline(in, line) || line.rfind("next_trial,", 0) != 0)
+    throw std::runtime_error(path.string() + ":1: expected next_trial,<k>");
+  const auto parsed = std::from_chars(line.data() + 11, line.data() + line.size(), next_trial);
+  if (parsed.ec != std::errc() || next_trial < 0) throw std::runtime_error(path.string() + ":1: bad trial number");
+  std::getline(in, line);  // m_1,m_2,m_3
+  feedforward.clear();
+  for (int number = 3; std::getline(in, line); ++number) {
+    Vec3 v;
+    const char* p = line.data();
+    const char* end = line.data() + line.size();
+    for (int i = 0; i < kJoints; ++i) {
+      const auto r = std::from_chars(p, end, v[i]);
+      if (r.ec != std::errc()) throw std::runtime_error(path.string() + ":" + std::to_string(number) + ": malformed row");
+      p = r.ptr + (r.ptr < end ? 1 : 0);
+    }
+    feedforward.push_back(v);
+  }
+  return true;
+}
+
+void LearnerState::save(const fs::path& run_dir) const {
+  const fs::path path = path_in(run_dir), temporary = path.string() + ".tmp";
+  std::string text = "next_trial," + std::to_string(next_trial) + "\nm_1,m_2,m_3\n";
+  char buffer[32];
+  for (const Vec3& v : feedforward)
+    for (int i = 0; i < kJoints; ++i) {
+      const auto r = std::to_chars(buffer, buffer + sizeof buffer, v[i]);
+      text.append(buffer, r.ptr);
+      text += i + 1 < kJoints ? ',' : '\n';
+    }
+  write_text_file(temporary, text);
+  fs::rename(temporary, path);
+}
+
+int count_csv_rows(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) return 0;
+  int lines = 0;
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty()) ++lines;
+  return lines > 0 ? lines - 1 : 0;
 }
 
 }  // namespace mrlc

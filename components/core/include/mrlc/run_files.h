@@ -24,7 +24,9 @@ std::filesystem::path default_run_directory(const std::filesystem::path& parent 
 /// A CSV file written row by row through a fixed buffer.
 class CsvWriter {
  public:
-  CsvWriter(const std::filesystem::path& path, const std::vector<std::string>& header);
+  /// append: continue an existing file (resuming a run), whose header must be this one; a missing or empty
+  /// file is started as usual.
+  CsvWriter(const std::filesystem::path& path, const std::vector<std::string>& header, bool append = false);
   ~CsvWriter();
   CsvWriter(const CsvWriter&) = delete;
   CsvWriter& operator=(const CsvWriter&) = delete;
@@ -46,7 +48,8 @@ class CsvWriter {
 /// w_true_inf_1..3[,extra...]
 class SummaryWriter {
  public:
-  explicit SummaryWriter(const std::filesystem::path& path, const std::vector<std::string>& extra_columns = {});
+  explicit SummaryWriter(const std::filesystem::path& path, const std::vector<std::string>& extra_columns = {},
+                         bool append = false);
   void write(const TrialSummary& summary, const std::vector<double>& extra = {});
 
  private:
@@ -57,7 +60,7 @@ class SummaryWriter {
 /// f_i (measured), f_true_i, u_i, m_i, w_i (w_hat_2 of (52)).
 class StepsWriter {
  public:
-  explicit StepsWriter(const std::filesystem::path& path);
+  explicit StepsWriter(const std::filesystem::path& path, bool append = false);
   /// All N steps of one trial, then a flush.
   void write(const TrialRecord& record);
 
@@ -67,5 +70,21 @@ class StepsWriter {
 
 /// Writes text to a file whole (configuration copies, analysis reports, metadata).
 void write_text_file(const std::filesystem::path& path, const std::string& text);
+
+/// learner_state.csv: the next trial and its feedforward m, saved by the learner after every trial so that a
+/// learner started on the same run directory resumes there. Numbers in shortest round-trip form: the resumed
+/// profile is the saved one, bit for bit. The file is replaced atomically (temporary file, then rename).
+struct LearnerState {
+  int next_trial = 0;
+  FeedforwardProfile feedforward;
+
+  static std::filesystem::path path_in(const std::filesystem::path& run_dir) { return run_dir / "learner_state.csv"; }
+  /// Reads the state of a run directory; false when there is none. Throws std::runtime_error on a malformed file.
+  bool load(const std::filesystem::path& run_dir);
+  void save(const std::filesystem::path& run_dir) const;
+};
+
+/// Number of data rows of a CSV file (0 when it does not exist).
+int count_csv_rows(const std::filesystem::path& path);
 
 }  // namespace mrlc
