@@ -9,6 +9,7 @@ MRLC_PACKAGES=(
   cmake ninja-build g++ pkgconf procps   # procps: pgrep, pkill in the end-to-end tests
   libeigen3-dev libyaml-cpp-dev libspdlog-dev libgtest-dev libcli11-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
+  python3 python3-matplotlib python3-numpy   # deploy/report and its test
 )
 
 mrlc_log() { printf '[deploy] %s\n' "$*" >&2; }
