@@ -68,6 +68,19 @@ check_csv_complete() {
            END { exit bad }' "$1"
 }
 
+# After two trials, SIGKILLs the process of a role; the launcher must then stop the run with a failure.
+kill_role_mid_run() {
+  local role=$1 pid status=0
+  wait_lines "$tmp/run/summary.csv" 3 60 || fail "the run did not get through two trials"
+  pid=$(pgrep -f -- "mrlc_$role .*--domain $domain --robot-id" | head -1)
+  [ -n "$pid" ] || fail "no $role process found"
+  check "SIGKILL to the $role (pid $pid) mid-trial: the run stops"
+  kill -KILL "$pid"
+  wait "$launcher_pid" || status=$?
+  launcher_pid=""
+  [ "$status" -ne 0 ] || fail "the launcher exited 0 after the $role died"
+}
+
 in_process() {
   "$bin/mrlc_inprocess" --robot "$robot" --config "$ideal" --quiet --out "$1" "${@:2}" >"$tmp/inprocess.log" 2>&1 ||
     fail "the in-process reference run failed"
@@ -149,15 +162,7 @@ case "$case" in
 
   dead)
     launch_background "$tmp/run" --trials 200
-    wait_lines "$tmp/run/summary.csv" 3 60 || fail "the run did not get through two trials"
-    servo=$(pgrep -f -- "mrlc_servo .*--domain $domain --robot-id" | head -1)
-    [ -n "$servo" ] || fail "no servo process found"
-    check "SIGKILL to the servo (pid $servo) mid-trial"
-    kill -KILL "$servo"
-    status=0
-    wait "$launcher_pid" || status=$?
-    launcher_pid=""
-    [ "$status" -ne 0 ] || fail "the launcher exited 0 after the servo died"
+    kill_role_mid_run servo
     grep -q "role servo .*died: killed by signal 9" "$tmp/launch.log" || fail "no clear message naming the servo"
     grep -q "outcome: failed" "$tmp/run/launch.yaml" || fail "launch.yaml does not say failed"
     grep -q "servo" "$tmp/run/launch.yaml" || fail "launch.yaml does not name the servo"
@@ -173,15 +178,7 @@ case "$case" in
   resume)
     in_process "$tmp/reference" --trials 6
     launch_background "$tmp/run" --trials 6
-    wait_lines "$tmp/run/summary.csv" 3 60 || fail "the run did not get through two trials"
-    learner=$(pgrep -f -- "mrlc_learner .*--domain $domain --robot-id" | head -1)
-    [ -n "$learner" ] || fail "no learner process found"
-    check "SIGKILL to the learner (pid $learner): the run stops"
-    kill -KILL "$learner"
-    status=0
-    wait "$launcher_pid" || status=$?
-    launcher_pid=""
-    [ "$status" -ne 0 ] || fail "the launcher exited 0 after the learner died"
+    kill_role_mid_run learner
     done_trials=$(head -1 "$tmp/run/learner_state.csv" | cut -d, -f2)
     check "mrlc_launch --resume continues from trial $done_trials"
     "$bin/mrlc_launch" --resume --deployment "$src/deploy/local.yaml" --config "$robot" --config "$ideal" \
