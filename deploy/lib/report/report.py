@@ -55,13 +55,14 @@ def read_summary(path):
 
 def parse_config(path):
     """A small reader of the effective config.yaml the runners write: top-level sections with 'key: value'
-    children (nested lists stay as their text). Returns {'section.key' or 'key': value text}, comments
-    removed, the value's text kept as written."""
+    children. Returns {'section.key' or 'key': value text}, comments removed, the value's text kept as
+    written; a block list ("- model: uniform" lines) is written back in flow form, [{model: uniform, ...}]."""
     values = {}
     if not os.path.isfile(path):
         return values
     section = None
     last_key = None    # the key a block list (lines "- ...") belongs to
+    blocks = {}        # key: the items of its block list, written back in flow form
     list_indent = None  # indentation of the current block list's items
     with open(path) as f:
         for raw in f:
@@ -74,7 +75,9 @@ def parse_config(path):
                                          (list_indent is not None and indent > list_indent)):
                 if text.startswith("-") and (list_indent is None or indent <= list_indent):
                     list_indent = indent
-                values[last_key] = (values[last_key] + " " + text).strip()
+                    blocks.setdefault(last_key, []).append(text[1:].strip())
+                else:
+                    blocks[last_key][-1] += ", " + text
                 continue
             list_indent = None
             key, sep, value = text.partition(":")
@@ -88,6 +91,9 @@ def parse_config(path):
             elif section is not None:
                 last_key = f"{section}.{key}"
                 values[last_key] = value
+    for key, items in blocks.items():
+        values[key] = "[" + ", ".join(
+            "{" + item + "}" if ":" in item and not item.startswith(("{", "[")) else item for item in items) + "]"
     return values
 
 
