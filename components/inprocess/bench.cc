@@ -47,7 +47,7 @@ double time_experiment(const mrlc::Config& config, const std::filesystem::path* 
       summary->write(s);
       steps->write(record);
     }
-    experiment.learning_law().update(record.measured, record.impedance_error, feedforward, next);
+    experiment.learn(record, feedforward, next);
     feedforward.swap(next);
   }
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -79,7 +79,7 @@ int run_trials(const mrlc::LoadedConfig& loaded, const Options& options) {
     summary_csv.write(summary, extra_values);
     if (steps_csv) steps_csv->write(record);
     if (!options.quiet) mrlc::print_table_row(stdout, summary);
-    experiment.learning_law().update(record.measured, record.impedance_error, feedforward, next);
+    experiment.learn(record, feedforward, next);
     feedforward.swap(next);
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

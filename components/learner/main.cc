@@ -105,7 +105,7 @@ class LearnerNode {
       TrialRecord& record = assembler_.record();
       experiment_.compute_impedance_error(record);
       const TrialSummary summary = experiment_.summarise(record);
-      experiment_.learning_law().update(record.measured, record.impedance_error, m, next);
+      experiment_.learn(record, m, next);
       LearnerState{k + 1, next}.save(run_dir);
       publish_summary(summary);
       publish_control(k, msg::TRIAL_END, "");

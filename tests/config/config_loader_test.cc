@@ -100,6 +100,7 @@ void ExpectSameConfig(const Config& a, const Config& b) {
   EXPECT_EQ(a.analysis.growth_limit, b.analysis.growth_limit);
   EXPECT_EQ(a.analysis.lifted_each_trial, b.analysis.lifted_each_trial);
 
+  EXPECT_EQ(a.learning.law, b.learning.law);
   EXPECT_EQ(a.timing.mode, b.timing.mode);
   EXPECT_EQ(a.timing.realtime_rate_Hz, b.timing.realtime_rate_Hz);
 

@@ -26,6 +26,32 @@ TEST(ConvergenceAnalysis, StiffSurfaceIsFlaggedThoughCondition16Holds) {
   EXPECT_GT(analysis.lifted_inf_norm, check_before_trials(testing::load_scenario("")).lifted_inf_norm);
 }
 
+TEST(ConvergenceAnalysis, TrajectoryIlcBaselineIsPredictedToConverge) {
+  // Its gain reads all six rows (L1 != 0): the 3 rows m(j) cannot move in one step must not count as
+  // an eigenvalue 1 of the learning map.
+  const ConvergenceAnalysis analysis = check_before_trials(testing::load_baseline("ideal", "trajectory-ilc"));
+  EXPECT_EQ(analysis.lifted_dimension, 6 * 720);
+  EXPECT_LT(analysis.lifted_spectral_radius, 1.0);
+  EXPECT_TRUE(analysis.converges) << analysis.verdict;
+}
+
+TEST(ConvergenceAnalysis, TrajectoryIlcWithMrlcGainsIsFlagged) {
+  // MRLC's L2 on the tracking error instead of (48): the same p_bar (same first Markov parameter), but
+  // without G_m's differencing the lifted map grows enormously; runs confirm it.
+  const ConvergenceAnalysis mrlc = check_before_trials(testing::load_scenario("ideal"));
+  const ConvergenceAnalysis trajectory =
+      check_before_trials(testing::load_scenario("ideal", {"learning.law=trajectory"}));
+  EXPECT_DOUBLE_EQ(trajectory.p_bar, mrlc.p_bar);
+  EXPECT_FALSE(trajectory.converges);
+  EXPECT_NE(trajectory.verdict.find("transient growth"), std::string::npos) << trajectory.verdict;
+}
+
+TEST(ConvergenceAnalysis, NoLearningIsNotConvergence) {
+  const ConvergenceAnalysis analysis = check_before_trials(testing::load_baseline("ideal", "pd-only"));
+  EXPECT_FALSE(analysis.converges);
+  EXPECT_NE(analysis.verdict.find("no learning"), std::string::npos) << analysis.verdict;
+}
+
 TEST(ConvergenceAnalysis, StiffSurfaceReallyDiverges) {
   // The prediction is not an artefact: run it, and the contact joint's error grows trial after trial.
   Config stiff = testing::load_scenario("stiff-surface");
@@ -36,7 +62,7 @@ TEST(ConvergenceAnalysis, StiffSurfaceReallyDiverges) {
   for (int k = 0; k < 12; ++k) {
     experiment.run_trial(k, m, record);
     w1.push_back(experiment.summarise(record).w_inf[0]);
-    experiment.learning_law().update(record.measured, record.impedance_error, m, next);
+    experiment.learn(record, m, next);
     m.swap(next);
   }
   EXPECT_GT(w1.back(), 3.0 * w1.front());
@@ -56,7 +82,7 @@ TEST(ConvergenceAnalysis, LiftedPredictionTracksTheActualRun) {
   for (int k = 0; k <= 10; ++k) {
     if (k > 0) experiment.run_trial(k, m, record);
     actual.push_back(experiment.summarise(record).w_inf);
-    experiment.learning_law().update(record.measured, record.impedance_error, m, next);
+    experiment.learn(record, m, next);
     m.swap(next);
   }
   constexpr double kLinearisationFactor = 3.0;  // nonlinear contact onset moves; the linear map cannot know

@@ -19,7 +19,7 @@ std::vector<TrialSummary> run(const Config& config, int trials, TrialRecord* las
   for (int k = 0; k < trials; ++k) {
     experiment.run_trial(k, m, record);
     summaries.push_back(experiment.summarise(record));
-    experiment.learning_law().update(record.measured, record.impedance_error, m, next);
+    experiment.learn(record, m, next);
     m.swap(next);
   }
   if (last) *last = record;
@@ -117,6 +117,45 @@ TEST(Experiment, ForgettingFactorRaisesTheBound) {
   const auto plain = run(testing::load_scenario("ideal", {noise}), 60);
   const auto forgetting = run(testing::load_scenario("ideal", {noise, "learning.forgetting_factor_psi=0.05"}), 60);
   for (int i = 0; i < 3; ++i) EXPECT_GT(settled(forgetting, i, 20), 2.0 * settled(plain, i, 20)) << "joint " << i + 1;
+}
+
+TEST(Baselines, PdOnlyRepeatsTrialZero) {
+  const auto s = run(testing::load_baseline("ideal", "pd-only"), 4);
+  for (const TrialSummary& t : s) {
+    EXPECT_EQ(t.w_inf, s.front().w_inf) << "trial " << t.trial;
+    EXPECT_EQ(t.contact_first_step, s.front().contact_first_step) << "trial " << t.trial;
+  }
+}
+
+TEST(Baselines, TrajectoryIlcTracksInFreeMotionButMissesTheImpedanceInContact) {
+  constexpr int kTrials = 40;
+  const auto mrlc = run(testing::load_scenario("ideal"), kTrials);
+  const auto ilc = run(testing::load_baseline("ideal", "trajectory-ilc"), kTrials);
+  // Free motion (joints 2, 3): the conventional ILC learns the trajectory too.
+  EXPECT_GT(ilc.front().e_inf[1] / ilc.back().e_inf[1], 1000.0) << "joint 2";
+  EXPECT_GT(ilc.front().e_inf[2] / ilc.back().e_inf[2], 1000.0) << "joint 3";
+  // Contact (joint 1): it reaches theta_d by pressing into the surface, so the impedance error does not
+  // fall and the force overshoots what the target impedance asks, which MRLC learns.
+  EXPECT_GT(ilc.back().w_inf[0], ilc.front().w_inf[0]) << "impedance error of joint 1 rises";
+  EXPECT_GT(mrlc.front().w_inf[0] / mrlc.back().w_inf[0], 30.0) << "MRLC: joint 1 falls";
+  constexpr double kForceOvershoot = 2.0;  // measured: about 18 N against 6 N
+  EXPECT_GT(ilc.back().f_max, kForceOvershoot * mrlc.back().f_max);
+}
+
+TEST(Baselines, LearnDispatchesOnTheConfiguredError) {
+  // The trajectory law is (11) applied to x_d(j+1) - x_hat(j+1): check against the law called directly.
+  const Config config = testing::load_baseline("ideal", "trajectory-ilc");
+  Experiment experiment(config);
+  const FeedforwardProfile m = experiment.learning_law().initial_profile();
+  TrialRecord record;
+  experiment.run_trial(0, m, record);
+  std::vector<Vec6> tracking(record.impedance_error.size());
+  for (std::size_t j = 0; j < tracking.size(); ++j) tracking[j] = record.desired[j + 1] - record.measured[j + 1];
+  FeedforwardProfile expected, actual;
+  experiment.learning_law().update(record.measured, tracking, m, expected);
+  experiment.learn(record, m, actual);
+  ASSERT_EQ(actual.size(), expected.size());
+  for (std::size_t j = 0; j < actual.size(); ++j) ASSERT_EQ(actual[j], expected[j]) << "step " << j;
 }
 
 }  // namespace

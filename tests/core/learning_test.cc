@@ -130,7 +130,7 @@ TEST(LearningLaw, OnALinearPlantConvergesToTheExactInverseInput) {
   TrialRecord record;
   for (int k = 0; k < 120; ++k) {
     experiment.run_trial(k, m, record);
-    experiment.learning_law().update(record.measured, record.impedance_error, m, next);
+    experiment.learn(record, m, next);
     m.swap(next);
   }
   const FeedforwardProfile m_e = exact_inverse_input(experiment);

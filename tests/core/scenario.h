@@ -14,4 +14,13 @@ inline Config load_scenario(const std::string& scenario, const std::vector<std::
   return load_config(files, overrides).config;
 }
 
+/// The default robot, a scenario overlay, then a baseline overlay from config/baselines/.
+inline Config load_baseline(const std::string& scenario, const std::string& baseline) {
+  const std::string config = std::string(MRLC_SOURCE_DIR) + "/config/";
+  return load_config({config + "seiko_tt3000.yaml", config + "scenarios/" + scenario + ".yaml",
+                      config + "baselines/" + baseline + ".yaml"},
+                     {})
+      .config;
+}
+
 }  // namespace mrlc::testing

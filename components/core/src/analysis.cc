@@ -53,25 +53,29 @@ StepJacobians linearise_step(const Experiment& experiment, const Vec6& x, const 
 ConvergenceAnalysis analyse_convergence(const Experiment& experiment, const TrialRecord& record,
                                         const AnalysisConfig& config) {
   ConvergenceAnalysis result;
-  const LearningLaw& law = experiment.learning_law();
+  const LearningLaw& learning = experiment.learning_law();
   const ReferenceModel& model = experiment.reference_model();
   const int N = record.steps();
-  result.p_bar = law.p_bar(record.measured);
+  result.p_bar = learning.p_bar(record.measured);
 
   // Rows of w that the learning law reads: the velocity rows when L1 = 0 (the impedance form (51)).
   bool uses_position_rows = false;
   for (int j = 0; j < N && !uses_position_rows; ++j)
-    uses_position_rows = !law.gain()(record.measured[static_cast<std::size_t>(j)]).leftCols<kJoints>().isZero();
+    uses_position_rows = !learning.gain()(record.measured[static_cast<std::size_t>(j)]).leftCols<kJoints>().isZero();
   const int r = uses_position_rows ? kState : kJoints;
   result.lifted_dimension = r * N;
 
+  // The error the law learns from: the impedance error (48), whose perturbation is
+  // dw(j) = -dx(j+1) + (G_m - H_m F_j) dx(j); for the trajectory-ILC baseline, x_d(j+1) - x(j+1), whose
+  // perturbation is -dx(j+1) (output map zero); without learning T = (1 - psi) I.
+  const LearningConfig::Law law = experiment.config().learning.law;
   std::vector<StepJacobians> jacobians(static_cast<std::size_t>(N));
-  std::vector<Mat6> output_map(static_cast<std::size_t>(N));  // G_m - H_m F_j: dw(j) = -dx(j+1) + this dx(j)
+  std::vector<Mat6> output_map(static_cast<std::size_t>(N), Mat6::Zero());
   for (int j = 0; j < N; ++j) {
     const auto s = static_cast<std::size_t>(j);
     jacobians[s] = linearise_step(experiment, record.true_state[s], record.desired[s], record.feedforward[s],
                                   record.surface_height);
-    output_map[s] = model.G_m - model.H_m * jacobians[s].F;
+    if (law == LearningConfig::Law::kModelReference) output_map[s] = model.G_m - model.H_m * jacobians[s].F;
   }
 
   // P (rN x 3N), block lower-triangular: column block l is the response of w to a unit m(l).
@@ -88,18 +92,24 @@ ConvergenceAnalysis analyse_convergence(const Experiment& experiment, const Tria
   }
 
   // T = (1 - psi) I + P L.
-  const double psi = law.forgetting_factor();
+  const double psi = learning.forgetting_factor();
   Matrix T = Matrix::Zero(r * N, r * N);
-  for (int j = 0; j < N; ++j) {
+  for (int j = 0; j < N && law != LearningConfig::Law::kNone; ++j) {
     const Eigen::Matrix<double, kJoints, Eigen::Dynamic> Lj =
-        law.gain()(record.measured[static_cast<std::size_t>(j)]).rightCols(r);
+        learning.gain()(record.measured[static_cast<std::size_t>(j)]).rightCols(r);
     T.block(r * j, r * j, r * (N - j), r).noalias() = P.block(r * j, kJoints * j, r * (N - j), kJoints) * Lj;
   }
   T.diagonal().array() += 1.0 - psi;
 
   result.lifted_inf_norm = T.cwiseAbs().rowwise().sum().maxCoeff();
+  // The eigenvalues of T's diagonal block (1 - psi) I_r + P_jj L_j are those of the input-space block
+  // (1 - psi) I_3 + L_j P_jj plus, when r = 6, three equal to 1 - psi: the rows of w that m(j) cannot move
+  // within one step, which stay as they are rather than grow. Learning converges with the input block.
   for (int j = 0; j < N; ++j) {
-    const Matrix block = T.block(r * j, r * j, r, r);
+    const auto s = static_cast<std::size_t>(j);
+    Mat3 block = (1.0 - psi) * Mat3::Identity();
+    if (law != LearningConfig::Law::kNone)
+      block += learning.gain()(record.measured[s]).rightCols(r) * P.block(r * j, kJoints * j, r, kJoints);
     result.lifted_spectral_radius =
         std::max(result.lifted_spectral_radius, block.eigenvalues().cwiseAbs().maxCoeff());
   }
@@ -107,7 +117,11 @@ ConvergenceAnalysis analyse_convergence(const Experiment& experiment, const Tria
   // Iterate the observed error under T; measure each joint's velocity row (w_hat_2 of (52)) on its own,
   // since the joints' errors have different units.
   Eigen::VectorXd w(r * N);
-  for (int j = 0; j < N; ++j) w.segment(r * j, r) = record.impedance_error[static_cast<std::size_t>(j)].tail(r);
+  for (int j = 0; j < N; ++j) {
+    const auto s = static_cast<std::size_t>(j);
+    w.segment(r * j, r) = law == LearningConfig::Law::kTrajectory ? Vec6(record.desired[s + 1] - record.measured[s + 1]).tail(r)
+                                                                  : Vec6(record.impedance_error[s]).tail(r);
+  }
   auto joint_sup = [&](const Eigen::VectorXd& v) {
     Vec3 sup = Vec3::Zero();
     for (int j = 0; j < N; ++j) sup = sup.cwiseMax(v.segment<kJoints>(r * j + r - kJoints).cwiseAbs());
@@ -135,7 +149,9 @@ ConvergenceAnalysis analyse_convergence(const Experiment& experiment, const Tria
   }
 
   std::ostringstream verdict;
-  if (!(result.p_bar < 1.0)) {
+  if (law == LearningConfig::Law::kNone) {
+    verdict << "no learning (learning.law: none): every trial repeats trial 0";
+  } else if (!(result.p_bar < 1.0)) {
     verdict << "condition (16) violated: p_bar = " << result.p_bar << " >= 1";
   } else if (!(result.lifted_spectral_radius < 1.0)) {
     verdict << "lifted map unstable: spectral radius " << result.lifted_spectral_radius << " >= 1";

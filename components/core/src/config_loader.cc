@@ -611,6 +611,8 @@ void read_servo(Section& s, ServoConfig& c) {
 
 void read_learning(Section& s, LearningConfig& c) {
   using G = LearningConfig::Gain;
+  using L = LearningConfig::Law;
+  s.choice("law", c.law, {{"model_reference", L::kModelReference}, {"trajectory", L::kTrajectory}, {"none", L::kNone}});
   s.choice("gain", c.gain, {{"constant", G::kConstant}, {"inertia_scaled", G::kInertiaScaled}});
   s.vec3("L1", c.L1, at_least(0.0));
   s.vec3("L2", c.L2, at_least(0.0));

@@ -85,6 +85,25 @@ TrialSummary Experiment::summarise(const TrialRecord& record) const {
   return summary;
 }
 
+void Experiment::learn(const TrialRecord& record, const FeedforwardProfile& current, FeedforwardProfile& next) const {
+  switch (config_.learning.law) {
+    case LearningConfig::Law::kModelReference:
+      learning_.update(record.measured, record.impedance_error, current, next);
+      break;
+    case LearningConfig::Law::kTrajectory: {
+      // The error m(j) acts on first: x_d(j+1) - x_hat(j+1), with the same gains L = [L1, L2].
+      std::vector<Vec6> tracking_error(record.impedance_error.size());
+      for (std::size_t j = 0; j < tracking_error.size(); ++j)
+        tracking_error[j] = record.desired[j + 1] - record.measured[j + 1];
+      learning_.update(record.measured, tracking_error, current, next);
+      break;
+    }
+    case LearningConfig::Law::kNone:
+      next = current;
+      break;
+  }
+}
+
 Config nominal(const Config& config) {
   Config clean = config;
   clean.force_noise.clear();

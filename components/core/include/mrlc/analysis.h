@@ -8,9 +8,11 @@
 //    error (48) then depends on the whole feedforward profile through a block lower-triangular matrix P,
 //    dw = P dm, and the learning law (11) moves the error from trial to trial by
 //        dw_{k+1} = T dw_k,   T = (1 - psi) I + P L,   L = blockdiag(L(x_hat(j)))            (3N x 3N)
-//    (the velocity rows of w only, when L1 = 0; all six rows otherwise). Since T is block lower-triangular,
-//    its spectral radius is that of its diagonal blocks, but its powers can grow enormously before they
-//    decay. The analysis reports ||T||_inf and iterates the observed error under T over the next trials:
+//    (the velocity rows of w only, when L1 = 0; all six rows otherwise). For the trajectory-ILC baseline
+//    (learning.law: trajectory) w is the tracking error x_d(j+1) - x(j+1) and the same construction holds
+//    with G_m - H_m F_j replaced by zero. Since T is block lower-triangular, its spectral radius is that of
+//    its diagonal blocks (taken in input space, (1 - psi) I + L_j P_jj, which leaves out the rows m(j)
+//    cannot move), but its powers can grow enormously before they decay. The analysis reports ||T||_inf and iterates the observed error under T over the next trials:
 //    the predicted sup-norm of w per trial, its peak growth and where it ends.
 // Convergence is predicted when p_bar < 1, the spectral radius is < 1, the peak growth stays within
 // growth_limit and the error at the horizon is below where it started.
@@ -28,7 +30,7 @@ namespace mrlc {
 struct ConvergenceAnalysis {
   double p_bar = 0.0;                   ///< (16) along the visited states
   double lifted_inf_norm = 0.0;         ///< ||T||_inf, induced infinity-norm
-  double lifted_spectral_radius = 0.0;  ///< max |eig| of T's diagonal blocks
+  double lifted_spectral_radius = 0.0;  ///< max |eig| of the diagonal blocks, in input space
   int lifted_dimension = 0;             ///< rows of T (3N or 6N)
   std::vector<Vec3> predicted_sup;      ///< sup_j |(T^k w_0)_2(j)| per joint, k = 0..horizon (0: observed)
   double peak_growth = 0.0;             ///< max over joints and k of predicted_sup[k] / predicted_sup[0]

@@ -80,6 +80,12 @@ struct LearningConfig {
     kConstant,        ///< L1, L2 constant diagonal (as the paper's (54)).
     kInertiaScaled,   ///< L2(theta) = rho * K_drive^-1 M(theta) / Delta, L1 = 0: makes (50) hold with margin 1 - rho.
   };
+  enum class Law {
+    kModelReference,  ///< MRLC: (11) on the impedance error w_hat (48)
+    kTrajectory,      ///< baseline: a conventional ILC, (11) on the tracking error x_d(j+1) - x_hat(j+1)
+    kNone,            ///< baseline: no learning, m_k = m_0 (the PD law of trial 0 throughout)
+  };
+  Law law = Law::kModelReference;
   Gain gain = Gain::kConstant;
   Vec3 L1 = Vec3::Zero();             ///< diag(L1), on the position rows of w [u/m, u/rad, u/rad].
   Vec3 L2 = Vec3(366.0, 29.0, 6.8);   ///< diag(L2), on the velocity rows of w [u s/m, u s/rad, u s/rad].

@@ -56,6 +56,9 @@ class Experiment {
   /// w_hat_k(j) of (48) from the measured signals of a record.
   void compute_impedance_error(TrialRecord& record) const;
   TrialSummary summarise(const TrialRecord& record) const;
+  /// m_{k+1} from m_k and the trial's measured signals, by the configured law: (11) on the impedance error
+  /// (MRLC), on the tracking error x_d(j+1) - x_hat(j+1) (the trajectory-ILC baseline), or no learning.
+  void learn(const TrialRecord& record, const FeedforwardProfile& current, FeedforwardProfile& next) const;
 
   /// x^0: the reference's initial state theta_d(0), at rest.
   Vec6 nominal_initial_state() const { return desired_.front(); }
