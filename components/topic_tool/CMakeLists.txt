@@ -1,0 +1,13 @@
+# mrlc_topic: list, echo, hz and info of the topics of any Fast DDS domain (like `ros2 topic`). It learns
+# the types from the TypeObjects the writers announce and links no generated type support (no mrlc_idl).
+# The printing and the rate statistics (no DDS) are a library of their own, for the unit tests.
+add_library(mrlc_topic_format STATIC value.cc rate_stats.cc)
+target_include_directories(mrlc_topic_format PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(mrlc_topic_format PRIVATE mrlc_warnings)
+
+add_library(mrlc_topic_dds STATIC discovery.cc dynamic_value.cc type_text.cc)
+target_include_directories(mrlc_topic_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(mrlc_topic_dds PUBLIC mrlc_topic_format fastrtps fastcdr PRIVATE mrlc_warnings)
+
+add_executable(mrlc_topic main.cc)
+target_link_libraries(mrlc_topic PRIVATE mrlc_topic_dds CLI11::CLI11 mrlc_warnings)

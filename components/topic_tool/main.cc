@@ -1,0 +1,640 @@
+// mrlc_topic: the topics of any Fast DDS domain, like `ros2 topic`: list, echo, hz, info.
+//
+// It joins the domain with one participant that only reads (no writer of its own), learns the topics
+// and their endpoints from discovery, and the types from the TypeObjects the writers announce: it links
+// no generated type support, so it reads any Fast DDS topic whose writers send a TypeObject.
+//
+// Exit status: 0 done (or stopped by SIGINT/SIGTERM), 1 no such topic after the discovery time or a type
+// it cannot decode, 2 bad command line.
+#include <pthread.h>
+#include <signal.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstdio>
+#include <iostream>
+#include <limits>
+#include <mutex>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
+#include <fastdds/dds/log/Log.hpp>
+#include <fastdds/dds/log/StdoutErrConsumer.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+#include <fastdds/dds/subscriber/qos/SubscriberQos.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastrtps/types/DynamicData.h>
+#include <fastrtps/types/DynamicDataFactory.h>
+#include <fastrtps/types/DynamicPubSubType.h>
+
+#include "discovery.h"
+#include "dynamic_value.h"
+#include "opaque_type.h"
+#include "rate_stats.h"
+#include "type_text.h"
+#include "value.h"
+
+namespace {
+
+namespace fdds = eprosima::fastdds::dds;
+namespace types = eprosima::fastrtps::types;
+using eprosima::fastrtps::types::ReturnCode_t;
+using mrlc::topic_tool::DiscoveryListener;
+using mrlc::topic_tool::DiscoverySnapshot;
+using mrlc::topic_tool::EndpointInfo;
+using mrlc::topic_tool::Value;
+using Clock = std::chrono::steady_clock;
+
+constexpr int kExitNotFound = 1;
+
+// ---------------------------------------------------------------------------------------------------
+// Stop on SIGINT/SIGTERM, or when a subcommand is done. Signals are blocked in every thread and taken
+// by one thread, so Fast DDS threads are never interrupted.
+
+std::mutex g_stop_mutex;
+std::condition_variable g_stop_wake;
+bool g_stop = false;
+
+void request_stop() {
+  {
+    std::lock_guard<std::mutex> lock(g_stop_mutex);
+    g_stop = true;
+  }
+  g_stop_wake.notify_all();
+}
+
+/// Sleeps until a stop is requested or `until` passes; returns true if stopped.
+bool wait_for_stop_until(Clock::time_point until) {
+  std::unique_lock<std::mutex> lock(g_stop_mutex);
+  g_stop_wake.wait_until(lock, until, [] { return g_stop; });
+  return g_stop;
+}
+
+void start_signal_thread() {
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGINT);
+  sigaddset(&set, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+  std::thread([set] {
+    int signal_number = 0;
+    while (sigwait(&set, &signal_number) == 0) request_stop();
+  }).detach();
+}
+
+[[noreturn]] void fail(int status, const std::string& message) {
+  std::cerr << "mrlc_topic: " << message << '\n';
+  std::exit(status);
+}
+
+// ---------------------------------------------------------------------------------------------------
+// Options
+
+struct ReaderChoice {
+  std::string reliability = "auto";  // auto | reliable | best_effort
+  std::string durability = "auto";   // auto | volatile | transient_local
+  int depth = 1000;
+};
+
+struct Options {
+  int domain = 0;
+  double discovery_s = 2.0;
+  bool verbose = false;
+  std::string topic;
+  bool json = false;
+  std::vector<std::string> filters;
+  std::uint64_t count = 0;  // 0: no limit
+  double duration_s = 0.0;  // 0: no limit
+  std::size_t window = 10000;
+  double period_s = 1.0;
+  ReaderChoice reader;
+};
+
+// ---------------------------------------------------------------------------------------------------
+// The participant: reader only. Destroyed before the listeners it uses.
+
+class Session {
+ public:
+  Session(int domain, DiscoveryListener& listener) {
+    fdds::DomainParticipantQos qos = fdds::PARTICIPANT_QOS_DEFAULT;
+    qos.name("mrlc_topic");
+    participant_ = fdds::DomainParticipantFactory::get_instance()->create_participant(
+        static_cast<fdds::DomainId_t>(domain), qos, &listener, fdds::StatusMask::none());
+    if (participant_ == nullptr) fail(kExitNotFound, "cannot join DDS domain " + std::to_string(domain));
+    std::ostringstream prefix;
+    prefix << participant_->guid().guidPrefix;
+    listener.set_own_prefix(prefix.str());
+  }
+  ~Session() {
+    participant_->delete_contained_entities();
+    fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+  }
+  Session(const Session&) = delete;
+  Session& operator=(const Session&) = delete;
+
+  /// A reader of `topic`, whose type `type` gets registered under its own name.
+  /// `partitions`: those of the writers (a subscriber matches a publisher only if they share one).
+  fdds::DataReader* create_reader(const std::string& topic, fdds::TypeSupport type, const fdds::DataReaderQos& qos,
+                                  const std::vector<std::string>& partitions, fdds::DataReaderListener* listener) {
+    if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
+      fail(kExitNotFound, "cannot register type '" + type.get_type_name() + "'");
+    }
+    fdds::SubscriberQos subscriber_qos = fdds::SUBSCRIBER_QOS_DEFAULT;
+    for (const std::string& p : partitions) subscriber_qos.partition().push_back(p.c_str());
+    subscriber_ = participant_->create_subscriber(subscriber_qos);
+    fdds::Topic* t = subscriber_ == nullptr
+                         ? nullptr
+                         : participant_->create_topic(topic, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+    fdds::DataReader* reader =
+        t == nullptr ? nullptr : subscriber_->create_datareader(t, qos, listener, fdds::StatusMask::data_available());
+    if (reader == nullptr) fail(kExitNotFound, "cannot create a reader of '" + topic + "'");
+    reader_ = reader;
+    return reader;
+  }
+
+  /// Deletes the reader, after which its listener is called no more.
+  void delete_reader() {
+    if (reader_ != nullptr) subscriber_->delete_datareader(reader_);
+    reader_ = nullptr;
+  }
+
+ private:
+  fdds::DomainParticipant* participant_ = nullptr;
+  fdds::Subscriber* subscriber_ = nullptr;
+  fdds::DataReader* reader_ = nullptr;
+};
+
+// ---------------------------------------------------------------------------------------------------
+// Discovery
+
+/// Polls discovery until `ready` holds or the discovery time passes; the last snapshot either way.
+template <class Ready>
+DiscoverySnapshot discover(const DiscoveryListener& listener, double discovery_s, Ready ready) {
+  const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                           std::chrono::duration<double>(discovery_s));
+  for (;;) {
+    DiscoverySnapshot snapshot = listener.snapshot();
+    if (ready(snapshot) || wait_for_stop_until(std::min(deadline, Clock::now() + std::chrono::milliseconds(50))) ||
+        Clock::now() >= deadline) {
+      return snapshot;
+    }
+  }
+}
+
+bool has_writer(const DiscoverySnapshot& snapshot, const std::string& topic) {
+  for (const EndpointInfo& e : snapshot.endpoints) {
+    if (e.topic == topic && e.is_writer) return true;
+  }
+  return false;
+}
+
+/// The topic's endpoints; exits 1 naming the topics seen when there are none.
+std::vector<EndpointInfo> require_topic(const DiscoverySnapshot& snapshot, const Options& o) {
+  std::vector<EndpointInfo> endpoints = snapshot.endpoints_of(o.topic);
+  if (!endpoints.empty()) return endpoints;
+  std::ostringstream message;
+  char seconds[32];
+  std::snprintf(seconds, sizeof seconds, "%.1f", o.discovery_s);
+  message << "no topic '" << o.topic << "' on domain " << o.domain << " after " << seconds << " s of discovery";
+  const std::vector<std::string> topics = snapshot.topics();
+  if (topics.empty()) {
+    message << " (no topic at all: is anything running on this domain?)";
+  } else {
+    message << "; topics seen:";
+    for (const std::string& t : topics) message << "\n  " << t;
+  }
+  fail(kExitNotFound, message.str());
+}
+
+std::string type_name_of(const std::vector<EndpointInfo>& endpoints) {
+  return endpoints.front().type_name;  // writers first: the type the samples have
+}
+
+struct ReaderSetup {
+  fdds::DataReaderQos qos;
+  std::vector<std::string> partitions;
+};
+
+/// The reader QoS that matches every writer discovered so far (unless the user chose otherwise).
+ReaderSetup reader_setup(const std::vector<EndpointInfo>& endpoints, const ReaderChoice& choice) {
+  bool all_reliable = true, all_durable = true, any_writer = false, exclusive = false;
+  std::vector<std::string> partitions;
+  for (const EndpointInfo& e : endpoints) {
+    if (!e.is_writer) continue;
+    any_writer = true;
+    all_reliable = all_reliable && e.qos.reliable;
+    all_durable = all_durable && e.qos.durability >= 1;
+    exclusive = exclusive || e.qos.exclusive_ownership;
+    for (const std::string& p : e.qos.partitions) {
+      if (std::find(partitions.begin(), partitions.end(), p) == partitions.end()) partitions.push_back(p);
+    }
+  }
+  fdds::DataReaderQos qos = fdds::DATAREADER_QOS_DEFAULT;
+  const bool reliable = choice.reliability == "auto" ? any_writer && all_reliable : choice.reliability == "reliable";
+  qos.reliability().kind = reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
+  const bool durable = choice.durability == "auto" ? any_writer && all_durable : choice.durability == "transient_local";
+  qos.durability().kind = durable ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
+  qos.ownership().kind = exclusive ? fdds::EXCLUSIVE_OWNERSHIP_QOS : fdds::SHARED_OWNERSHIP_QOS;
+  qos.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+  qos.history().depth = choice.depth;
+  qos.resource_limits().max_samples = choice.depth;
+  qos.resource_limits().max_instances = 1;
+  qos.resource_limits().max_samples_per_instance = choice.depth;
+  qos.resource_limits().allocated_samples = std::min(choice.depth, 64);
+  qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+  // Never read a writer's shared-memory pool in place: a slow tool must not hold the writer's samples.
+  qos.data_sharing().off();
+  return {qos, partitions};
+}
+
+// ---------------------------------------------------------------------------------------------------
+// list
+
+std::string plural(std::size_t n, const char* word) {
+  return std::to_string(n) + " " + word + (n == 1 ? "" : "s");
+}
+
+int run_list(const Options& o) {
+  DiscoveryListener listener;
+  Session session(o.domain, listener);
+  const DiscoverySnapshot snapshot = discover(listener, o.discovery_s, [](const DiscoverySnapshot&) { return false; });
+  for (const std::string& topic : snapshot.topics()) {
+    const std::vector<EndpointInfo> endpoints = snapshot.endpoints_of(topic);
+    const std::size_t writers = static_cast<std::size_t>(
+        std::count_if(endpoints.begin(), endpoints.end(), [](const EndpointInfo& e) { return e.is_writer; }));
+    if (o.json) {
+      Value line = Value::map();
+      line.fields.emplace_back("topic", Value::of_text(topic));
+      line.fields.emplace_back("type", Value::of_text(type_name_of(endpoints)));
+      Value writer_list = Value::list(), reader_list = Value::list();
+      for (const EndpointInfo& e : endpoints) {
+        Value endpoint = Value::map();
+        const auto p = snapshot.participants.find(e.participant_prefix);
+        const bool known = p != snapshot.participants.end();
+        endpoint.fields.emplace_back("participant", Value::of_text(known ? p->second.name : ""));
+        endpoint.fields.emplace_back("host", Value::of_text(known ? p->second.host : "?"));
+        endpoint.fields.emplace_back("pid", Value::of_text(known ? p->second.pid : ""));
+        endpoint.fields.emplace_back("guid", Value::of_text(e.guid));
+        (e.is_writer ? writer_list : reader_list).items.push_back(std::move(endpoint));
+      }
+      line.fields.emplace_back("writers", std::move(writer_list));
+      line.fields.emplace_back("readers", std::move(reader_list));
+      std::cout << mrlc::topic_tool::to_json(line) << '\n';
+      continue;
+    }
+    std::cout << topic << "  [" << type_name_of(endpoints) << "]  " << plural(writers, "writer") << ", "
+              << plural(endpoints.size() - writers, "reader") << '\n';
+    for (const EndpointInfo& e : endpoints) {
+      std::cout << "    " << (e.is_writer ? "writer  " : "reader  ") << snapshot.describe(e) << '\n';
+    }
+  }
+  return 0;
+}
+
+// ---------------------------------------------------------------------------------------------------
+// info
+
+std::string seconds_text(double s) {
+  if (std::isinf(s)) return "infinite";
+  char text[32];
+  std::snprintf(text, sizeof text, "%g s", s);
+  return text;
+}
+
+void print_qos(const EndpointInfo& e) {
+  static const char* const durability[] = {"VOLATILE", "TRANSIENT_LOCAL", "TRANSIENT", "PERSISTENT"};
+  static const char* const liveliness[] = {"AUTOMATIC", "MANUAL_BY_PARTICIPANT", "MANUAL_BY_TOPIC"};
+  static const char* const data_sharing[] = {"?", "AUTO", "ON", "OFF"};
+  const auto& q = e.qos;
+  std::cout << "      reliability: " << (q.reliable ? "RELIABLE" : "BEST_EFFORT");
+  if (e.is_writer && q.reliable) std::cout << ", max_blocking_time " << seconds_text(q.max_blocking_time_s);
+  std::cout << "\n      durability: " << (q.durability >= 0 && q.durability <= 3 ? durability[q.durability] : "?")
+            << "\n      ownership: " << (q.exclusive_ownership ? "EXCLUSIVE" : "SHARED");
+  if (e.is_writer && q.exclusive_ownership) std::cout << ", strength " << q.ownership_strength;
+  std::cout << "\n      liveliness: " << (q.liveliness >= 0 && q.liveliness <= 2 ? liveliness[q.liveliness] : "?")
+            << ", lease " << seconds_text(q.liveliness_lease_s) << "\n      deadline: " << seconds_text(q.deadline_s);
+  if (e.is_writer) std::cout << "\n      lifespan: " << seconds_text(q.lifespan_s);
+  std::cout << "\n      partitions: ";
+  if (q.partitions.empty()) std::cout << "(default)";
+  for (std::size_t i = 0; i < q.partitions.size(); ++i) std::cout << (i ? ", " : "") << '"' << q.partitions[i] << '"';
+  if (e.is_writer) {
+    std::cout << "\n      data_sharing: " << (q.data_sharing >= 1 && q.data_sharing <= 3 ? data_sharing[q.data_sharing] : "?")
+              << "\n      publish_mode: " << (q.asynchronous_publish ? "ASYNCHRONOUS" : "SYNCHRONOUS");
+  }
+  if (q.disable_positive_acks) std::cout << "\n      disable_positive_acks: true";
+  std::cout << "\n      key: " << (e.keyed ? "keyed" : "none")
+            << "\n      history: not announced by discovery (a local setting of the endpoint)\n";
+}
+
+int run_info(const Options& o) {
+  DiscoveryListener listener;
+  Session session(o.domain, listener);
+  const DiscoverySnapshot snapshot = discover(listener, o.discovery_s, [](const DiscoverySnapshot&) { return false; });
+  const std::vector<EndpointInfo> endpoints = require_topic(snapshot, o);
+  const std::string type_name = type_name_of(endpoints);
+  const std::optional<types::TypeObject> type_object = listener.type_object(type_name);
+  const mrlc::topic_tool::TypeDescription type =
+      mrlc::topic_tool::describe_type(type_name, type_object ? &*type_object : nullptr);
+
+  std::cout << "topic: " << o.topic << "\ntype: " << type_name << "\n\n" << type.idl;
+  if (!type.unresolved_members.empty()) {
+    std::cout << "// echo cannot decode this type: the type of";
+    for (const std::string& m : type.unresolved_members) std::cout << ' ' << m;
+    std::cout << " is announced only by its hash (the writers send no TypeInformation); hz works.\n";
+  }
+  const std::size_t writers = static_cast<std::size_t>(
+      std::count_if(endpoints.begin(), endpoints.end(), [](const EndpointInfo& e) { return e.is_writer; }));
+  std::cout << "\nwriters: " << writers << "\n";
+  for (const EndpointInfo& e : endpoints) {
+    if (!e.is_writer) continue;
+    std::cout << "  - " << snapshot.describe(e) << "  guid " << e.guid << '\n';
+    print_qos(e);
+  }
+  std::cout << "readers: " << endpoints.size() - writers << "\n";
+  for (const EndpointInfo& e : endpoints) {
+    if (e.is_writer) continue;
+    std::cout << "  - " << snapshot.describe(e) << "  guid " << e.guid << '\n';
+    print_qos(e);
+  }
+  return 0;
+}
+
+// ---------------------------------------------------------------------------------------------------
+// echo
+
+class EchoListener final : public fdds::DataReaderListener {
+ public:
+  EchoListener(types::DynamicType_ptr type, std::vector<mrlc::topic_tool::Filter> filters, bool json,
+               std::uint64_t count)
+      : type_(std::move(type)), filters_(std::move(filters)), json_(json), count_(count),
+        data_(types::DynamicDataFactory::get_instance()->create_data(type_)) {}
+  ~EchoListener() override { types::DynamicDataFactory::get_instance()->delete_data(data_); }
+  EchoListener(const EchoListener&) = delete;
+  EchoListener& operator=(const EchoListener&) = delete;
+
+  void on_data_available(fdds::DataReader* reader) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    fdds::SampleInfo info;
+    while (!done_ && reader->take_next_sample(data_, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      const Value sample = mrlc::topic_tool::to_value(*data_, type_);
+      bool wanted = true;
+      for (const auto& f : filters_) wanted = wanted && mrlc::topic_tool::matches(sample, f);
+      if (!wanted) continue;
+      const std::string text =
+          json_ ? mrlc::topic_tool::to_json(sample) + "\n" : "---\n" + mrlc::topic_tool::to_yaml(sample);
+      std::fwrite(text.data(), 1, text.size(), stdout);
+      std::fflush(stdout);  // a pipe sees every sample as it comes
+      if (count_ != 0 && ++printed_ >= count_) {
+        done_ = true;
+        request_stop();
+      }
+    }
+  }
+
+ private:
+  std::mutex mutex_;
+  types::DynamicType_ptr type_;
+  std::vector<mrlc::topic_tool::Filter> filters_;
+  bool json_;
+  std::uint64_t count_;
+  std::uint64_t printed_ = 0;
+  bool done_ = false;
+  types::DynamicData* data_;
+};
+
+int run_echo(const Options& o) {
+  std::vector<mrlc::topic_tool::Filter> filters;
+  for (const std::string& text : o.filters) {
+    const auto filter = mrlc::topic_tool::parse_filter(text);
+    if (!filter) fail(2, "--filter wants FIELD=VALUE, got '" + text + "'");
+    filters.push_back(*filter);
+  }
+  DiscoveryListener listener;
+  Session session(o.domain, listener);
+  // Ready once a writer and the type Fast DDS built from its TypeObject are both known.
+  const DiscoverySnapshot snapshot = discover(listener, o.discovery_s, [&](const DiscoverySnapshot& s) {
+    const auto endpoints = s.endpoints_of(o.topic);
+    return has_writer(s, o.topic) && listener.dynamic_type(type_name_of(endpoints));
+  });
+  const std::vector<EndpointInfo> endpoints = require_topic(snapshot, o);
+  const std::string type_name = type_name_of(endpoints);
+  const std::optional<types::TypeObject> type_object = listener.type_object(type_name);
+  const mrlc::topic_tool::TypeDescription description =
+      mrlc::topic_tool::describe_type(type_name, type_object ? &*type_object : nullptr);
+  if (!type_object) {
+    fail(kExitNotFound, "the endpoints of '" + o.topic + "' announce no TypeObject for '" + type_name +
+                            "': its samples cannot be decoded (hz works)");
+  }
+  if (!description.unresolved_members.empty()) {
+    std::string members;
+    for (const std::string& m : description.unresolved_members) members += " " + m;
+    fail(kExitNotFound, "cannot decode '" + type_name + "': the type of" + members +
+                            " is announced only by its TypeObject hash (the writers send no TypeInformation); "
+                            "`mrlc_topic info` shows the rest, `hz` works");
+  }
+  const types::DynamicType_ptr type = listener.dynamic_type(type_name);
+  if (!type) fail(kExitNotFound, "Fast DDS could not build type '" + type_name + "' from its TypeObject");
+
+  EchoListener echo(type, filters, o.json, o.count);
+  auto* support = new types::DynamicPubSubType(type);
+  support->auto_fill_type_object(false);  // announce no type of our own: matching compares names only
+  support->auto_fill_type_information(false);
+  const ReaderSetup setup = reader_setup(endpoints, o.reader);
+  session.create_reader(o.topic, fdds::TypeSupport(support), setup.qos, setup.partitions, &echo);
+  wait_for_stop_until(Clock::time_point::max());
+  session.delete_reader();
+  return 0;
+}
+
+// ---------------------------------------------------------------------------------------------------
+// hz
+
+class RateListener final : public fdds::DataReaderListener {
+ public:
+  RateListener(std::size_t window, std::uint64_t count) : rates_(window), count_(count) {}
+
+  void on_data_available(fdds::DataReader* reader) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    fdds::SampleInfo info;
+    while (!done_ && reader->take_next_sample(&sample_, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      // When Fast DDS received it, not when this callback ran: callbacks may batch samples.
+      rates_.add(static_cast<double>(info.reception_timestamp.to_ns()) * 1e-9);
+      if (count_ != 0 && ++received_ >= count_) {
+        done_ = true;
+        request_stop();
+      }
+    }
+  }
+
+  std::optional<mrlc::topic_tool::RateStats> stats() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return rates_.stats();
+  }
+
+ private:
+  std::mutex mutex_;
+  mrlc::topic_tool::RateWindow rates_;
+  std::uint64_t count_;
+  std::uint64_t received_ = 0;
+  bool done_ = false;
+  mrlc::topic_tool::OpaqueSample sample_;
+};
+
+std::string period_text(double s) {
+  char text[32];
+  if (s < 1e-3) {
+    std::snprintf(text, sizeof text, "%.1f us", s * 1e6);
+  } else if (s < 1.0) {
+    std::snprintf(text, sizeof text, "%.3f ms", s * 1e3);
+  } else {
+    std::snprintf(text, sizeof text, "%.3f s", s);
+  }
+  return text;
+}
+
+void print_rate(const std::optional<mrlc::topic_tool::RateStats>& s, bool json) {
+  if (json) {
+    Value line = Value::map();
+    line.fields.emplace_back("samples", Value::of_uint(s ? s->samples_total : 0));
+    line.fields.emplace_back("window", Value::of_uint(s ? s->window : 0));
+    if (s) {
+      line.fields.emplace_back("rate_Hz", Value::of_real(s->mean_rate_Hz));
+      line.fields.emplace_back("period_mean_s", Value::of_real(s->mean_period_s));
+      line.fields.emplace_back("period_stddev_s", Value::of_real(s->stddev_period_s));
+      line.fields.emplace_back("period_min_s", Value::of_real(s->min_period_s));
+      line.fields.emplace_back("period_max_s", Value::of_real(s->max_period_s));
+    }
+    std::cout << mrlc::topic_tool::to_json(line) << std::endl;
+    return;
+  }
+  if (!s) {
+    std::cout << "no samples yet" << std::endl;
+    return;
+  }
+  char rate[32];
+  std::snprintf(rate, sizeof rate, "%.3f", s->mean_rate_Hz);
+  std::cout << "average rate: " << rate << " Hz  period mean " << period_text(s->mean_period_s) << ", stddev "
+            << period_text(s->stddev_period_s) << ", min " << period_text(s->min_period_s) << ", max "
+            << period_text(s->max_period_s) << "  (window " << s->window << ", " << s->samples_total
+            << " samples)" << std::endl;
+}
+
+int run_hz(const Options& o) {
+  DiscoveryListener listener;
+  Session session(o.domain, listener);
+  const DiscoverySnapshot snapshot =
+      discover(listener, o.discovery_s, [&](const DiscoverySnapshot& s) { return has_writer(s, o.topic); });
+  const std::vector<EndpointInfo> endpoints = require_topic(snapshot, o);
+
+  RateListener rates(o.window, o.count);
+  const ReaderSetup setup = reader_setup(endpoints, o.reader);
+  session.create_reader(
+      o.topic, fdds::TypeSupport(new mrlc::topic_tool::OpaqueType(type_name_of(endpoints), endpoints.front().keyed)),
+      setup.qos, setup.partitions, &rates);
+  const auto start = Clock::now();
+  const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.period_s));
+  const auto end = o.duration_s > 0.0 ? start + std::chrono::duration_cast<Clock::duration>(
+                                                    std::chrono::duration<double>(o.duration_s))
+                                      : Clock::time_point::max();
+  auto next_print = start + period;
+  for (;;) {
+    if (wait_for_stop_until(std::min(next_print, end)) || Clock::now() >= end) break;
+    print_rate(rates.stats(), o.json);
+    next_print += period;
+  }
+  session.delete_reader();
+  print_rate(rates.stats(), o.json);  // the whole run's figures, last
+  return 0;
+}
+
+// ---------------------------------------------------------------------------------------------------
+
+void quiet_fast_dds_log(bool verbose) {
+  // Fast DDS logs to stdout by default, which would mix with the samples.
+  fdds::Log::ClearConsumers();
+  fdds::Log::RegisterConsumer(std::make_unique<fdds::StdoutErrConsumer>());
+  fdds::Log::SetVerbosity(verbose ? fdds::Log::Kind::Warning : fdds::Log::Kind::Error);
+  // The members guard_against_unknown_sequence_elements() leaves out are reported by describe_type().
+  if (!verbose) fdds::Log::SetCategoryFilter(std::regex("^(?!DYN_TYPES$)"));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  CLI::App app{"The topics of a Fast DDS domain: list them, print their samples (echo), measure their rate (hz), "
+               "show their type and QoS (info). Types are learnt from the TypeObjects the writers announce. "
+               "Joins the domain as a reader only."};
+  app.require_subcommand(1);
+  app.option_defaults()->always_capture_default();
+  app.add_option("--domain", o.domain, "DDS domain id")->check(CLI::Range(0, 232));
+  app.add_option("--discovery-s", o.discovery_s, "how long to wait for discovery, s")->check(CLI::PositiveNumber);
+  app.add_flag("--verbose", o.verbose, "Fast DDS warnings too");
+  app.fallthrough();
+
+  const std::vector<std::string> reliability{"auto", "reliable", "best_effort"};
+  const std::vector<std::string> durability{"auto", "volatile", "transient_local"};
+  auto add_reader_options = [&](CLI::App* sub) {
+    sub->add_option("--reliability", o.reader.reliability, "reader reliability; auto: as the writers offer")
+        ->check(CLI::IsMember(reliability));
+    sub->add_option("--durability", o.reader.durability, "reader durability; auto: as the writers offer")
+        ->check(CLI::IsMember(durability));
+    sub->add_option("--depth", o.reader.depth, "reader history depth (keep last)")->check(CLI::Range(1, 100000));
+  };
+
+  CLI::App* list = app.add_subcommand("list", "every topic with its type, writers, readers and their hosts");
+  list->add_flag("--json", o.json, "one JSON object per topic and line");
+
+  CLI::App* echo = app.add_subcommand("echo", "print the samples of a topic");
+  echo->add_option("topic", o.topic, "topic name")->required();
+  echo->add_flag("--json", o.json, "one JSON object per sample and line (default: YAML documents)");
+  echo->add_option("--filter", o.filters, "only samples whose FIELD (dotted: x.0) equals VALUE: FIELD=VALUE");
+  echo->add_option("--count", o.count, "exit 0 after N samples (0: never)");
+  add_reader_options(echo);
+
+  CLI::App* hz = app.add_subcommand("hz", "the rate of a topic and the jitter of its period");
+  hz->add_option("topic", o.topic, "topic name")->required();
+  hz->add_option("--count", o.count, "exit 0 after N samples (0: never)");
+  hz->add_option("--duration", o.duration_s, "exit 0 after S seconds (0: never)")->check(CLI::NonNegativeNumber);
+  hz->add_option("--window", o.window, "periods the figures are computed over")->check(CLI::PositiveNumber);
+  hz->add_option("--period-s", o.period_s, "print every S seconds")->check(CLI::PositiveNumber);
+  hz->add_flag("--json", o.json, "one JSON object per report and line");
+  add_reader_options(hz);
+
+  CLI::App* info = app.add_subcommand("info", "the type definition of a topic and the QoS of its endpoints");
+  info->add_option("topic", o.topic, "topic name")->required();
+
+  app.footer("Exit status: 0 done or interrupted, 1 unknown topic after the discovery time or an undecodable "
+             "type, 2 bad command line.");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+
+  start_signal_thread();
+  quiet_fast_dds_log(o.verbose);
+  mrlc::topic_tool::guard_against_unknown_sequence_elements();
+  if (list->parsed()) return run_list(o);
+  if (echo->parsed()) return run_echo(o);
+  if (hz->parsed()) return run_hz(o);
+  return run_info(o);
+}
