@@ -65,7 +65,7 @@ learning:                          # learning law (11) with the gain L(x) = [L1(
   # Paper (54): L2 = diag(80, 80, 4000), in the paper's hardware units (DAC counts), not SI;
   # taken as SI they violate (50).
   L2: [366.0, 29.0, 6.8]           # diag(L2), on the velocity rows of w [u s/m, u s/rad, u s/rad]
-  rho: 0.5                         # gain scale of inertia_scaled, in (0, 2) [-]
+  rho: 0.5                         # gain scale of inertia_scaled, in (0, 10); (50) needs rho < 2 [-]
   forgetting_factor_psi: 0.0       # psi of (11), in [0, 1) [-]
   bias_m0: [0.0, 0.0, 0.0]         # m_0(j), constant over the trial; also the feedforward of trial 0 [u]
 

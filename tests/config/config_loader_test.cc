@@ -350,8 +350,8 @@ TEST_F(ConfigLoaderTest, BoundariesOfRangesAreWhereDocumented) {
     std::string set, key_path, reason;
   };
   const std::vector<Case> cases = {
-      {"learning.rho=0", "learning.rho", "must be in (0, 2) (got 0)"},
-      {"learning.rho=2", "learning.rho", "must be in (0, 2) (got 2)"},
+      {"learning.rho=0", "learning.rho", "must be in (0, 10) (got 0)"},
+      {"learning.rho=10", "learning.rho", "must be in (0, 10) (got 10)"},
       {"surface.exponent=0.99", "surface.exponent", "must be in [1, 3] (got 0.99)"},
       {"task.sample_rate_Hz=0", "task.sample_rate_Hz", "must be > 0 (got 0)"},
       {"task.steps=1", "task.steps", "must be in [2, 100000] (got 1)"},

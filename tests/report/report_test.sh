@@ -19,6 +19,7 @@ bin=$1
 src=$2
 py=/usr/bin/python3
 report="$src/deploy/lib/report/report.py"
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 
 fail() { echo "FAIL: $*" >&2; exit 1; }
 pass() { echo "ok: $*"; }
@@ -42,29 +43,19 @@ pass "report.py RUN_DIR exits 0"
 # PNG files: signature, size, IHDR dimensions; index.md: the images are linked, relatively, and exist;
 # the per-trial table is summary.csv, string for string.
 check() {
-  "$py" - "$@" <<'PY'
-import csv, os, re, struct, sys
+  PNG_CHECK_DIR="$here" "$py" - "$@" <<'PY'
+import csv, os, re, sys
+
+sys.path.insert(0, os.environ["PNG_CHECK_DIR"])
+from png_check import png_errors
 
 out_dir, run_dir, expected = sys.argv[1], sys.argv[2], sys.argv[3].split(",")
 errors = []
 for name in expected:
-    path = os.path.join(out_dir, name)
-    if not os.path.isfile(path):
-        errors.append(f"{name}: missing")
-        continue
-    data = open(path, "rb").read()
-    if data[:8] != b"\x89PNG\r\n\x1a\n":
-        errors.append(f"{name}: not a PNG (signature)")
-        continue
-    if len(data) <= 10_000:
-        errors.append(f"{name}: {len(data)} bytes, expected > 10 kB")
-    if data[12:16] != b"IHDR":
-        errors.append(f"{name}: no IHDR chunk first")
-        continue
-    width, height = struct.unpack(">II", data[16:24])
-    if not (400 <= width <= 4000 and 300 <= height <= 4000):
-        errors.append(f"{name}: implausible size {width} x {height} px")
-    print(f"  {name}: {len(data)} bytes, {width} x {height} px")
+    found, description = png_errors(os.path.join(out_dir, name), name)
+    errors += found
+    if description:
+        print(f"  {description}")
 
 index = open(os.path.join(out_dir, "index.md")).read()
 links = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", index)

@@ -616,7 +616,7 @@ void read_learning(Section& s, LearningConfig& c) {
   s.choice("gain", c.gain, {{"constant", G::kConstant}, {"inertia_scaled", G::kInertiaScaled}});
   s.vec3("L1", c.L1, at_least(0.0));
   s.vec3("L2", c.L2, at_least(0.0));
-  s.number("rho", c.rho, open(0.0, 2.0));
+  s.number("rho", c.rho, open(0.0, 10.0));  // (50) needs rho < 2; larger is a design --check flags
   s.number("forgetting_factor_psi", c.forgetting_factor_psi, closed_open(0.0, 1.0));
   s.vec3("bias_m0", c.bias_m0, kFinite);
 }

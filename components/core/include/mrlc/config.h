@@ -78,7 +78,7 @@ struct ServoConfig {
 struct LearningConfig {
   enum class Gain {
     kConstant,        ///< L1, L2 constant diagonal (as the paper's (54)).
-    kInertiaScaled,   ///< L2(theta) = rho * K_drive^-1 M(theta) / Delta, L1 = 0: makes (50) hold with margin 1 - rho.
+    kInertiaScaled,   ///< L2(theta) = rho * K_drive^-1 M(theta) / Delta, L1 = 0: p_bar of (50) is |1 - rho|.
   };
   enum class Law {
     kModelReference,  ///< MRLC: (11) on the impedance error w_hat (48)
