@@ -73,12 +73,11 @@ std::string host_of(const rtps::ParticipantProxyData& data) {
 }  // namespace
 
 void guard_against_unknown_sequence_elements() {
-  // An identifier no real type has (a minimal hash of 0xEE bytes): nothing resolves to it by accident.
+  // A primitive identifier: Fast DDS then files "UNDEF" beside it and skips the member it cannot build.
+  // (A placeholder of its own, a hash identifier, still crashed.) wchar, the rarest primitive: a wchar
+  // member of a discovered type gets the type name "UNDEF", with the right kind, so it still decodes.
   types::TypeIdentifier placeholder;
-  placeholder._d(types::EK_MINIMAL);
-  types::EquivalenceHash hash;
-  for (types::octet& byte : hash) byte = 0xEE;
-  placeholder.equivalence_hash(hash);
+  placeholder._d(types::TK_CHAR16);
   types::TypeObjectFactory::get_instance()->add_type_identifier("UNDEF", &placeholder);
 }
 

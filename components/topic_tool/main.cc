@@ -39,6 +39,9 @@
 #include <fastdds/dds/subscriber/qos/SubscriberQos.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/attributes/ServerAttributes.h>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/types/DynamicData.h>
 #include <fastrtps/types/DynamicDataFactory.h>
 #include <fastrtps/types/DynamicPubSubType.h>
@@ -114,6 +117,8 @@ struct ReaderChoice {
 
 struct Options {
   int domain = 0;
+  std::string profiles;  // Fast DDS XML; its default participant profile replaces Fast DDS's defaults
+  std::string transport = "udp";
   double discovery_s = 2.0;
   bool verbose = false;
   std::string topic;
@@ -123,18 +128,57 @@ struct Options {
   double duration_s = 0.0;  // 0: no limit
   std::size_t window = 10000;
   double period_s = 1.0;
+  bool source_time = false;
   ReaderChoice reader;
 };
 
 // ---------------------------------------------------------------------------------------------------
-// The participant: reader only. Destroyed before the listeners it uses.
+// The participant: reader only.
 
+/// $MRLC_DDS_DISCOVERY_SERVER=IPv4:port[;...]: the domain discovers through Fast DDS Discovery Servers,
+/// not multicast. A super client, because a plain client hears only of the topics it uses itself.
+void use_discovery_server_if_set(fdds::DomainParticipantQos& qos) {
+  const char* env = std::getenv("MRLC_DDS_DISCOVERY_SERVER");
+  if (env == nullptr || *env == '\0') return;
+  eprosima::fastdds::rtps::RemoteServerList_t servers;
+  if (!eprosima::fastdds::rtps::load_environment_server_info(env, servers) || servers.empty()) {
+    fail(2, std::string("MRLC_DDS_DISCOVERY_SERVER='") + env + "': expected IPv4:port of a Fast DDS Discovery Server");
+  }
+  auto& discovery = qos.wire_protocol().builtin.discovery_config;
+  discovery.discoveryProtocol = eprosima::fastrtps::rtps::DiscoveryProtocol_t::SUPER_CLIENT;
+  discovery.m_DiscoveryServers = servers;
+}
+
+/// One participant per run, destroyed before the listeners it calls.
 class Session {
  public:
-  Session(int domain, DiscoveryListener& listener) {
+  Session(const Options& o, DiscoveryListener& listener) {
+    fdds::DomainParticipantFactory* factory = fdds::DomainParticipantFactory::get_instance();
     fdds::DomainParticipantQos qos = fdds::PARTICIPANT_QOS_DEFAULT;
+    if (!o.profiles.empty()) {
+      // E.g. the deployment's discovery settings (servers, no multicast) in its participant profile.
+      if (factory->load_XML_profiles_file(o.profiles) != ReturnCode_t::RETCODE_OK) {
+        fail(2, "cannot load Fast DDS profiles '" + o.profiles + "'");
+      }
+      qos = factory->get_default_participant_qos();
+    }
     qos.name("mrlc_topic");
-    participant_ = fdds::DomainParticipantFactory::get_instance()->create_participant(
+    use_discovery_server_if_set(qos);
+    if (o.transport != "builtin") {
+      // UDP only by default. A short-lived participant that comes back with the same participant id
+      // reopens the same shared-memory port, and long-lived peers on this host kept sending to the
+      // old one: measured with Fast DDS 2.9, the second run of the tool discovered no endpoint at all.
+      qos.transport().use_builtin_transports = false;
+      qos.transport().user_transports.clear();
+      if (o.transport == "udp") {
+        qos.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
+      } else {
+        qos.transport().user_transports.push_back(
+            std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
+      }
+    }
+    const int domain = o.domain;
+    participant_ = factory->create_participant(
         static_cast<fdds::DomainId_t>(domain), qos, &listener, fdds::StatusMask::none());
     if (participant_ == nullptr) fail(kExitNotFound, "cannot join DDS domain " + std::to_string(domain));
     std::ostringstream prefix;
@@ -272,7 +316,7 @@ std::string plural(std::size_t n, const char* word) {
 
 int run_list(const Options& o) {
   DiscoveryListener listener;
-  Session session(o.domain, listener);
+  Session session(o, listener);
   const DiscoverySnapshot snapshot = discover(listener, o.discovery_s, [](const DiscoverySnapshot&) { return false; });
   for (const std::string& topic : snapshot.topics()) {
     const std::vector<EndpointInfo> endpoints = snapshot.endpoints_of(topic);
@@ -344,7 +388,7 @@ void print_qos(const EndpointInfo& e) {
 
 int run_info(const Options& o) {
   DiscoveryListener listener;
-  Session session(o.domain, listener);
+  Session session(o, listener);
   const DiscoverySnapshot snapshot = discover(listener, o.discovery_s, [](const DiscoverySnapshot&) { return false; });
   const std::vector<EndpointInfo> endpoints = require_topic(snapshot, o);
   const std::string type_name = type_name_of(endpoints);
@@ -427,7 +471,7 @@ int run_echo(const Options& o) {
     filters.push_back(*filter);
   }
   DiscoveryListener listener;
-  Session session(o.domain, listener);
+  Session session(o, listener);
   // Ready once a writer and the type Fast DDS built from its TypeObject are both known.
   const DiscoverySnapshot snapshot = discover(listener, o.discovery_s, [&](const DiscoverySnapshot& s) {
     const auto endpoints = s.endpoints_of(o.topic);
@@ -468,15 +512,19 @@ int run_echo(const Options& o) {
 
 class RateListener final : public fdds::DataReaderListener {
  public:
-  RateListener(std::size_t window, std::uint64_t count) : rates_(window), count_(count) {}
+  RateListener(std::size_t window, std::uint64_t count, bool source_time)
+      : rates_(window), count_(count), source_time_(source_time) {}
 
   void on_data_available(fdds::DataReader* reader) override {
     std::lock_guard<std::mutex> lock(mutex_);
     fdds::SampleInfo info;
     while (!done_ && reader->take_next_sample(&sample_, &info) == ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
-      // When Fast DDS received it, not when this callback ran: callbacks may batch samples.
-      rates_.add(static_cast<double>(info.reception_timestamp.to_ns()) * 1e-9);
+      // The local monotonic clock as the sample is taken. Fast DDS's reception_timestamp is not
+      // monotonic: a repaired (resent) sample is delivered in order but stamped later (periods < 0).
+      // --source-time measures the writer's own pace instead.
+      rates_.add(source_time_ ? static_cast<double>(info.source_timestamp.to_ns()) * 1e-9
+                              : std::chrono::duration<double>(Clock::now().time_since_epoch()).count());
       if (count_ != 0 && ++received_ >= count_) {
         done_ = true;
         request_stop();
@@ -493,6 +541,7 @@ class RateListener final : public fdds::DataReaderListener {
   std::mutex mutex_;
   mrlc::topic_tool::RateWindow rates_;
   std::uint64_t count_;
+  bool source_time_;
   std::uint64_t received_ = 0;
   bool done_ = false;
   mrlc::topic_tool::OpaqueSample sample_;
@@ -539,12 +588,12 @@ void print_rate(const std::optional<mrlc::topic_tool::RateStats>& s, bool json) 
 
 int run_hz(const Options& o) {
   DiscoveryListener listener;
-  Session session(o.domain, listener);
+  Session session(o, listener);
   const DiscoverySnapshot snapshot =
       discover(listener, o.discovery_s, [&](const DiscoverySnapshot& s) { return has_writer(s, o.topic); });
   const std::vector<EndpointInfo> endpoints = require_topic(snapshot, o);
 
-  RateListener rates(o.window, o.count);
+  RateListener rates(o.window, o.count, o.source_time);
   const ReaderSetup setup = reader_setup(endpoints, o.reader);
   session.create_reader(
       o.topic, fdds::TypeSupport(new mrlc::topic_tool::OpaqueType(type_name_of(endpoints), endpoints.front().keyed)),
@@ -587,6 +636,11 @@ int main(int argc, char** argv) {
   app.option_defaults()->always_capture_default();
   app.add_option("--domain", o.domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--discovery-s", o.discovery_s, "how long to wait for discovery, s")->check(CLI::PositiveNumber);
+  app.add_option("--profiles", o.profiles,
+                 "Fast DDS XML profiles file: its default participant profile (e.g. discovery servers) is used")
+      ->check(CLI::ExistingFile);
+  app.add_option("--transport", o.transport, "udp (UDPv4 only), shm (shared memory only) or builtin (both)")
+      ->check(CLI::IsMember({"udp", "shm", "builtin"}));
   app.add_flag("--verbose", o.verbose, "Fast DDS warnings too");
   app.fallthrough();
 
@@ -617,6 +671,7 @@ int main(int argc, char** argv) {
   hz->add_option("--window", o.window, "periods the figures are computed over")->check(CLI::PositiveNumber);
   hz->add_option("--period-s", o.period_s, "print every S seconds")->check(CLI::PositiveNumber);
   hz->add_flag("--json", o.json, "one JSON object per report and line");
+  hz->add_flag("--source-time", o.source_time, "periods between the writers' source timestamps, not arrivals");
   add_reader_options(hz);
 
   CLI::App* info = app.add_subcommand("info", "the type definition of a topic and the QoS of its endpoints");
