@@ -14,3 +14,8 @@ target_link_libraries(mrlc_launcher PUBLIC spdlog::spdlog PRIVATE mrlc_config ya
 add_executable(mrlc_launch main.cc)
 target_link_libraries(mrlc_launch PRIVATE mrlc_launcher mrlc_runio CLI11::CLI11 spdlog::spdlog mrlc_warnings)
 target_compile_definitions(mrlc_launch PRIVATE MRLC_VERSION="${PROJECT_VERSION}")
+
+# mrlc_discovery_server: the Fast DDS Discovery Server that mrlc_launch starts (discovery mode server); it
+# registers the MRLC TypeObjects first (see discovery_server.cc for why not fast-discovery-server).
+add_executable(mrlc_discovery_server discovery_server.cc)
+target_link_libraries(mrlc_discovery_server PRIVATE mrlc_idl fastrtps fastcdr mrlc_warnings)

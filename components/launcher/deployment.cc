@@ -2,6 +2,7 @@
 
 #include "mrlc/closest_match.h"
 
+#include <arpa/inet.h>
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
@@ -55,6 +56,14 @@ std::string unknown_key_reason(const std::string& key, const std::vector<std::st
   return "unknown key; the keys here are " + join(known, ", ");
 }
 
+/// Letters, digits, '_', '.', '-', not starting with '-' or '.'.
+bool valid_host_word(const std::string& word) {
+  if (word.empty() || word[0] == '-' || word[0] == '.') return false;
+  return std::all_of(word.begin(), word.end(), [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '.' || c == '-';
+  });
+}
+
 bool valid_role_name(const std::string& name) {
   return !name.empty() && std::all_of(name.begin(), name.end(), [](char c) { return (c >= 'a' && c <= 'z') || c == '_'; });
 }
@@ -75,15 +84,25 @@ class Parser {
     }
     if (!root.IsDefined() || root.IsNull()) fail("roles", "missing key (the file is empty)");
     if (!root.IsMap()) fail("", "the top level must be a map with the key roles, got " + describe(root));
-    const std::vector<std::string> top_keys = {"roles"};
-    YAML::Node roles;
-    bool have_roles = false;
+    const std::vector<std::string> top_keys = {"roles", "discovery", "transport"};
+    YAML::Node roles, discovery, transport;
+    bool have_roles = false, have_discovery = false, have_transport = false;
+    std::vector<std::string> seen_keys;
     for (const auto& entry : root) {
       const std::string key = key_of(entry.first, "");
-      if (key != "roles") fail(key, unknown_key_reason(key, top_keys));
-      if (have_roles) fail(key, "duplicate key");
-      roles = entry.second;
-      have_roles = true;
+      if (std::find(top_keys.begin(), top_keys.end(), key) == top_keys.end()) fail(key, unknown_key_reason(key, top_keys));
+      if (std::find(seen_keys.begin(), seen_keys.end(), key) != seen_keys.end()) fail(key, "duplicate key");
+      seen_keys.push_back(key);
+      if (key == "roles") {
+        roles = entry.second;
+        have_roles = true;
+      } else if (key == "discovery") {
+        discovery = entry.second;
+        have_discovery = true;
+      } else {
+        transport = entry.second;
+        have_transport = true;
+      }
     }
     if (!have_roles) fail("roles", "missing key");
     if (!roles.IsMap()) fail("roles", "expected a map of roles (name: {command: ...}), got " + describe(roles));
@@ -100,10 +119,68 @@ class Parser {
         if (seen.name == name) fail(path, "duplicate role");
       deployment.roles.push_back(parse_role(name, entry.second, path));
     }
+    if (have_discovery) deployment.discovery = parse_discovery(discovery);
+    if (deployment.discovery.mode == DiscoveryMode::kServer && deployment.discovery.start_server)
+      for (const auto& role : deployment.roles)
+        if (role.name == kDiscoveryServerRole)
+          fail("roles." + role.name,
+               "this role name is taken by the discovery server that the launcher starts (discovery.start_server)");
+    if (have_transport) {
+      const std::string value = string_of(transport, "transport");
+      if (value == "auto") deployment.transport = TransportMode::kAuto;
+      else if (value == "builtin") deployment.transport = TransportMode::kBuiltin;
+      else if (value == "udp") deployment.transport = TransportMode::kUdp;
+      else fail("transport", "expected auto, builtin or udp, got " + describe(transport));
+    }
     return deployment;
   }
 
  private:
+  DiscoverySpec parse_discovery(const YAML::Node& node) {
+    const std::string path = "discovery";
+    if (!node.IsMap()) fail(path, "expected a map with the key mode (multicast or server), got " + describe(node));
+    const std::vector<std::string> known = {"mode", "server", "start_server", "host", "command"};
+    DiscoverySpec spec;
+    std::vector<std::string> seen;
+    bool have_server = false;
+    for (const auto& entry : node) {
+      const std::string key = key_of(entry.first, path);
+      const std::string key_path = path + "." + key;
+      if (std::find(known.begin(), known.end(), key) == known.end()) fail(key_path, unknown_key_reason(key, known));
+      if (std::find(seen.begin(), seen.end(), key) != seen.end()) fail(key_path, "duplicate key");
+      seen.push_back(key);
+      const YAML::Node& value = entry.second;
+      if (key == "mode") {
+        const std::string mode = string_of(value, key_path);
+        if (mode == "multicast") spec.mode = DiscoveryMode::kMulticast;
+        else if (mode == "server") spec.mode = DiscoveryMode::kServer;
+        else fail(key_path, "expected multicast or server, got " + describe(value));
+      } else if (key == "server") {
+        spec.server = string_of(value, key_path);
+        std::string reason;
+        if (!parse_server_address(spec.server, spec.address, spec.port, reason)) fail(key_path, reason);
+        have_server = true;
+      } else if (key == "start_server") {
+        spec.start_server = bool_of(value, key_path);
+      } else if (key == "command") {
+        spec.command = string_of(value, key_path);
+      } else {
+        spec.host = string_of(value, key_path);
+        Host host;
+        std::string reason;
+        if (!parse_host(spec.host, host, reason)) fail(key_path, "host '" + spec.host + "': " + reason);
+      }
+    }
+    if (spec.mode == DiscoveryMode::kServer && !have_server)
+      fail(path + ".server", "missing key: mode server needs the server's address, IPv4:port (e.g. 127.0.0.1:11811)");
+    if (spec.mode == DiscoveryMode::kMulticast) {
+      for (const char* key : {"server", "start_server", "host", "command"})
+        if (std::find(seen.begin(), seen.end(), key) != seen.end())
+          fail(path + "." + key, "only with mode: server (the mode is multicast)");
+    }
+    return spec;
+  }
+
   RoleSpec parse_role(const std::string& name, const YAML::Node& node, const std::string& path) {
     if (!node.IsMap()) fail(path, "expected a map with the key command, got " + describe(node));
     const std::vector<std::string> known = {"command", "args", "host", "finishes_run", "required"};
@@ -121,6 +198,9 @@ class Parser {
         role.command = string_of(value, key_path);
       } else if (key == "host") {
         role.host = string_of(value, key_path);
+        Host host;
+        std::string reason;
+        if (!parse_host(role.host, host, reason)) fail(key_path, "role " + name + ": host '" + role.host + "': " + reason);
       } else if (key == "args") {
         if (!value.IsSequence()) fail(key_path, "expected a sequence of strings, got " + describe(value));
         for (std::size_t i = 0; i < value.size(); ++i) {
@@ -173,6 +253,66 @@ bool is_executable_file(const fs::path& path) {
 }
 
 }  // namespace
+
+bool parse_host(const std::string& text, Host& host, std::string& reason) {
+  static const std::string kNetns = "netns:", kSsh = "ssh:";
+  const std::string forms = "expected local, netns:NAME or an ssh destination [user@]machine";
+  host = Host{};
+  if (text == "local") return true;
+  if (text.rfind(kNetns, 0) == 0) {
+    host.kind = Host::Kind::kNetns;
+    host.name = text.substr(kNetns.size());
+    if (valid_host_word(host.name)) return true;
+    reason = "a network namespace name is made of letters, digits, '_', '.' and '-' (" + forms + ")";
+    return false;
+  }
+  host.kind = Host::Kind::kSsh;
+  host.name = text.rfind(kSsh, 0) == 0 ? text.substr(kSsh.size()) : text;
+  const auto at = host.name.find('@');
+  const std::string user = at == std::string::npos ? "" : host.name.substr(0, at);
+  const std::string machine = at == std::string::npos ? host.name : host.name.substr(at + 1);
+  if (valid_host_word(machine) && (at == std::string::npos || valid_host_word(user))) return true;
+  reason = forms;
+  return false;
+}
+
+bool parse_server_address(const std::string& text, std::string& address, int& port, std::string& reason) {
+  const std::string expected = "expected IPv4:port, e.g. 127.0.0.1:11811, got '" + text + "'";
+  const auto colon = text.rfind(':');
+  if (colon == std::string::npos || colon == 0 || colon + 1 == text.size()) {
+    reason = expected;
+    return false;
+  }
+  address = text.substr(0, colon);
+  const std::string port_text = text.substr(colon + 1);
+  in_addr parsed{};
+  if (inet_pton(AF_INET, address.c_str(), &parsed) != 1) {
+    reason = "'" + address + "' is not an IPv4 address (" + expected + ")";
+    return false;
+  }
+  if (address == "0.0.0.0") {
+    reason = "0.0.0.0 is not an address the clients can reach: name the server's own address";
+    return false;
+  }
+  if (port_text.size() > 5 || !std::all_of(port_text.begin(), port_text.end(), [](char c) { return c >= '0' && c <= '9'; }) ||
+      std::stoi(port_text) < 1 || std::stoi(port_text) > 65535) {
+    reason = "port '" + port_text + "' is not a number from 1 to 65535 (" + expected + ")";
+    return false;
+  }
+  port = std::stoi(port_text);
+  return true;
+}
+
+const char* discovery_mode_name(DiscoveryMode mode) { return mode == DiscoveryMode::kServer ? "server" : "multicast"; }
+
+const char* transport_mode_name(TransportMode mode) {
+  switch (mode) {
+    case TransportMode::kAuto: return "auto";
+    case TransportMode::kBuiltin: return "builtin";
+    case TransportMode::kUdp: return "udp";
+  }
+  return "auto";
+}
 
 Deployment parse_deployment(const std::string& text, const std::string& source, const fs::path& directory) {
   return Parser(source, directory).parse(text);

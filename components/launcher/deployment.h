@@ -7,6 +7,20 @@
 // command is required; args (default []), host (default local), finishes_run (default false) and required
 // (default true) are optional. Role names are [a-z_]+. Unknown keys, missing keys and wrong types are
 // refused with a DeploymentError whose what() is "<file>: <key.path>: <reason>", like mrlc::ConfigError.
+//
+// A host is `local` (this machine), `netns:NAME` (a network namespace of this machine: `ip netns exec NAME`)
+// or an ssh destination `[user@]machine` (key-based ssh; the same paths on that machine).
+//
+// Two optional top-level keys (before or after roles):
+//   discovery:                     # how the participants find each other
+//     mode: multicast              # multicast (default, the DDS Simple Discovery) | server
+//     server: 127.0.0.1:11811      # mode server: the Fast DDS Discovery Server, IPv4:port, the roles its clients
+//     start_server: true           # the launcher starts the server itself, as role discovery_server:
+//     host: local                  #   on this host (a host as above),
+//     command: mrlc_discovery_server  # this program, run as <command> -i 0 -l IPv4 -p PORT
+//   transport: auto                # auto (default) | builtin | udp: builtin = UDPv4 and shared memory (the
+//                                  # profile's); udp = UDPv4 only; auto = udp when the roles are on more than
+//                                  # one host (shared memory does not cross hosts or network namespaces)
 #pragma once
 
 #include <filesystem>
@@ -28,6 +42,35 @@ class DeploymentError : public std::runtime_error {
   std::string source_, key_path_, reason_;
 };
 
+/// Where a role runs.
+struct Host {
+  enum class Kind { kLocal, kNetns, kSsh };
+  Kind kind = Kind::kLocal;
+  std::string name;  ///< the namespace (kNetns) or the ssh destination (kSsh); empty for kLocal
+};
+
+/// Parses a host value; returns false (and a reason) when it is none of the accepted forms.
+bool parse_host(const std::string& text, Host& host, std::string& reason);
+
+enum class DiscoveryMode { kMulticast, kServer };
+enum class TransportMode { kAuto, kBuiltin, kUdp };
+
+struct DiscoverySpec {
+  DiscoveryMode mode = DiscoveryMode::kMulticast;
+  std::string server;        ///< "IPv4:port" (mode server)
+  std::string address;       ///< its IPv4 part
+  int port = 0;              ///< its port
+  bool start_server = true;  ///< mode server: the launcher starts it
+  std::string host = "local";
+  std::string command = "mrlc_discovery_server";  ///< resolved like a role's command
+};
+
+/// Parses "IPv4:port" into address and port; false with a reason when malformed.
+bool parse_server_address(const std::string& text, std::string& address, int& port, std::string& reason);
+
+/// The name of the role the launcher adds for the discovery server it starts.
+inline constexpr const char* kDiscoveryServerRole = "discovery_server";
+
 struct RoleSpec {
   std::string name;
   std::string command;             ///< as written in the file
@@ -41,7 +84,13 @@ struct Deployment {
   std::string file;                 ///< as given (used in messages)
   std::filesystem::path directory;  ///< absolute directory of the file: base of relative commands
   std::vector<RoleSpec> roles;      ///< in file order
+  DiscoverySpec discovery;
+  TransportMode transport = TransportMode::kAuto;
 };
+
+/// "multicast" / "server", "auto" / "builtin" / "udp".
+const char* discovery_mode_name(DiscoveryMode mode);
+const char* transport_mode_name(TransportMode mode);
 
 /// Reads and validates a deployment file.
 Deployment load_deployment(const std::string& file);

@@ -2,7 +2,7 @@
 // processes, prints their output, and stops them all when the run is complete, fails or is interrupted.
 //
 //   mrlc_launch [--deployment FILE] [--config F]... [--set k=v]... [--trials K] [--out DIR] [--domain D]
-//               [--robot-id R] [--log-level L] [--stop-timeout-s S]
+//               [--robot-id R] [--log-level L] [--stop-timeout-s S] [--discovery-server IPv4:PORT]
 //
 // Exit status: 0 the run completed (or was interrupted) and every role ended cleanly, 1 a role failed or
 // did not end cleanly, 2 bad command line or deployment (nothing was started).
@@ -40,14 +40,29 @@ struct Options {
   int robot_id = 0;
   std::string log_level = "info";
   double stop_timeout_s = 2.0;
+  std::string discovery_server;
 };
 
 constexpr const char* kFooter = R"(Deployment file (YAML), roles started in file order:
   roles:
     logger: {command: mrlc_logger, args: [], host: local, finishes_run: true, required: true}
-args, host (only local so far), finishes_run (default false) and required (default true) are optional.
+args, host, finishes_run (default false) and required (default true) are optional.
 A command without '/' is looked for beside mrlc_launch, then on PATH; a relative one with '/' is
 relative to the deployment file's directory.
+host: local (default); netns:NAME runs the role in that network namespace (ip netns exec NAME, as
+root); [user@]machine runs it over ssh (key-based, BatchMode, -tt; the same paths there: the command,
+--config files and the run directory, relative to this working directory).
+Optional top-level keys:
+  discovery: {mode: multicast}       default: DDS multicast discovery
+  discovery: {mode: server, server: IPv4:PORT, start_server: true, host: local,
+              command: mrlc_discovery_server}
+                                     every role a client of that Fast DDS Discovery Server
+                                     (MRLC_DDS_DISCOVERY_SERVER); start_server: the launcher runs
+                                     <command> -i 0 -l IP -p PORT on host, as role
+                                     discovery_server, and stops it at the end
+  transport: auto | builtin | udp    builtin: UDPv4 + shared memory; udp: UDPv4 only
+                                     (MRLC_DDS_TRANSPORT=udp); auto: udp when the roles are on more
+                                     than one host
 
 Every role runs as: <command> <args...> --config F... --set k=v... [--set experiment.trials=K]
   --domain D --robot-id R --run-dir DIR --log-level L --role NAME
@@ -130,6 +145,9 @@ int main(int argc, char** argv) {
   app.add_option("--stop-timeout-s", options.stop_timeout_s, "seconds between SIGTERM and SIGKILL when stopping roles")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  app.add_option("--discovery-server", options.discovery_server,
+                 "discovery through this Fast DDS Discovery Server (IPv4:PORT): sets the deployment's discovery "
+                 "mode server and server (start_server and host as in the file, default: started here)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -152,7 +170,26 @@ int main(int argc, char** argv) {
   std::vector<RolePlan> plans;
   fs::path run_directory;
   try {
-    const Deployment deployment = load_deployment(options.deployment);
+    Deployment deployment = load_deployment(options.deployment);
+    if (!options.discovery_server.empty()) {
+      DiscoverySpec& discovery = deployment.discovery;
+      std::string reason;
+      if (!parse_server_address(options.discovery_server, discovery.address, discovery.port, reason)) {
+        spdlog::error("--discovery-server {}: {}", options.discovery_server, reason);
+        return 2;
+      }
+      discovery.mode = DiscoveryMode::kServer;
+      discovery.server = options.discovery_server;
+      for (const auto& role : deployment.roles)
+        if (discovery.start_server && role.name == kDiscoveryServerRole)
+          throw DeploymentError(deployment.file, "roles." + role.name,
+                                "this role name is taken by the discovery server that the launcher starts");
+    }
+    info.discovery = deployment.discovery.mode == DiscoveryMode::kServer
+                         ? std::string("server ") + deployment.discovery.server +
+                               (deployment.discovery.start_server ? " (started on " + deployment.discovery.host + ")" : "")
+                         : std::string("multicast");
+    info.transport = transport_mode_name(effective_transport(deployment));
     info.deployment = fs::absolute(options.deployment).lexically_normal().string();
     run_directory = options.out.empty() ? mrlc::default_run_directory() : fs::path(options.out);
     CommonArguments common;
@@ -163,6 +200,7 @@ int main(int argc, char** argv) {
     common.robot_id = options.robot_id;
     common.run_directory = run_directory.string();
     common.log_level = options.log_level;
+    common.working_directory = info.working_directory;
     plans = plan_roles(deployment, SearchPaths::current(), common);
   } catch (const DeploymentError& e) {
     spdlog::error("deployment refused: {}", e.what());

@@ -6,6 +6,7 @@
 namespace mrlc::launch {
 
 std::string format_line(const std::string& role, Stream stream, std::string_view line) {
+  if (!line.empty() && line.back() == '\r') line.remove_suffix(1);  // CRLF: from a pseudo-terminal (ssh -tt)
   if (stream == Stream::kOut && line.substr(0, kTableMarker.size()) == kTableMarker) {
     line.remove_prefix(kTableMarker.size());
     return std::string(line) + "\n";

@@ -1,5 +1,8 @@
 #include "plan.h"
 
+#include <algorithm>
+#include <set>
+
 namespace mrlc::launch {
 
 std::vector<std::string> common_arguments(const CommonArguments& common, const std::string& role) {
@@ -15,25 +18,119 @@ std::vector<std::string> common_arguments(const CommonArguments& common, const s
   return out;
 }
 
-std::vector<std::string> host_prefix(const std::string& host) {
-  // Later: {"ssh", host, "--"} or {"ip", "netns", "exec", name}; command resolution and the run directory
-  // then refer to that host.
-  (void)host;
-  return {};
+HostPrograms HostPrograms::find(const SearchPaths& search) {
+  HostPrograms programs;
+  // ip lives in /usr/sbin or /sbin, which a user's PATH may lack.
+  const std::string path = search.path_variable + ":/usr/sbin:/sbin:/usr/bin:/bin";
+  if (const auto ip = find_on_path("ip", path); !ip.empty()) programs.ip = ip.string();
+  if (const auto ssh = find_on_path("ssh", path); !ssh.empty()) programs.ssh = ssh.string();
+  return programs;
+}
+
+std::string shell_quote(const std::string& word) {
+  const bool safe = !word.empty() && std::all_of(word.begin(), word.end(), [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '-' || c == '.' ||
+           c == '/' || c == ':' || c == '=' || c == '@' || c == ',' || c == '+';
+  });
+  if (safe) return word;
+  std::string out = "'";
+  for (char c : word) {
+    if (c == '\'') out += "'\\''";
+    else out += c;
+  }
+  return out + "'";
+}
+
+std::vector<std::string> host_prefix(const std::string& host, const HostPrograms& programs) {
+  Host parsed;
+  std::string reason;
+  if (!parse_host(host, parsed, reason) || parsed.kind != Host::Kind::kNetns) return {};
+  return {programs.ip, "netns", "exec", parsed.name};
+}
+
+std::vector<std::string> host_command(const std::string& host, const std::vector<std::string>& command,
+                                      const std::vector<std::string>& environment, const std::string& working_directory,
+                                      const HostPrograms& programs) {
+  Host parsed;
+  std::string reason;
+  if (!parse_host(host, parsed, reason)) return command;
+  if (parsed.kind != Host::Kind::kSsh) {
+    std::vector<std::string> argv = host_prefix(host, programs);
+    argv.insert(argv.end(), command.begin(), command.end());
+    return argv;
+  }
+  std::string remote;
+  if (!working_directory.empty()) remote = "cd " + shell_quote(working_directory) + " && ";
+  remote += "exec";
+  if (!environment.empty()) {
+    remote += " env";
+    for (const auto& assignment : environment) remote += " " + shell_quote(assignment);
+  }
+  for (const auto& word : command) remote += " " + shell_quote(word);
+  return {programs.ssh, "-o", "BatchMode=yes", "-tt", "--", parsed.name, remote};
+}
+
+void check_host(const Deployment& deployment, const RoleSpec& role) {
+  Host host;
+  std::string reason;
+  if (!parse_host(role.host, host, reason))
+    throw DeploymentError(deployment.file, "roles." + role.name + ".host",
+                          "role " + role.name + ": host '" + role.host + "': " + reason);
+}
+
+TransportMode effective_transport(const Deployment& deployment) {
+  if (deployment.transport != TransportMode::kAuto) return deployment.transport;
+  std::set<std::string> hosts;
+  for (const auto& role : deployment.roles) hosts.insert(role.host);
+  return hosts.size() > 1 ? TransportMode::kUdp : TransportMode::kBuiltin;
+}
+
+std::vector<std::string> role_environment(const Deployment& deployment) {
+  std::vector<std::string> environment;
+  if (effective_transport(deployment) == TransportMode::kUdp) environment.push_back("MRLC_DDS_TRANSPORT=udp");
+  if (deployment.discovery.mode == DiscoveryMode::kServer)
+    environment.push_back("MRLC_DDS_DISCOVERY_SERVER=" + deployment.discovery.address + ":" +
+                          std::to_string(deployment.discovery.port));
+  return environment;
 }
 
 namespace {
-const std::string kDeploymentDir = "{deployment_dir}";
-}  // namespace
 
-void check_host(const Deployment& deployment, const RoleSpec& role) {
-  if (role.host == "local") return;
-  throw DeploymentError(deployment.file, "roles." + role.name + ".host",
-                        "role " + role.name + ": host '" + role.host + "': only local hosts are supported so far");
+const std::string kDeploymentDir = "{deployment_dir}";
+
+RolePlan discovery_server_plan(const Deployment& deployment, const SearchPaths& search, const CommonArguments& common,
+                               const HostPrograms& programs) {
+  RoleSpec server;
+  server.name = kDiscoveryServerRole;
+  server.command = deployment.discovery.command;
+  server.host = deployment.discovery.host;
+  RolePlan plan;
+  plan.name = server.name;
+  try {
+    plan.command = resolve_command(deployment, server, search);
+  } catch (const DeploymentError& e) {
+    throw DeploymentError(deployment.file, "discovery.command",
+                          "the discovery server: " + e.reason() +
+                              " (mrlc_discovery_server is built beside mrlc_launch; or set start_server: false and start "
+                              "a server yourself)");
+  }
+  plan.host = server.host;
+  plan.required = true;
+  plan.finishes_run = false;
+  const std::vector<std::string> command = {plan.command.string(), "-i", "0", "-l", deployment.discovery.address, "-p",
+                                            std::to_string(deployment.discovery.port)};
+  plan.argv = host_command(server.host, command, {}, common.working_directory, programs);
+  return plan;
 }
+
+}  // namespace
 
 std::vector<RolePlan> plan_roles(const Deployment& deployment, const SearchPaths& search, const CommonArguments& common) {
   std::vector<RolePlan> plans;
+  const HostPrograms programs = HostPrograms::find(search);
+  if (deployment.discovery.mode == DiscoveryMode::kServer && deployment.discovery.start_server)
+    plans.push_back(discovery_server_plan(deployment, search, common, programs));
+  const std::vector<std::string> environment = role_environment(deployment);
   for (const auto& role : deployment.roles) {
     check_host(deployment, role);
     RolePlan plan;
@@ -42,15 +139,19 @@ std::vector<RolePlan> plan_roles(const Deployment& deployment, const SearchPaths
     plan.host = role.host;
     plan.finishes_run = role.finishes_run;
     plan.required = role.required;
-    plan.argv = host_prefix(role.host);
-    plan.argv.push_back(plan.command.string());
+    std::vector<std::string> command = {plan.command.string()};
     for (std::string arg : role.args) {  // {deployment_dir}: where the deployment file is, for data files beside it
       for (auto at = arg.find(kDeploymentDir); at != std::string::npos; at = arg.find(kDeploymentDir))
         arg.replace(at, kDeploymentDir.size(), deployment.directory.string());
-      plan.argv.push_back(arg);
+      command.push_back(arg);
     }
     const auto common_args = common_arguments(common, role.name);
-    plan.argv.insert(plan.argv.end(), common_args.begin(), common_args.end());
+    command.insert(command.end(), common_args.begin(), common_args.end());
+    plan.argv = host_command(role.host, command, environment, common.working_directory, programs);
+    Host host;
+    std::string reason;
+    parse_host(role.host, host, reason);
+    if (host.kind != Host::Kind::kSsh) plan.environment = environment;
     plans.push_back(std::move(plan));
   }
   return plans;

@@ -7,11 +7,14 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <csignal>
 #include <cstring>
 #include <stdexcept>
 #include <thread>
+
+extern char** environ;
 
 namespace mrlc::launch {
 
@@ -62,7 +65,21 @@ std::vector<int> SignalChannel::take() {
   return signals;
 }
 
-pid_t spawn_process(const std::vector<std::string>& argv, int out_fd, int err_fd, std::string& error, std::string& exec_error) {
+std::vector<std::string> merged_environment(const std::vector<std::string>& additions) {
+  std::vector<std::string> out;
+  auto name_of = [](const std::string& assignment) { return assignment.substr(0, assignment.find('=')); };
+  for (char** entry = environ; entry != nullptr && *entry != nullptr; ++entry) {
+    const std::string assignment(*entry);
+    const std::string name = name_of(assignment);
+    if (std::none_of(additions.begin(), additions.end(), [&](const std::string& a) { return name_of(a) == name; }))
+      out.push_back(assignment);
+  }
+  out.insert(out.end(), additions.begin(), additions.end());
+  return out;
+}
+
+pid_t spawn_process(const std::vector<std::string>& argv, int out_fd, int err_fd, std::string& error, std::string& exec_error,
+                    const std::vector<std::string>& environment) {
   error.clear();
   exec_error.clear();
   if (argv.empty()) {
@@ -73,6 +90,12 @@ pid_t spawn_process(const std::vector<std::string>& argv, int out_fd, int err_fd
   args.reserve(argv.size() + 1);
   for (const auto& arg : argv) args.push_back(const_cast<char*>(arg.c_str()));
   args.push_back(nullptr);
+  // Built before fork: the child may only make async-signal-safe calls.
+  const std::vector<std::string> env_strings = environment.empty() ? std::vector<std::string>{} : merged_environment(environment);
+  std::vector<char*> env;
+  for (const auto& assignment : env_strings) env.push_back(const_cast<char*>(assignment.c_str()));
+  env.push_back(nullptr);
+  char** const envp = environment.empty() ? environ : env.data();
 
   int status_pipe[2];
   if (pipe2(status_pipe, O_CLOEXEC) != 0) {
@@ -99,7 +122,7 @@ pid_t spawn_process(const std::vector<std::string>& argv, int out_fd, int err_fd
     if (null_fd >= 0) dup2(null_fd, STDIN_FILENO);
     dup2(out_fd >= 0 ? out_fd : null_fd, STDOUT_FILENO);
     dup2(err_fd >= 0 ? err_fd : null_fd, STDERR_FILENO);
-    execv(args[0], args.data());
+    execve(args[0], args.data(), envp);
     const int code = errno;
     [[maybe_unused]] const ssize_t ignored = write(status_pipe[1], &code, sizeof code);
     _exit(127);

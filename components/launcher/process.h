@@ -33,8 +33,13 @@ class SignalChannel {
 /// Forks and executes argv (argv[0] is the path of the program): stdin from /dev/null, stdout and stderr on
 /// the given descriptors, an empty signal mask, SIGTERM when the launcher dies (PR_SET_PDEATHSIG), in the
 /// launcher's process group. Returns the pid, or -1 with error set when fork failed. When exec fails the
-/// child exits 127 and exec_error says why.
-pid_t spawn_process(const std::vector<std::string>& argv, int out_fd, int err_fd, std::string& error, std::string& exec_error);
+/// child exits 127 and exec_error says why. environment (K=V each) is added to the launcher's own, replacing a
+/// variable of the same name.
+pid_t spawn_process(const std::vector<std::string>& argv, int out_fd, int err_fd, std::string& error, std::string& exec_error,
+                    const std::vector<std::string>& environment = {});
+
+/// The launcher's environment with the given K=V assignments added (replacing variables of the same name).
+std::vector<std::string> merged_environment(const std::vector<std::string>& additions);
 
 /// Runs argv to the end with its output discarded; -1 when it could not start or did not finish within
 /// timeout (it is then killed), else its exit status (128 + n when killed by signal n).

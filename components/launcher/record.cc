@@ -78,6 +78,8 @@ std::string format_launch_record(const LaunchInfo& info, const RunState& state, 
   out << YAML::Key << "command_line" << YAML::Value << YAML::Flow << info.command_line;
   out << YAML::Key << "working_directory" << YAML::Value << info.working_directory;
   out << YAML::Key << "run_directory" << YAML::Value << info.run_directory;
+  if (!info.discovery.empty()) out << YAML::Key << "discovery" << YAML::Value << info.discovery;
+  if (!info.transport.empty()) out << YAML::Key << "transport" << YAML::Value << info.transport;
   out << YAML::Key << "stop_timeout_s" << YAML::Value << info.stop_timeout_s;
   out << YAML::Key << "started" << YAML::Value << iso_utc(info.started);
   emit_optional_time(out, "ended", state.ended.has_value(), state.ended.value_or(WallTime{}));
@@ -98,6 +100,8 @@ std::string format_launch_record(const LaunchInfo& info, const RunState& state, 
     out << YAML::Key << "command" << YAML::Value << role.plan.command.string();
     out << YAML::Key << "argv" << YAML::Value << YAML::Flow << role.plan.argv;
     out << YAML::Key << "host" << YAML::Value << role.plan.host;
+    if (!role.plan.environment.empty())
+      out << YAML::Key << "environment" << YAML::Value << YAML::Flow << role.plan.environment;
     out << YAML::Key << "required" << YAML::Value << role.plan.required;
     out << YAML::Key << "finishes_run" << YAML::Value << role.plan.finishes_run;
     out << YAML::Key << "pid" << YAML::Value;

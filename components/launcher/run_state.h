@@ -49,6 +49,8 @@ struct LaunchInfo {
   std::vector<std::string> command_line;
   std::string working_directory;
   std::string run_directory;
+  std::string discovery;                ///< "multicast", or "server IPv4:port"
+  std::string transport;                ///< "builtin" or "udp"
   WallTime started{};
   double stop_timeout_s = 2.0;
 };

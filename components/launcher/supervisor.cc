@@ -136,7 +136,7 @@ void Supervisor::start_role(std::size_t index) {
   if (pipe2(out, O_CLOEXEC) != 0 || pipe2(err, O_CLOEXEC) != 0) {
     error = std::string("pipe: ") + std::strerror(errno);
   } else {
-    pid = spawn_process(role.plan.argv, out[1], err[1], error, exec_error);
+    pid = spawn_process(role.plan.argv, out[1], err[1], error, exec_error, role.plan.environment);
   }
   for (int fd : {out[1], err[1]})
     if (fd >= 0) close(fd);
@@ -167,6 +167,7 @@ void Supervisor::start_role(std::size_t index) {
   } else {
     spdlog::info("started role {} (pid {}): {}", role.plan.name, pid, role.plan.command.string());
     spdlog::debug("role {} argv: {}", role.plan.name, join(role.plan.argv));
+    if (!role.plan.environment.empty()) spdlog::debug("role {} environment: {}", role.plan.name, join(role.plan.environment));
   }
 }
 

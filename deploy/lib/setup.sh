@@ -10,6 +10,7 @@ MRLC_PACKAGES=(
   libeigen3-dev libyaml-cpp-dev libspdlog-dev libgtest-dev libcli11-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   python3 python3-matplotlib python3-numpy   # deploy/report and its test
+  iproute2 nftables   # ip netns, packet loss: tests/e2e/discovery_test.sh, hosts_test.sh
 )
 
 mrlc_log() { printf '[deploy] %s\n' "$*" >&2; }

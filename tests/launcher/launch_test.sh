@@ -341,8 +341,13 @@ EOF
     check_refused type.yaml "type.yaml: roles.servo.args: expected a sequence of strings"
     printf '%s\n' "$good" "servo: {command: FAKE, finishes_run: 1}" | deployment bool.yaml
     check_refused bool.yaml "bool.yaml: roles.servo.finishes_run: expected true or false"
-    printf '%s\n' "$good" "servo: {command: FAKE, host: pc2}" | deployment host.yaml
-    check_refused host.yaml "host.yaml: roles.servo.host: role servo: host 'pc2': only local hosts are supported so far"
+    printf '%s\n' "$good" "servo: {command: FAKE, host: 'pc 2'}" | deployment host.yaml
+    check_refused host.yaml "host.yaml: roles.servo.host: role servo: host 'pc 2': expected local, netns:NAME or an ssh destination"
+    printf '%s\n' "$good" | deployment discovery.yaml
+    echo "discovery: {mode: server}" >>discovery.yaml
+    check_refused discovery.yaml "discovery.yaml: discovery.server: missing key"
+    run --deployment unknown.yaml --discovery-server localhost:11811 --out run
+    expect_status 2
     printf '%s\n' "$good" "servo: {command: mrlc_no_such_role}" | deployment notfound.yaml
     check_refused notfound.yaml "notfound.yaml: roles.servo.command: role servo: command 'mrlc_no_such_role' not found"
     printf '%s\n' "$good" "servo: {command: ./no_such_file}" | deployment notfound2.yaml
@@ -442,6 +447,92 @@ EOF
     expect_line fastdds.calls "shm clean"
     expect_in err "shm clean failed: exit status 1"
     expect_line out "[logger] ran"
+    ;;
+
+  hosts)
+    # Fake ip and ssh: they record their arguments, then run the command as the real ones would on the host.
+    cat >bin/ip <<'EOF'
+#!/usr/bin/env bash
+echo "$*" >>"$FAKE_DIR/ip.calls"
+[ "$1 $2" = "netns exec" ] || exit 1
+shift 3
+exec "$@"
+EOF
+    cat >bin/ssh <<'EOF'
+#!/usr/bin/env bash
+echo "$*" >>"$FAKE_DIR/ssh.calls"
+exec sh -c "${@: -1}"
+EOF
+    chmod +x bin/ip bin/ssh
+    deployment <<EOF
+logger: {command: FAKE, args: [+env, +argv], finishes_run: true}
+learner: {command: FAKE, args: [+env, "+sleep:0.3"], host: "netns:mrlc-x", finishes_run: true}
+servo: {command: FAKE, args: [+env, "two words", $sleeper], host: robot@pc2}
+EOF
+    run --deployment run.yaml --out run --domain 7
+    expect_status 0
+    expect_in ip.calls "netns exec mrlc-x $fake +env +sleep:0.3 --domain 7 --robot-id 0 --run-dir run --log-level info --role learner"
+    expect_line ssh.calls "-o BatchMode=yes -tt -- robot@pc2 cd $tmp && exec env MRLC_DDS_TRANSPORT=udp $fake +env 'two words' +trap-term +sleep:30 --domain 7 --robot-id 0 --run-dir run --log-level info --role servo"
+    for role in logger learner servo; do
+      [ "$(cat $role.env)" = "MRLC_DDS_TRANSPORT=udp" ] || fail "the $role's environment: $(cat $role.env)"
+    done
+    expect_record transport udp
+    expect_record discovery multicast
+    expect_role_record learner host "netns:mrlc-x"
+    expect_role_record learner environment "\\[MRLC_DDS_TRANSPORT=udp\\]"
+    expect_role_record servo stopped_by launcher
+    [ -f servo.term ] || fail "the ssh role did not get SIGTERM"
+    ;;
+
+  discovery)
+    # A fake discovery server: records its arguments, runs until SIGTERM.
+    cat >bin/fake-discovery-server <<'EOF'
+#!/usr/bin/env bash
+echo "$*" >>"$FAKE_DIR/server.calls"
+trap 'echo stopped >>"$FAKE_DIR/server.calls"; exit 0' TERM
+echo "### Server is running ###"
+while :; do sleep 0.05; done
+EOF
+    chmod +x bin/fake-discovery-server
+    deployment <<EOF
+logger: {command: FAKE, args: [+env, "+sleep:0.3"], finishes_run: true}
+EOF
+    echo "discovery: {mode: server, server: '127.0.0.1:14999', command: fake-discovery-server}" >>run.yaml
+    run --deployment run.yaml --out run
+    expect_status 0
+    [ "$(head -1 server.calls)" = "-i 0 -l 127.0.0.1 -p 14999" ] || fail "the server's arguments: $(cat server.calls)"
+    expect_line server.calls stopped
+    [ "$(cat logger.env)" = "MRLC_DDS_DISCOVERY_SERVER=127.0.0.1:14999" ] || fail "the logger's environment: $(cat logger.env)"
+    expect_line out "[discovery_server] ### Server is running ###"
+    expect_record discovery "server 127.0.0.1:14999 (started on local)"
+    expect_record transport builtin
+    expect_role_record discovery_server command "$tmp/bin/fake-discovery-server"
+    expect_role_record discovery_server stopped_by launcher
+    expect_role_record discovery_server status "exit status 0"
+    # --discovery-server replaces the address; start_server: false starts none; the server dying fails the run.
+    rm -f server.calls logger.env
+    deployment <<EOF
+logger: {command: FAKE, args: [+env, "+sleep:1"], finishes_run: true}
+EOF
+    cat >bin/fake-discovery-server <<'EOF'
+#!/usr/bin/env bash
+echo "$*" >>"$FAKE_DIR/server.calls"
+exit 3
+EOF
+    echo "discovery: {mode: server, server: '127.0.0.1:1', start_server: false}" >>run.yaml
+    run --deployment run.yaml --out run2 --discovery-server 10.0.0.9:11811
+    expect_status 0
+    [ -f server.calls ] && fail "a server was started with start_server: false"
+    [ "$(cat logger.env)" = "MRLC_DDS_DISCOVERY_SERVER=10.0.0.9:11811" ] || fail "the logger's environment: $(cat logger.env)"
+    deployment <<EOF
+logger: {command: FAKE, args: [+env, "+sleep:1"], finishes_run: true}
+EOF
+    echo "discovery: {mode: server, server: '127.0.0.1:1', command: fake-discovery-server}" >>run.yaml
+    run --deployment run.yaml --out run3 --discovery-server 10.0.0.9:11811
+    expect_status 1
+    [ "$(head -1 server.calls)" = "-i 0 -l 10.0.0.9 -p 11811" ] || fail "the server's arguments: $(cat server.calls)"
+    expect_in err "role discovery_server (pid"
+    grep -q "outcome: failed" run3/launch.yaml || fail "launch.yaml does not say failed"
     ;;
 
   *)

@@ -1,11 +1,13 @@
 // Unit tests of mrlc_launcher: the deployment file, command resolution, the roles' argv, the output lines,
 // launch.yaml, and the supervisor on small shell commands.
 #include <gtest/gtest.h>
+#include <fcntl.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdlib>
@@ -86,6 +88,22 @@ TEST(LaunchDeployment, TheDefaultDeploymentHasTheFiveRolesInOrder) {
   EXPECT_EQ(deployment.directory, fs::path(MRLC_SOURCE_DIR) / "deploy");
 }
 
+TEST(LaunchDeployment, TheExampleDeploymentsForDiscoveryAndHostsAreValid) {
+  const std::string examples = std::string(MRLC_SOURCE_DIR) + "/deploy/examples/";
+  const Deployment server = load_deployment(examples + "discovery-server.yaml");
+  EXPECT_EQ(server.discovery.mode, DiscoveryMode::kServer);
+  EXPECT_EQ(server.discovery.server, "127.0.0.1:11811");
+  EXPECT_EQ(effective_transport(server), TransportMode::kBuiltin);
+  const Deployment netns = load_deployment(examples + "netns-hosts.yaml");
+  EXPECT_EQ(netns.roles.size(), 5u);
+  EXPECT_EQ(netns.roles[4].host, "netns:mrlc-a");
+  EXPECT_EQ(effective_transport(netns), TransportMode::kUdp);
+  const Deployment ssh = load_deployment(examples + "ssh-hosts.yaml");
+  EXPECT_EQ(ssh.roles[3].host, "robot@servo-pc");
+  EXPECT_EQ(role_environment(ssh),
+            (std::vector<std::string>{"MRLC_DDS_TRANSPORT=udp", "MRLC_DDS_DISCOVERY_SERVER=192.168.10.1:11811"}));
+}
+
 TEST(LaunchDeployment, OptionalKeysTakeTheirDefaultsAndOrderIsKept) {
   const Deployment deployment = parse(
       "roles:\n"
@@ -112,7 +130,9 @@ TEST(LaunchDeployment, RefusesUnknownKeysWithTheirKeyPath) {
   EXPECT_EQ(parse_error("roles:\n  servo: {command: a, colour: red}\n"),
             "test.yaml: roles.servo.colour: unknown key; the keys here are command, args, host, finishes_run, required");
   EXPECT_EQ(parse_error("roles:\n  servo: {comand: a}\n"), "test.yaml: roles.servo.comand: unknown key; did you mean command?");
-  EXPECT_EQ(parse_error("roles:\n  servo: {command: a}\nhosts: []\n"), "test.yaml: hosts: unknown key; the keys here are roles");
+  EXPECT_EQ(parse_error("roles:\n  servo: {command: a}\nhosts: []\n"),
+            "test.yaml: hosts: unknown key; the keys here are roles, discovery, transport");
+  EXPECT_EQ(parse_error("roles:\n  servo: {command: a}\ndiscovry: {}\n"), "test.yaml: discovry: unknown key; did you mean discovery?");
 }
 
 TEST(LaunchDeployment, RefusesMissingKeys) {
@@ -163,17 +183,89 @@ TEST(LaunchDeployment, AMissingFileIsRefused) {
   }
 }
 
-TEST(LaunchDeployment, OnlyLocalHostsAreAccepted) {
-  const Deployment deployment = parse("roles:\n  servo: {command: a, host: pc2}\n");
-  try {
-    check_host(deployment, deployment.roles[0]);
-    FAIL() << "no error";
-  } catch (const DeploymentError& e) {
-    EXPECT_EQ(std::string(e.what()), "test.yaml: roles.servo.host: role servo: host 'pc2': only local hosts are supported so far");
-  }
-  const Deployment local = parse("roles:\n  servo: {command: a, host: local}\n");
-  EXPECT_NO_THROW(check_host(local, local.roles[0]));
+TEST(LaunchDeployment, HostsAreLocalNetworkNamespacesOrSshDestinations) {
+  Host host;
+  std::string reason;
+  ASSERT_TRUE(parse_host("local", host, reason));
+  EXPECT_EQ(host.kind, Host::Kind::kLocal);
+  ASSERT_TRUE(parse_host("netns:mrlc-a", host, reason));
+  EXPECT_EQ(host.kind, Host::Kind::kNetns);
+  EXPECT_EQ(host.name, "mrlc-a");
+  ASSERT_TRUE(parse_host("pc2", host, reason));
+  EXPECT_EQ(host.kind, Host::Kind::kSsh);
+  EXPECT_EQ(host.name, "pc2");
+  ASSERT_TRUE(parse_host("robot@10.0.0.5", host, reason));
+  EXPECT_EQ(host.name, "robot@10.0.0.5");
+  ASSERT_TRUE(parse_host("ssh:lab-pc.example.org", host, reason));
+  EXPECT_EQ(host.kind, Host::Kind::kSsh);
+  EXPECT_EQ(host.name, "lab-pc.example.org");
+  for (const char* bad : {"netns:", "netns:a b", "-oProxyCommand=x", "a@b@c", "@pc", "pc 2", "ssh:", "x;rm"})
+    EXPECT_FALSE(parse_host(bad, host, reason)) << bad;
+
+  EXPECT_EQ(parse_error("roles:\n  servo: {command: a, host: 'pc 2'}\n"),
+            "test.yaml: roles.servo.host: role servo: host 'pc 2': expected local, netns:NAME or an ssh destination "
+            "[user@]machine");
+  EXPECT_EQ(parse_error("roles:\n  servo: {command: a, host: 'netns:'}\n"),
+            "test.yaml: roles.servo.host: role servo: host 'netns:': a network namespace name is made of letters, digits, "
+            "'_', '.' and '-' (expected local, netns:NAME or an ssh destination [user@]machine)");
+  const Deployment deployment = parse("roles:\n  servo: {command: a, host: pc2}\n  plant: {command: a, host: 'netns:x'}\n");
+  EXPECT_NO_THROW(check_host(deployment, deployment.roles[0]));
+  EXPECT_NO_THROW(check_host(deployment, deployment.roles[1]));
   EXPECT_TRUE(host_prefix("local").empty());
+}
+
+TEST(LaunchDeployment, DiscoveryIsMulticastUnlessAServerIsNamed) {
+  const Deployment plain = parse("roles:\n  servo: {command: a}\n");
+  EXPECT_EQ(plain.discovery.mode, DiscoveryMode::kMulticast);
+  EXPECT_EQ(plain.transport, TransportMode::kAuto);
+  const Deployment server = parse(
+      "discovery: {mode: server, server: '10.1.2.3:11900', host: 'netns:c'}\ntransport: udp\nroles:\n  servo: {command: a}\n");
+  EXPECT_EQ(server.discovery.mode, DiscoveryMode::kServer);
+  EXPECT_EQ(server.discovery.server, "10.1.2.3:11900");
+  EXPECT_EQ(server.discovery.address, "10.1.2.3");
+  EXPECT_EQ(server.discovery.port, 11900);
+  EXPECT_TRUE(server.discovery.start_server);
+  EXPECT_EQ(server.discovery.host, "netns:c");
+  EXPECT_EQ(server.discovery.command, "mrlc_discovery_server");
+  EXPECT_EQ(server.transport, TransportMode::kUdp);
+  EXPECT_FALSE(parse("discovery: {mode: server, server: '127.0.0.1:1', start_server: false}\nroles:\n  s: {command: a}\n")
+                   .discovery.start_server);
+}
+
+TEST(LaunchDeployment, RefusesBadDiscoveryAndTransport) {
+  const std::string roles = "roles:\n  servo: {command: a}\n";
+  EXPECT_EQ(parse_error("discovery: {mode: broadcast}\n" + roles),
+            "test.yaml: discovery.mode: expected multicast or server, got 'broadcast'");
+  EXPECT_EQ(parse_error("discovery: {mode: server}\n" + roles),
+            "test.yaml: discovery.server: missing key: mode server needs the server's address, IPv4:port (e.g. "
+            "127.0.0.1:11811)");
+  EXPECT_EQ(parse_error("discovery: {server: '127.0.0.1:11811'}\n" + roles),
+            "test.yaml: discovery.server: only with mode: server (the mode is multicast)");
+  EXPECT_EQ(parse_error("discovery: {mode: server, server: 'localhost:11811'}\n" + roles),
+            "test.yaml: discovery.server: 'localhost' is not an IPv4 address (expected IPv4:port, e.g. 127.0.0.1:11811, got "
+            "'localhost:11811')");
+  EXPECT_EQ(parse_error("discovery: {mode: server, server: '127.0.0.1'}\n" + roles),
+            "test.yaml: discovery.server: expected IPv4:port, e.g. 127.0.0.1:11811, got '127.0.0.1'");
+  EXPECT_EQ(parse_error("discovery: {mode: server, server: '127.0.0.1:70000'}\n" + roles),
+            "test.yaml: discovery.server: port '70000' is not a number from 1 to 65535 (expected IPv4:port, e.g. "
+            "127.0.0.1:11811, got '127.0.0.1:70000')");
+  EXPECT_EQ(parse_error("discovery: {mode: server, server: '0.0.0.0:11811'}\n" + roles),
+            "test.yaml: discovery.server: 0.0.0.0 is not an address the clients can reach: name the server's own address");
+  EXPECT_EQ(parse_error("discovery: {mode: server, server: '127.0.0.1:1', start_server: 1}\n" + roles),
+            "test.yaml: discovery.start_server: expected true or false, got '1'");
+  EXPECT_EQ(parse_error("discovery: {mode: server, server: '127.0.0.1:1', command: [a]}\n" + roles),
+            "test.yaml: discovery.command: expected a string, got a sequence");
+  EXPECT_EQ(parse_error("discovery: {mode: server, server: '127.0.0.1:1', hots: local}\n" + roles),
+            "test.yaml: discovery.hots: unknown key; did you mean host?");
+  EXPECT_EQ(parse_error("discovery: {mode: server, server: '127.0.0.1:1', host: 'a b'}\n" + roles),
+            "test.yaml: discovery.host: host 'a b': expected local, netns:NAME or an ssh destination [user@]machine");
+  EXPECT_EQ(parse_error("discovery: server\n" + roles),
+            "test.yaml: discovery: expected a map with the key mode (multicast or server), got 'server'");
+  EXPECT_EQ(parse_error("transport: shm\n" + roles), "test.yaml: transport: expected auto, builtin or udp, got 'shm'");
+  EXPECT_EQ(parse_error("discovery: {mode: server, server: '127.0.0.1:1'}\nroles:\n  discovery_server: {command: a}\n"),
+            "test.yaml: roles.discovery_server: this role name is taken by the discovery server that the launcher starts "
+            "(discovery.start_server)");
+  EXPECT_EQ(parse_error(roles + "roles:\n  x: {command: a}\n"), "test.yaml: roles: duplicate key");
 }
 
 // ---------------------------------------------------------------------------------------------------------
@@ -284,6 +376,140 @@ TEST(LaunchPlan, ArgvIsTheCommandItsArgsThenTheCommonArguments) {
   EXPECT_EQ(plans[1].argv.front(), tool.string());
   EXPECT_EQ(plans[1].argv.back(), "two");
   EXPECT_FALSE(plans[1].required);
+}
+
+TEST(LaunchPlan, ShellQuotingKeepsEveryWordIntact) {
+  EXPECT_EQ(shell_quote("/opt/mrlc/bin/mrlc_servo"), "/opt/mrlc/bin/mrlc_servo");
+  EXPECT_EQ(shell_quote("experiment.trials=5"), "experiment.trials=5");
+  EXPECT_EQ(shell_quote("y=[1, 2]"), "'y=[1, 2]'");
+  EXPECT_EQ(shell_quote("it's"), "'it'\\''s'");
+  EXPECT_EQ(shell_quote(""), "''");
+  EXPECT_EQ(shell_quote("$HOME;rm"), "'$HOME;rm'");
+}
+
+TEST(LaunchPlan, ANetworkNamespaceRunsTheCommandThroughIpNetnsExec) {
+  HostPrograms programs;
+  programs.ip = "/usr/sbin/ip";
+  EXPECT_EQ(host_prefix("netns:mrlc-a", programs), (std::vector<std::string>{"/usr/sbin/ip", "netns", "exec", "mrlc-a"}));
+  EXPECT_EQ(host_command("netns:mrlc-a", {"/b/mrlc_plant", "--role", "plant"}, {"MRLC_DDS_TRANSPORT=udp"}, "/w", programs),
+            (std::vector<std::string>{"/usr/sbin/ip", "netns", "exec", "mrlc-a", "/b/mrlc_plant", "--role", "plant"}));
+  EXPECT_EQ(host_command("local", {"/b/mrlc_plant", "--role", "plant"}, {"MRLC_DDS_TRANSPORT=udp"}, "/w", programs),
+            (std::vector<std::string>{"/b/mrlc_plant", "--role", "plant"}));
+}
+
+TEST(LaunchPlan, AnSshHostGetsOneQuotedRemoteCommandWithTheEnvironmentAndTheWorkingDirectory) {
+  HostPrograms programs;
+  programs.ssh = "/usr/bin/ssh";
+  EXPECT_EQ(host_command("robot@10.0.0.5", {"/b/mrlc_servo", "--set", "y=[1, 2]", "--run-dir", "runs/x"},
+                         {"MRLC_DDS_TRANSPORT=udp", "MRLC_DDS_DISCOVERY_SERVER=10.0.0.1:11811"}, "/home/me/mrlc dir", programs),
+            (std::vector<std::string>{"/usr/bin/ssh", "-o", "BatchMode=yes", "-tt", "--", "robot@10.0.0.5",
+                                      "cd '/home/me/mrlc dir' && exec env MRLC_DDS_TRANSPORT=udp "
+                                      "MRLC_DDS_DISCOVERY_SERVER=10.0.0.1:11811 /b/mrlc_servo --set 'y=[1, 2]' --run-dir "
+                                      "runs/x"}));
+  EXPECT_EQ(host_command("ssh:pc2", {"/b/x"}, {}, "", programs),
+            (std::vector<std::string>{"/usr/bin/ssh", "-o", "BatchMode=yes", "-tt", "--", "pc2", "exec /b/x"}));
+}
+
+TEST(LaunchPlan, TransportIsUdpWhenTheRolesAreOnSeveralHosts) {
+  EXPECT_EQ(effective_transport(parse("roles:\n  a: {command: x}\n  b: {command: x, host: local}\n")), TransportMode::kBuiltin);
+  EXPECT_EQ(effective_transport(parse("roles:\n  a: {command: x, host: 'netns:a'}\n  b: {command: x, host: 'netns:a'}\n")),
+            TransportMode::kBuiltin);
+  EXPECT_EQ(effective_transport(parse("roles:\n  a: {command: x}\n  b: {command: x, host: 'netns:b'}\n")), TransportMode::kUdp);
+  EXPECT_EQ(effective_transport(parse("transport: builtin\nroles:\n  a: {command: x}\n  b: {command: x, host: pc}\n")),
+            TransportMode::kBuiltin);
+  EXPECT_EQ(effective_transport(parse("transport: udp\nroles:\n  a: {command: x}\n")), TransportMode::kUdp);
+  EXPECT_TRUE(role_environment(parse("roles:\n  a: {command: x}\n")).empty());
+  EXPECT_EQ(role_environment(parse("discovery: {mode: server, server: '127.0.0.1:11811'}\nroles:\n  a: {command: x}\n  b: "
+                                   "{command: x, host: pc}\n")),
+            (std::vector<std::string>{"MRLC_DDS_TRANSPORT=udp", "MRLC_DDS_DISCOVERY_SERVER=127.0.0.1:11811"}));
+}
+
+TEST(LaunchPlan, TheDiscoveryServerComesFirstOnItsHostAndTheRolesGetItsAddress) {
+  TempDir dir;
+  const fs::path tool = dir.write("tool", "#!/bin/sh\n", true);
+  const fs::path server = dir.write("mrlc_discovery_server", "#!/bin/sh\n", true);
+  const Deployment deployment = parse_deployment(
+      "discovery: {mode: server, server: '10.9.0.3:11811', host: 'netns:c'}\n"
+      "roles:\n  one: {command: tool, host: 'netns:a', finishes_run: true}\n  two: {command: tool, host: pc2}\n",
+      "d.yaml", dir.path());
+  SearchPaths search;
+  search.self_directory = dir.path();
+  search.path_variable = dir.path().string();  // no ip or ssh here: their names are taken as they are
+  CommonArguments common;
+  common.run_directory = "out";
+  common.working_directory = "/w";
+  const auto plans = plan_roles(deployment, search, common);
+  ASSERT_EQ(plans.size(), 3u);
+  EXPECT_EQ(plans[0].name, "discovery_server");
+  EXPECT_EQ(plans[0].command, server);
+  const std::string ip = HostPrograms::find(search).ip;
+  EXPECT_EQ(plans[0].argv, (std::vector<std::string>{ip, "netns", "exec", "c", server.string(), "-i", "0", "-l", "10.9.0.3",
+                                                     "-p", "11811"}));
+  EXPECT_TRUE(plans[0].required);
+  EXPECT_FALSE(plans[0].finishes_run);
+  EXPECT_TRUE(plans[0].environment.empty());
+  EXPECT_EQ(plans[1].argv.front(), ip);
+  EXPECT_EQ(plans[1].argv[4], tool.string());
+  EXPECT_EQ(plans[1].environment,
+            (std::vector<std::string>{"MRLC_DDS_TRANSPORT=udp", "MRLC_DDS_DISCOVERY_SERVER=10.9.0.3:11811"}));
+  EXPECT_TRUE(plans[2].environment.empty());  // ssh: in the remote command
+  EXPECT_NE(plans[2].argv.back().find("exec env MRLC_DDS_TRANSPORT=udp MRLC_DDS_DISCOVERY_SERVER=10.9.0.3:11811 " + tool.string()),
+            std::string::npos)
+      << plans[2].argv.back();
+  EXPECT_EQ(plans[2].argv.back().rfind("cd /w && ", 0), 0u);
+
+  // start_server: false -- the roles are clients of a server someone else runs.
+  const Deployment external = parse_deployment(
+      "discovery: {mode: server, server: '10.9.0.3:11811', start_server: false}\nroles:\n  one: {command: tool}\n", "d.yaml",
+      dir.path());
+  const auto external_plans = plan_roles(external, search, common);
+  ASSERT_EQ(external_plans.size(), 1u);
+  EXPECT_EQ(external_plans[0].environment, (std::vector<std::string>{"MRLC_DDS_DISCOVERY_SERVER=10.9.0.3:11811"}));
+}
+
+TEST(LaunchPlan, AMissingDiscoveryServerProgramIsRefusedWithItsPackage) {
+  TempDir dir;
+  dir.write("tool", "#!/bin/sh\n", true);
+  const Deployment deployment = parse_deployment(
+      "discovery: {mode: server, server: '127.0.0.1:11811'}\nroles:\n  one: {command: tool}\n", "d.yaml", dir.path());
+  SearchPaths search;
+  search.self_directory = dir.path();
+  search.path_variable = (dir.path() / "none").string();
+  try {
+    plan_roles(deployment, search, CommonArguments{});
+    FAIL() << "no error";
+  } catch (const DeploymentError& e) {
+    EXPECT_EQ(e.key_path(), "discovery.command");
+    EXPECT_EQ(e.reason().rfind("the discovery server: role discovery_server: command 'mrlc_discovery_server' not found", 0), 0u)
+        << e.reason();
+  }
+}
+
+TEST(LaunchProcess, TheEnvironmentIsAddedToTheLaunchersOwn) {
+  setenv("MRLC_LAUNCH_TEST_KEEP", "kept", 1);
+  setenv("MRLC_LAUNCH_TEST_REPLACE", "old", 1);
+  const auto env = merged_environment({"MRLC_LAUNCH_TEST_REPLACE=new", "MRLC_LAUNCH_TEST_ADD=x"});
+  auto count = [&](const std::string& assignment) { return std::count(env.begin(), env.end(), assignment); };
+  EXPECT_EQ(count("MRLC_LAUNCH_TEST_KEEP=kept"), 1);
+  EXPECT_EQ(count("MRLC_LAUNCH_TEST_REPLACE=new"), 1);
+  EXPECT_EQ(count("MRLC_LAUNCH_TEST_REPLACE=old"), 0);
+  EXPECT_EQ(count("MRLC_LAUNCH_TEST_ADD=x"), 1);
+
+  TempDir dir;
+  const fs::path out = dir.path() / "env.out";
+  std::string error, exec_error;
+  const int fd = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  ASSERT_GE(fd, 0);
+  const pid_t pid = spawn_process({"/bin/sh", "-c", "echo \"$MRLC_LAUNCH_TEST_REPLACE $MRLC_LAUNCH_TEST_ADD\""}, fd, -1, error,
+                                  exec_error, {"MRLC_LAUNCH_TEST_REPLACE=new", "MRLC_LAUNCH_TEST_ADD=x"});
+  ::close(fd);
+  ASSERT_GT(pid, 0) << error;
+  int status = 0;
+  waitpid(pid, &status, 0);
+  std::ifstream in(out);
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "new x");
 }
 
 // ---------------------------------------------------------------------------------------------------------

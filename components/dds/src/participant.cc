@@ -13,6 +13,7 @@
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/types/TypeObjectFactory.h>
@@ -270,7 +271,39 @@ Participant::Participant(const ParticipantOptions& options)
     {
         qos.name(options.name);
     }
-    switch (options.transport)
+    // Set by mrlc_launch from the deployment (components/launcher/plan.h); they change only a
+    // participant whose transport comes from the profile.
+    //   MRLC_DDS_TRANSPORT=udp                UDPv4 only (shared memory does not cross hosts or
+    //                                         network namespaces); builtin or unset: the profile's
+    //   MRLC_DDS_DISCOVERY_SERVER=IPv4:port   discovery as a client of that Fast DDS Discovery Server
+    //                                         (started as fast-discovery-server -i 0), not multicast
+    Transport transport = options.transport;
+    if (const char* env = std::getenv("MRLC_DDS_TRANSPORT");
+        transport == Transport::Profile && env != nullptr && *env != '\0')
+    {
+        const std::string value = env;
+        if (value == "udp")
+        {
+            transport = Transport::UdpOnly;
+        }
+        else if (value != "builtin")
+        {
+            throw DdsError("MRLC_DDS_TRANSPORT='" + value + "': expected udp or builtin");
+        }
+    }
+    if (const char* env = std::getenv("MRLC_DDS_DISCOVERY_SERVER"); env != nullptr && *env != '\0')
+    {
+        eprosima::fastdds::rtps::RemoteServerList_t servers;
+        if (!eprosima::fastdds::rtps::load_environment_server_info(env, servers) || servers.empty())
+        {
+            throw DdsError("MRLC_DDS_DISCOVERY_SERVER='" + std::string(env) +
+                           "': expected the IPv4:port of a Fast DDS Discovery Server");
+        }
+        auto& discovery = qos.wire_protocol().builtin.discovery_config;
+        discovery.discoveryProtocol = eprosima::fastrtps::rtps::DiscoveryProtocol_t::CLIENT;
+        discovery.m_DiscoveryServers = servers;
+    }
+    switch (transport)
     {
         case Transport::Profile:
             break;

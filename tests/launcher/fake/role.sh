@@ -8,6 +8,7 @@
 #   +trap-term      on SIGTERM: write "term" to $FAKE_DIR/<role>.term and exit 0
 #   +ignore-term    ignore SIGTERM
 #   +argv           write every argument, one per line, to $FAKE_DIR/<role>.argv
+#   +env            write the MRLC_DDS_* environment variables, sorted, to $FAKE_DIR/<role>.env
 # On start it writes its pid to $FAKE_DIR/<role>.pid (role: the value after --role).
 set -u
 role=unknown
@@ -34,6 +35,7 @@ for a in "$@"; do
     +trap-term) trap 'echo term >"$dir/$role.term"; exit 0' TERM ;;
     +ignore-term) trap '' TERM ;;
     +argv) printf '%s\n' "$@" >"$dir/$role.argv" ;;
+    +env) env | grep '^MRLC_DDS_' | sort >"$dir/$role.env" || true ;;
   esac
 done
 exit 0
