@@ -89,6 +89,11 @@ bool wait_for_stop_until(Clock::time_point until) {
   return g_stop;
 }
 
+bool stop_requested() {
+  std::lock_guard<std::mutex> lock(g_stop_mutex);
+  return g_stop;
+}
+
 void start_signal_thread() {
   sigset_t set;
   sigemptyset(&set);
@@ -252,6 +257,7 @@ bool has_writer(const DiscoverySnapshot& snapshot, const std::string& topic) {
 std::vector<EndpointInfo> require_topic(const DiscoverySnapshot& snapshot, const Options& o) {
   std::vector<EndpointInfo> endpoints = snapshot.endpoints_of(o.topic);
   if (!endpoints.empty()) return endpoints;
+  if (stop_requested()) std::exit(0);  // interrupted while discovering: not an error
   std::ostringstream message;
   char seconds[32];
   std::snprintf(seconds, sizeof seconds, "%.1f", o.discovery_s);
@@ -661,12 +667,12 @@ int main(int argc, char** argv) {
   echo->add_option("topic", o.topic, "topic name")->required();
   echo->add_flag("--json", o.json, "one JSON object per sample and line (default: YAML documents)");
   echo->add_option("--filter", o.filters, "only samples whose FIELD (dotted: x.0) equals VALUE: FIELD=VALUE");
-  echo->add_option("--count", o.count, "exit 0 after N samples (0: never)");
+  echo->add_option("--count", o.count, "exit 0 after N samples (0: never)")->check(CLI::NonNegativeNumber);
   add_reader_options(echo);
 
   CLI::App* hz = app.add_subcommand("hz", "the rate of a topic and the jitter of its period");
   hz->add_option("topic", o.topic, "topic name")->required();
-  hz->add_option("--count", o.count, "exit 0 after N samples (0: never)");
+  hz->add_option("--count", o.count, "exit 0 after N samples (0: never)")->check(CLI::NonNegativeNumber);
   hz->add_option("--duration", o.duration_s, "exit 0 after S seconds (0: never)")->check(CLI::NonNegativeNumber);
   hz->add_option("--window", o.window, "periods the figures are computed over")->check(CLI::PositiveNumber);
   hz->add_option("--period-s", o.period_s, "print every S seconds")->check(CLI::PositiveNumber);

@@ -16,7 +16,11 @@ background_pids=()
 rate_Hz=200
 
 cleanup() {
-  for pid in "${background_pids[@]}"; do kill -TERM "$pid" 2>/dev/null || true; done
+  for pid in "${background_pids[@]}"; do
+    kill -TERM "$pid" 2>/dev/null || true
+    for _ in $(seq 20); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
+    kill -KILL "$pid" 2>/dev/null || true
+  done
   if [ -n "$launcher_pid" ] && kill -0 "$launcher_pid" 2>/dev/null; then
     # Its roles die with it (PR_SET_PDEATHSIG); SIGTERM first so they end cleanly.
     roles=$(pgrep -P "$launcher_pid" || true)
@@ -45,10 +49,10 @@ topic() {
 check "command line: --help exits 0, bad arguments exit 2"
 "$topic_tool" --help >"$tmp/help.out" || fail "--help exited $?"
 grep -q "echo" "$tmp/help.out" && grep -q "hz" "$tmp/help.out" || fail "--help does not name the subcommands"
-for args in "" "bogus" "echo" "hz mrlc/x --count -1" "--domain 999 list" "echo x --filter nofield"; do
+for args in "" "bogus" "echo" "hz mrlc/x --count -1" "list --domain 999" "echo x --filter nofield" "list --transport tcp"; do
   status=0
   # shellcheck disable=SC2086
-  timeout 30 "$topic_tool" $args >/dev/null 2>"$tmp/err.out" || status=$?
+  timeout 30 "$topic_tool" $args --domain "$domain" >/dev/null 2>"$tmp/err.out" || status=$?
   [ "$status" -eq 2 ] || fail "'mrlc_topic $args' exited $status, not 2"
 done
 
@@ -60,7 +64,7 @@ grep -q "no topic 'mrlc/robot0/joint_state' on domain $domain" "$tmp/none.err" |
 check "the five processes, realtime at $rate_Hz Hz"
 "$bin/mrlc_launch" --deployment "$src/deploy/local.yaml" --config "$src/config/seiko_tt3000.yaml" \
   --config "$src/config/scenarios/ideal.yaml" --set timing.mode=realtime --set "timing.realtime_rate_Hz=$rate_Hz" \
-  --trials 12 --domain "$domain" --out "$tmp/run" >"$tmp/launch.log" 2>&1 &
+  --trials 60 --domain "$domain" --out "$tmp/run" >"$tmp/launch.log" 2>&1 &
 launcher_pid=$!
 for _ in $(seq 300); do
   grep -q "^ *0 |" "$tmp/launch.log" 2>/dev/null && break  # trial 0 is complete: every role is running
@@ -165,7 +169,7 @@ for expected in "^@final$" "^struct mrlc::msg::JointState {$" "^    uint32 robot
 done
 topic info mrlc/robot0/feedforward --discovery-s 3 >"$tmp/info_ff.out"
 grep -q "durability: TRANSIENT_LOCAL" "$tmp/info_ff.out" || fail "info feedforward: not TRANSIENT_LOCAL"
-grep -q "    /\* type not announced, TypeObject hash 0x[0-9a-f]* \*/ m;" "$tmp/info_ff.out" ||
+grep -q "^    sequence</\* type not announced, TypeObject hash 0x[0-9a-f]* \*/, 8192> m;$" "$tmp/info_ff.out" ||
   fail "info feedforward does not show m as unresolved"
 
 check "mrlc_topic joins as a reader only"
