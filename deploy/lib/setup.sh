@@ -11,6 +11,7 @@ MRLC_PACKAGES=(
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   python3 python3-matplotlib python3-numpy   # deploy/report and its test
   iproute2 nftables   # ip netns, packet loss: tests/e2e/discovery_test.sh, hosts_test.sh
+  cyclonedds-dev cyclonedds-tools   # Cyclone DDS and its idlc: tests/interop (another vendor reads the samples)
 )
 
 mrlc_log() { printf '[deploy] %s\n' "$*" >&2; }
