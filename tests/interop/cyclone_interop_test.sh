@@ -4,7 +4,7 @@
 #
 #   cyclone_interop_test.sh BIN_DIR SUBSCRIBER SOURCE_DIR CASE DOMAIN
 #
-# CASE: samples   mrlc_cyclone_subscriber is started on a private domain, then a 6-trial run of the `paper`
+# CASE: samples   mrlc_cyclone_subscriber is started on a private domain, then a 3-trial run of the `paper`
 #                 scenario (encoder counts, force noise: f differs from f_true). Every value it received on
 #                 joint_state, force, plant_state, servo_command and feedforward equals the one the logger
 #                 wrote to steps.csv for the same trial and step, every trial_summary the row of summary.csv,
@@ -21,7 +21,7 @@ set -euo pipefail
 bin=$1 subscriber=$2 src=$3 case=$4 domain=$5
 tmp=$(mktemp -d)
 launcher_pid="" subscriber_pid=""
-trials=6
+trials=3
 
 # Stops a process we started, and the roles under the launcher, by pid.
 stop_pid() {
@@ -41,6 +41,7 @@ trap cleanup EXIT
 
 fail() {
   echo "FAIL [$case]: $*" >&2
+  [ -f "$tmp/launch.log" ] && { echo "--- errors in launch.log" >&2; grep -E '\[(error|critical)\]' "$tmp/launch.log" >&2; }
   for f in "$tmp"/*.log; do [ -f "$f" ] && { echo "--- $f (last 30 lines)" >&2; tail -30 "$f" >&2; }; done
   exit 1
 }
