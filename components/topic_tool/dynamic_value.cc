@@ -4,6 +4,8 @@
 #include <map>
 
 #include <fastrtps/types/DynamicType.h>
+#include <fastrtps/types/DynamicTypeBuilder.h>
+#include <fastrtps/types/DynamicTypeBuilderFactory.h>
 #include <fastrtps/types/DynamicTypeMember.h>
 #include <fastrtps/types/MemberDescriptor.h>
 #include <fastrtps/types/TypeDescriptor.h>
@@ -81,6 +83,25 @@ Value struct_value(types::DynamicData& data, const types::DynamicType_ptr& type)
 }
 
 }  // namespace
+
+types::DynamicType_ptr leading_members(const types::DynamicType_ptr& full, const std::vector<std::string>& member_names) {
+  if (!full || member_names.empty()) return types::DynamicType_ptr();
+  std::map<std::string, types::DynamicTypeMember*> by_name;
+  full->get_all_members_by_name(by_name);
+  types::DynamicTypeBuilderFactory* factory = types::DynamicTypeBuilderFactory::get_instance();
+  types::DynamicTypeBuilder* builder = factory->create_struct_builder();
+  types::DynamicType_ptr out;
+  bool complete = builder != nullptr && builder->set_name(full->get_name()) == types::ReturnCode_t::RETCODE_OK;
+  for (std::size_t i = 0; complete && i < member_names.size(); ++i) {
+    const auto it = by_name.find(member_names[i]);
+    complete = it != by_name.end() &&
+               builder->add_member(static_cast<types::MemberId>(i), member_names[i],
+                                   it->second->get_descriptor()->get_type()) == types::ReturnCode_t::RETCODE_OK;
+  }
+  if (complete) out = builder->build();
+  if (builder != nullptr) factory->delete_builder(builder);
+  return out;
+}
 
 Value to_value(types::DynamicData& data, const types::DynamicType_ptr& sample_type) {
   const types::DynamicType_ptr type = resolve_alias(sample_type);

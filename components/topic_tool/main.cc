@@ -404,9 +404,10 @@ int run_info(const Options& o) {
 
   std::cout << "topic: " << o.topic << "\ntype: " << type_name << "\n\n" << type.idl;
   if (!type.unresolved_members.empty()) {
-    std::cout << "// echo cannot decode this type: the type of";
+    std::cout << "// the type of";
     for (const std::string& m : type.unresolved_members) std::cout << ' ' << m;
-    std::cout << " is announced only by its hash (the writers send no TypeInformation); hz works.\n";
+    std::cout << " is announced only by its hash (the writers send no TypeInformation): echo prints the "
+              << type.first_unresolved << " members before it only; hz works.\n";
   }
   const std::size_t writers = static_cast<std::size_t>(
       std::count_if(endpoints.begin(), endpoints.end(), [](const EndpointInfo& e) { return e.is_writer; }));
@@ -492,15 +493,26 @@ int run_echo(const Options& o) {
     fail(kExitNotFound, "the endpoints of '" + o.topic + "' announce no TypeObject for '" + type_name +
                             "': its samples cannot be decoded (hz works)");
   }
-  if (!description.unresolved_members.empty()) {
-    std::string members;
-    for (const std::string& m : description.unresolved_members) members += " " + m;
-    fail(kExitNotFound, "cannot decode '" + type_name + "': the type of" + members +
-                            " is announced only by its TypeObject hash (the writers send no TypeInformation); "
-                            "`mrlc_topic info` shows the rest, `hz` works");
-  }
-  const types::DynamicType_ptr type = listener.dynamic_type(type_name);
+  types::DynamicType_ptr type = listener.dynamic_type(type_name);
   if (!type) fail(kExitNotFound, "Fast DDS could not build type '" + type_name + "' from its TypeObject");
+  if (!description.unresolved_members.empty()) {
+    // Decode the members before the first unknown one; their layout does not depend on what follows.
+    const std::vector<std::string> leading(description.member_names.begin(),
+                                           description.member_names.begin() +
+                                               static_cast<std::ptrdiff_t>(description.first_unresolved));
+    type = mrlc::topic_tool::leading_members(type, leading);
+    std::string names;
+    for (const std::string& m : description.unresolved_members) names += " " + m;
+    if (!type) {
+      fail(kExitNotFound, "cannot decode '" + type_name + "': the type of" + names +
+                              " is announced only by its TypeObject hash (the writers send no TypeInformation); "
+                              "`mrlc_topic info` shows the rest, `hz` works");
+    }
+    std::cerr << "mrlc_topic: '" << type_name << "': the type of" << names
+              << " is announced only by its TypeObject hash (the writers send no TypeInformation): printing the "
+              << leading.size() << " members before '" << description.member_names[description.first_unresolved]
+              << "' only" << std::endl;
+  }
 
   EchoListener echo(type, filters, o.json, o.count);
   auto* support = new types::DynamicPubSubType(type);

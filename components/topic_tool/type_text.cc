@@ -105,6 +105,7 @@ TypeDescription describe_type(const std::string& type_name, const types::TypeObj
     return out;
   }
   out.is_struct = true;
+  bool base_unresolved = false;
   const types::CompleteStructType& structure = complete.struct_type();
   const types::StructTypeFlag& flags = structure.struct_flags();
   if (flags.IS_FINAL()) out.idl += "@final\n";
@@ -115,7 +116,11 @@ TypeDescription describe_type(const std::string& type_name, const types::TypeObj
     bool resolved = true;
     std::string after;
     out.idl += " : " + type_text(structure.header().base_type(), after, resolved);
-    if (!resolved) out.unresolved_members.push_back("(base type)");
+    if (!resolved) {
+      out.unresolved_members.push_back("(base type)");
+      out.first_unresolved = 0;  // the base type's members come first: nothing can be decoded
+      base_unresolved = true;
+    }
   }
   out.idl += " {\n";
   for (const types::CompleteStructMember& member : structure.member_seq()) {
@@ -127,7 +132,8 @@ TypeDescription describe_type(const std::string& type_name, const types::TypeObj
     if (member.common().member_flags().IS_OPTIONAL()) out.idl += "@optional ";
     out.idl += type + " " + member.detail().name() + after_name + ";\n";
     if (!resolved) out.unresolved_members.push_back(member.detail().name());
-    ++out.member_count;
+    if (resolved && !base_unresolved && out.first_unresolved == out.member_names.size()) ++out.first_unresolved;
+    out.member_names.push_back(member.detail().name());
   }
   out.idl += "};\n";
   return out;

@@ -152,10 +152,16 @@ assert last["period_min_s"] <= last["period_mean_s"] <= last["period_max_s"], la
 assert 0 <= last["period_stddev_s"] < last["period_max_s"], last
 EOF
 
-check "a type with an enum (announced only by hash): echo refuses clearly, hz still works"
-topic echo mrlc/robot0/status/plant --count 1 --discovery-s 5 >/dev/null 2>"$tmp/enum.err"
-[ "$status" -eq 1 ] || fail "echo of ComponentStatus exited $status"
-grep -q "cannot decode 'mrlc::msg::ComponentStatus'.* state" "$tmp/enum.err" || fail "unclear: $(cat "$tmp/enum.err")"
+check "a type with an enum (announced only by hash): echo prints the members before it, hz works"
+topic echo mrlc/robot0/status/plant --count 1 --json --discovery-s 5 >"$tmp/status.json" 2>"$tmp/enum.err"
+[ "$status" -eq 0 ] || fail "echo of ComponentStatus exited $status"
+grep -q "'mrlc::msg::ComponentStatus': the type of state is announced only by its TypeObject hash" "$tmp/enum.err" ||
+  fail "no note of the members left out: $(cat "$tmp/enum.err")"
+python3 - "$tmp/status.json" <<'EOF' || fail "echo of ComponentStatus: not its leading members"
+import json, sys
+s = json.loads(open(sys.argv[1]).read())
+assert list(s) == ["robot_id", "trial", "step", "role"] and s["role"] == "plant" and s["robot_id"] == 0, s
+EOF
 topic hz mrlc/robot0/status/plant --count 3 --json --discovery-s 5 >"$tmp/hz_status.json"
 [ "$status" -eq 0 ] || fail "hz of a heartbeat topic exited $status"
 
