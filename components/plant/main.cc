@@ -10,7 +10,8 @@
 // for any other trial or step is rejected and counted, never applied.
 // Realtime mode (timing.mode: realtime): the steps advance on the wall clock at timing.realtime_rate_Hz
 // instead; a command that has not arrived by its step's tick is replaced by the last one (held), counted
-// in PlantState.deadline_misses and logged.
+// in PlantState.deadline_misses and logged; the servo_command topic then carries a DDS deadline of one period
+// (dds::command_deadline), and the end of each trial logs Fast DDS's own count of missed deadlines beside ours.
 // The time from publishing a state to receiving its command is the lockstep step latency (two DDS hops and
 // the servo law); its median and p99 go to <run-dir>/plant_timing.yaml at exit.
 #include <spdlog/spdlog.h>
@@ -49,7 +50,8 @@ class PlantNode {
         joint_state_writer_(node.writer<msg::JointStatePubSubType>(dds::topics::kJointState)),
         plant_state_writer_(node.writer<msg::PlantStatePubSubType>(dds::topics::kPlantState)),
         command_reader_(node.reader<msg::ServoCommandPubSubType>(
-            dds::topics::kServoCommand, [this](const msg::ServoCommand& c, const auto&) { on_command(c); })),
+            dds::topics::kServoCommand, [this](const msg::ServoCommand& c, const auto&) { on_command(c); },
+            dds::command_deadline<dds::fdds::DataReaderQos>(config.timing))),
         control_reader_(node.reader<msg::TrialControlPubSubType>(
             dds::topics::kTrialControl, [this](const msg::TrialControl& c, const auto&) { on_control(c); })) {
     latency_us_.reserve(static_cast<std::size_t>(config.experiment.trials) * static_cast<std::size_t>(config.task.steps));
@@ -103,6 +105,31 @@ class PlantNode {
   void advance() {
     plant_.step(last_command_, fluctuation_.next());
     publish(++next_command_);
+    if (realtime_ && next_command_ == config_.task.steps) {
+      finished_trial_ = trial_;
+      finished_late_ = deadline_misses_;
+      report_pending_ = true;
+    }
+  }
+
+  /// Fast DDS's count of requested-deadline misses on servo_command (realtime only; 0 in lockstep).
+  std::uint32_t dds_deadline_misses() const {
+    dds::fdds::RequestedDeadlineMissedStatus status;
+    command_reader_.native()->get_requested_deadline_missed_status(status);
+    return static_cast<std::uint32_t>(status.total_count);
+  }
+
+  /// End of a realtime trial: our count of held commands beside the DDS deadline QoS's. Called by the
+  /// realtime thread without mutex_ held: Fast DDS takes the reader's lock, which on_command holds while it
+  /// waits for mutex_. The DDS count can be one or two higher: its period also runs out while step 0 waits
+  /// for the first command, and in the millisecond before this report.
+  void report_trial_deadlines(int trial, std::uint32_t late, std::uint32_t dds_at_start) {
+    const std::uint32_t dds_misses = dds_deadline_misses() - dds_at_start;
+    dds_deadline_misses_total_ += dds_misses;
+    deadline_misses_total_ += late;
+    auto level = late > 0 || dds_misses > 0 ? spdlog::level::warn : spdlog::level::info;
+    spdlog::log(level, "trial {}: {} commands late (held); DDS deadline QoS: {} requested-deadline misses", trial,
+                late, dds_misses);
   }
 
  public:
@@ -110,23 +137,30 @@ class PlantNode {
   void run_realtime() {
     const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / rate_Hz_));
     Clock::time_point tick = Clock::now();
+    std::uint32_t dds_at_start = 0;
     while (!component::stop_requested()) {
-      {
-        std::unique_lock<std::mutex> lock(mutex_);
-        if (trial_ < 0 || next_command_ >= config_.task.steps) {  // between trials: wait for START
-          lock.unlock();
-          component::wait_for_stop(std::chrono::milliseconds(1));
-          tick = Clock::now() + period;
-          continue;
-        }
-      }
+      bool report = false, between_trials = false, starting = false;
+      int finished_trial = 0;
+      std::uint32_t finished_late = 0;
       {
         std::lock_guard<std::mutex> lock(mutex_);
-        if (new_trial_) {  // the first tick is one period after step 0 was published
+        std::swap(report, report_pending_);
+        finished_trial = finished_trial_;
+        finished_late = finished_late_;
+        between_trials = trial_ < 0 || next_command_ >= config_.task.steps;
+        if (!between_trials && new_trial_) {  // the first tick is one period after step 0 was published
           tick = published_at_ + period;
           new_trial_ = false;
+          starting = true;
         }
       }
+      if (report) report_trial_deadlines(finished_trial, finished_late, dds_at_start);
+      if (between_trials) {  // wait for START
+        component::wait_for_stop(std::chrono::milliseconds(1));
+        tick = Clock::now() + period;
+        continue;
+      }
+      if (starting) dds_at_start = dds_deadline_misses();
       std::this_thread::sleep_until(tick);
       tick += period;
       std::lock_guard<std::mutex> lock(mutex_);
@@ -166,12 +200,17 @@ class PlantNode {
   std::string timing_report() {
     std::lock_guard<std::mutex> lock(mutex_);
     std::vector<double> v = latency_us_;
-    if (v.empty()) return "steps: 0\n";
+    std::string deadlines;
+    if (realtime_)
+      deadlines = "# realtime: commands held for being late, and Fast DDS's requested-deadline misses\n"
+                  "deadline_misses: " + std::to_string(deadline_misses_total_) +
+                  "\ndds_deadline_misses: " + std::to_string(dds_deadline_misses_total_) + "\n";
+    if (v.empty()) return "steps: 0\n" + deadlines;
     std::sort(v.begin(), v.end());
     auto at = [&](double q) { return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))]; };
     return "# lockstep step latency: from publishing x(j) to receiving u(j) [us]\nsteps: " + std::to_string(v.size()) +
            "\nmedian_us: " + std::to_string(at(0.5)) + "\np99_us: " + std::to_string(at(0.99)) +
-           "\nmax_us: " + std::to_string(v.back()) + "\n";
+           "\nmax_us: " + std::to_string(v.back()) + "\n" + deadlines;
   }
 
  private:
@@ -189,7 +228,12 @@ class PlantNode {
   const double rate_Hz_;
   Vec3 last_command_ = Vec3::Zero();
   bool command_ready_ = false;
-  std::uint32_t deadline_misses_ = 0;
+  std::uint32_t deadline_misses_ = 0;            // this trial
+  bool report_pending_ = false;                  // a realtime trial ended: report_trial_deadlines is due
+  int finished_trial_ = 0;
+  std::uint32_t finished_late_ = 0;
+  std::uint64_t deadline_misses_total_ = 0;      // every trial, for plant_timing.yaml
+  std::uint64_t dds_deadline_misses_total_ = 0;
   bool new_trial_ = false;
   using Clock = std::chrono::steady_clock;
   Clock::time_point published_at_{};

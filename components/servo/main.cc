@@ -28,7 +28,8 @@ class ServoNode {
       : steps_(config.task.steps),
         node_(node),
         servo_(config.servo),
-        command_writer_(node.writer<msg::ServoCommandPubSubType>(dds::topics::kServoCommand)),
+        command_writer_(node.writer<msg::ServoCommandPubSubType>(
+            dds::topics::kServoCommand, dds::command_deadline<dds::fdds::DataWriterQos>(config.timing))),
         joint_state_reader_(node.reader<msg::JointStatePubSubType>(
             dds::topics::kJointState, [this](const msg::JointState& s, const auto&) { on_joint_state(s); })),
         profile_reader_(node.reader<msg::FeedforwardProfilePubSubType>(

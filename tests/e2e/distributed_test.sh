@@ -202,6 +202,11 @@ case "$case" in
     [ "$(($(wc -l <"$tmp/run/summary.csv") - 1))" -eq 2 ] || fail "summary.csv does not have 2 trials"
     [ "$(($(wc -l <"$tmp/run/steps.csv") - 1))" -eq 1440 ] || fail "steps.csv does not have 2 x 720 rows"
     grep -q "command late, holding the last one" "$tmp/launch.log" || fail "late commands are not logged"
+    check "the DDS deadline QoS of servo_command reports them too (plant log, plant_timing.yaml)"
+    grep -Eq "trial 1: [0-9]+ commands late \(held\); DDS deadline QoS: [1-9][0-9]* requested-deadline misses" \
+      "$tmp/launch.log" || fail "no DDS deadline misses reported for trial 1"
+    awk '$1 == "dds_deadline_misses:" && $2 + 0 > 0 { found = 1 } END { exit !found }' "$tmp/run/plant_timing.yaml" ||
+      fail "plant_timing.yaml has no dds_deadline_misses > 0"
     ;;
 
   *) echo "unknown case $case" >&2; exit 2 ;;

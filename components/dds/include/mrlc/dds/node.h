@@ -9,17 +9,32 @@
 #include <mrlc_idl/mrlcPubSubTypes.h>
 
 #include <atomic>
+#include <chrono>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <thread>
 #include <utility>
 #include <vector>
 
 #include "mrlc/component.h"
+#include "mrlc/config.h"
 #include "mrlc/dds/participant.h"
 #include "mrlc/dds/topics.h"
 
 namespace mrlc::dds {
+
+/// Realtime mode: the servo command is due once a period, so its writer offers and the plant's reader
+/// requests a DDS deadline of one period, and Fast DDS reports every missed command as well (readers
+/// without a deadline, e.g. the logger's, still match). The period comes from the configuration, which
+/// is why it is set here and not in the XML profile. Lockstep: no deadline (an empty tweak).
+template <class Qos>
+std::function<void(Qos&)> command_deadline(const TimingConfig& timing) {
+  if (timing.mode != TimingConfig::Mode::kRealtime) return {};
+  const auto period = std::chrono::duration_cast<std::chrono::nanoseconds>(
+      std::chrono::duration<double>(1.0 / timing.realtime_rate_Hz));
+  return [period](Qos& qos) { qos.deadline().period = detail::to_duration(period); };
+}
 
 /// Counters a component reports in its heartbeat; the per-step path only increments them.
 struct Counters {
@@ -38,15 +53,18 @@ class Node {
   Node(const Node&) = delete;
   Node& operator=(const Node&) = delete;
 
+  /// `tweak` edits the XML profile's QoS for what only the configuration knows (the realtime deadline).
   template <class PubSubT>
-  Writer<PubSubT> writer(const TopicSpec& spec) {
-    return participant_.create_writer<PubSubT>(topic_name(robot_id_, spec), std::string(spec.writer_profile));
+  Writer<PubSubT> writer(const TopicSpec& spec, std::function<void(fdds::DataWriterQos&)> tweak = {}) {
+    return participant_.create_writer<PubSubT>(topic_name(robot_id_, spec), std::string(spec.writer_profile),
+                                               std::move(tweak));
   }
   template <class PubSubT>
   Reader<PubSubT> reader(const TopicSpec& spec,
-                         std::function<void(const typename PubSubT::type&, const fdds::SampleInfo&)> on_sample) {
+                         std::function<void(const typename PubSubT::type&, const fdds::SampleInfo&)> on_sample,
+                         std::function<void(fdds::DataReaderQos&)> tweak = {}) {
     return participant_.create_reader<PubSubT>(topic_name(robot_id_, spec), std::string(spec.reader_profile),
-                                               std::move(on_sample));
+                                               std::move(on_sample), std::move(tweak));
   }
 
   /// Waits until each endpoint has at least its count of matched peers; throws DdsError naming the missing
