@@ -418,7 +418,10 @@ class Recorder {
     slot->summary = summary;
     slot->has_summary = true;
     if (!slot->aborted) slot->closing_since = Clock::now();
-    latest_summary_ = std::max(latest_summary_, static_cast<int>(summary.trial()));
+    if (static_cast<int>(summary.trial()) > latest_summary_) {
+      latest_summary_ = static_cast<int>(summary.trial());
+      latest_summary_at_ = Clock::now();
+    }
     wake_.notify_one();
   }
 
@@ -541,18 +544,21 @@ class Recorder {
     return text.empty() ? "nothing" : text;
   }
 
-  /// Gives trial next_ up when it cannot complete any more: a later trial's summary arrived, or it stayed
-  /// incomplete for the grace period after its summary or its ABORT. True if it was given up.
+  /// Gives trial next_ up when it cannot complete any more: it stayed incomplete for the grace period after
+  /// its summary or its ABORT, or it got neither within the grace period after a later trial's summary.
+  /// True if it was given up.
   bool give_up_if_hopeless(Clock::time_point now) {
     const int k = next_;
     const Slot* slot = find(k);
+    const auto grace_s = std::chrono::duration_cast<std::chrono::seconds>(kIncompleteGrace).count();
     std::string why;
-    if (latest_summary_ > k) {
-      why = "the summary of trial " + std::to_string(latest_summary_) + " arrived first";
-    } else if (slot != nullptr && (slot->has_summary || slot->aborted) &&
-               now - slot->closing_since > kIncompleteGrace) {
-      const auto grace_s = std::chrono::duration_cast<std::chrono::seconds>(kIncompleteGrace).count();
+    // Samples of trial k may still be on their way when later summaries arrive: topics are not ordered
+    // with each other, and under load the per-step topics lag behind the control topic.
+    if (slot != nullptr && (slot->has_summary || slot->aborted)) {
+      if (now - slot->closing_since <= kIncompleteGrace) return false;
       why = "still incomplete " + std::to_string(grace_s) + " s after its " + (slot->aborted ? "ABORT" : "summary");
+    } else if (latest_summary_ > k && now - latest_summary_at_ > kIncompleteGrace) {
+      why = "no summary " + std::to_string(grace_s) + " s after that of trial " + std::to_string(latest_summary_);
     } else {
       return false;
     }
@@ -650,6 +656,7 @@ class Recorder {
   std::array<Slot, kSlots> slots_;
   int next_ = 0;            ///< the next trial to write; earlier ones are closed
   int latest_summary_ = -1;  ///< the latest trial whose summary arrived
+  Clock::time_point latest_summary_at_{};  ///< when it arrived
 
   // Last: destroyed first, so that no callback runs on a member already gone.
   dds::Reader<msg::JointStatePubSubType> joint_state_reader_;
