@@ -134,7 +134,9 @@ struct Options {
   std::size_t window = 10000;
   double period_s = 1.0;
   bool source_time = false;
-  ReaderChoice reader;
+  ReaderChoice echo_reader;
+  // Like `ros2 topic hz`: best effort, so a slow tool never makes a reliable writer resend or wait.
+  ReaderChoice hz_reader{"best_effort", "volatile", 1000};
 };
 
 // ---------------------------------------------------------------------------------------------------
@@ -518,7 +520,7 @@ int run_echo(const Options& o) {
   auto* support = new types::DynamicPubSubType(type);
   support->auto_fill_type_object(false);  // announce no type of our own: matching compares names only
   support->auto_fill_type_information(false);
-  const ReaderSetup setup = reader_setup(endpoints, o.reader);
+  const ReaderSetup setup = reader_setup(endpoints, o.echo_reader);
   session.create_reader(o.topic, fdds::TypeSupport(support), setup.qos, setup.partitions, &echo);
   wait_for_stop_until(Clock::time_point::max());
   session.delete_reader();
@@ -612,7 +614,7 @@ int run_hz(const Options& o) {
   const std::vector<EndpointInfo> endpoints = require_topic(snapshot, o);
 
   RateListener rates(o.window, o.count, o.source_time);
-  const ReaderSetup setup = reader_setup(endpoints, o.reader);
+  const ReaderSetup setup = reader_setup(endpoints, o.hz_reader);
   session.create_reader(
       o.topic, fdds::TypeSupport(new mrlc::topic_tool::OpaqueType(type_name_of(endpoints), endpoints.front().keyed)),
       setup.qos, setup.partitions, &rates);
@@ -664,12 +666,12 @@ int main(int argc, char** argv) {
 
   const std::vector<std::string> reliability{"auto", "reliable", "best_effort"};
   const std::vector<std::string> durability{"auto", "volatile", "transient_local"};
-  auto add_reader_options = [&](CLI::App* sub) {
-    sub->add_option("--reliability", o.reader.reliability, "reader reliability; auto: as the writers offer")
+  auto add_reader_options = [&](CLI::App* sub, ReaderChoice& choice) {
+    sub->add_option("--reliability", choice.reliability, "reader reliability; auto: as the writers offer")
         ->check(CLI::IsMember(reliability));
-    sub->add_option("--durability", o.reader.durability, "reader durability; auto: as the writers offer")
+    sub->add_option("--durability", choice.durability, "reader durability; auto: as the writers offer")
         ->check(CLI::IsMember(durability));
-    sub->add_option("--depth", o.reader.depth, "reader history depth (keep last)")->check(CLI::Range(1, 100000));
+    sub->add_option("--depth", choice.depth, "reader history depth (keep last)")->check(CLI::Range(1, 100000));
   };
 
   CLI::App* list = app.add_subcommand("list", "every topic with its type, writers, readers and their hosts");
@@ -680,7 +682,7 @@ int main(int argc, char** argv) {
   echo->add_flag("--json", o.json, "one JSON object per sample and line (default: YAML documents)");
   echo->add_option("--filter", o.filters, "only samples whose FIELD (dotted: x.0) equals VALUE: FIELD=VALUE");
   echo->add_option("--count", o.count, "exit 0 after N samples (0: never)")->check(CLI::NonNegativeNumber);
-  add_reader_options(echo);
+  add_reader_options(echo, o.echo_reader);
 
   CLI::App* hz = app.add_subcommand("hz", "the rate of a topic and the jitter of its period");
   hz->add_option("topic", o.topic, "topic name")->required();
@@ -690,7 +692,7 @@ int main(int argc, char** argv) {
   hz->add_option("--period-s", o.period_s, "print every S seconds")->check(CLI::PositiveNumber);
   hz->add_flag("--json", o.json, "one JSON object per report and line");
   hz->add_flag("--source-time", o.source_time, "periods between the writers' source timestamps, not arrivals");
-  add_reader_options(hz);
+  add_reader_options(hz, o.hz_reader);
 
   CLI::App* info = app.add_subcommand("info", "the type definition of a topic and the QoS of its endpoints");
   info->add_option("topic", o.topic, "topic name")->required();
