@@ -41,7 +41,6 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
-#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/types/DynamicData.h>
 #include <fastrtps/types/DynamicDataFactory.h>
 #include <fastrtps/types/DynamicPubSubType.h>
@@ -171,18 +170,14 @@ class Session {
     }
     qos.name("mrlc_topic");
     use_discovery_server_if_set(qos);
-    if (o.transport != "builtin") {
-      // UDP only by default. A short-lived participant that comes back with the same participant id
-      // reopens the same shared-memory port, and long-lived peers on this host kept sending to the
-      // old one: measured with Fast DDS 2.9, the second run of the tool discovered no endpoint at all.
+    if (o.transport == "udp") {
+      // UDPv4 only by default: the tool then shares no memory segment with the writers, and a
+      // shared-memory port it reuses cannot be left in a bad state by an earlier participant. Measured
+      // with Fast DDS 2.9 on a domain where earlier participants had crashed (SIGSEGV): with the builtin
+      // transports (shared memory and UDP) a new participant discovered no endpoint, with UDP only all.
       qos.transport().use_builtin_transports = false;
       qos.transport().user_transports.clear();
-      if (o.transport == "udp") {
-        qos.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
-      } else {
-        qos.transport().user_transports.push_back(
-            std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
-      }
+      qos.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
     }
     const int domain = o.domain;
     participant_ = factory->create_participant(
@@ -453,12 +448,12 @@ class EchoListener final : public fdds::DataReaderListener {
       const std::string text =
           json_ ? mrlc::topic_tool::to_json(sample) + "\n" : "---\n" + mrlc::topic_tool::to_yaml(sample);
       std::fwrite(text.data(), 1, text.size(), stdout);
-      std::fflush(stdout);  // a pipe sees every sample as it comes
       if (count_ != 0 && ++printed_ >= count_) {
         done_ = true;
         request_stop();
       }
     }
+    std::fflush(stdout);  // a pipe sees the samples as they come, one write per batch
   }
 
  private:
@@ -487,6 +482,9 @@ int run_echo(const Options& o) {
     return has_writer(s, o.topic) && listener.dynamic_type(type_name_of(endpoints));
   });
   const std::vector<EndpointInfo> endpoints = require_topic(snapshot, o);
+  if (!has_writer(snapshot, o.topic)) {
+    std::cerr << "mrlc_topic: '" << o.topic << "' has readers but no writer yet; waiting for samples" << std::endl;
+  }
   const std::string type_name = type_name_of(endpoints);
   const std::optional<types::TypeObject> type_object = listener.type_object(type_name);
   const mrlc::topic_tool::TypeDescription description =
@@ -612,6 +610,9 @@ int run_hz(const Options& o) {
   const DiscoverySnapshot snapshot =
       discover(listener, o.discovery_s, [&](const DiscoverySnapshot& s) { return has_writer(s, o.topic); });
   const std::vector<EndpointInfo> endpoints = require_topic(snapshot, o);
+  if (!has_writer(snapshot, o.topic)) {
+    std::cerr << "mrlc_topic: '" << o.topic << "' has readers but no writer yet; waiting for samples" << std::endl;
+  }
 
   RateListener rates(o.window, o.count, o.source_time);
   const ReaderSetup setup = reader_setup(endpoints, o.hz_reader);
@@ -659,8 +660,8 @@ int main(int argc, char** argv) {
   app.add_option("--profiles", o.profiles,
                  "Fast DDS XML profiles file: its default participant profile (e.g. discovery servers) is used")
       ->check(CLI::ExistingFile);
-  app.add_option("--transport", o.transport, "udp (UDPv4 only), shm (shared memory only) or builtin (both)")
-      ->check(CLI::IsMember({"udp", "shm", "builtin"}));
+  app.add_option("--transport", o.transport, "udp (UDPv4 only) or builtin (Fast DDS's: shared memory and UDPv4)")
+      ->check(CLI::IsMember({"udp", "builtin"}));
   app.add_flag("--verbose", o.verbose, "Fast DDS warnings too");
   app.fallthrough();
 
