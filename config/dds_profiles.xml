@@ -109,6 +109,17 @@
                     <kind>OFF</kind>
                 </data_sharing>
             </qos>
+            <!-- A heartbeat every 10 ms instead of the default 3 s: a lost UDP packet of the closed loop
+                 stalls the next step until the reader learns of the gap from a heartbeat, so each loss
+                 cost up to 3 s (between hosts, 10% loss: 5 trials did not finish in 300 s; without
+                 injected loss the logger once gave up a trial whose last samples were repaired too late).
+                 tests/e2e/hosts_test.sh loss. -->
+            <times>
+                <heartbeatPeriod>
+                    <sec>0</sec>
+                    <nanosec>10000000</nanosec>
+                </heartbeatPeriod>
+            </times>
             <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
         </data_writer>
 

@@ -38,12 +38,21 @@ foreach(case equals swap shutdown dead resume realtime)
   set_tests_properties(e2e.${case} PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
   math(EXPR mrlc_e2e_domain "${mrlc_e2e_domain} + 1")
 endforeach()
-# Discovery without multicast, in a network namespace (root: ip netns, nftables), domain 187.
+# Discovery without multicast, and several hosts as network namespaces (root: ip netns, nftables), domains 187-189.
 foreach(case server control)
   add_test(NAME e2e.discovery.${case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/discovery_test.sh $<TARGET_FILE_DIR:mrlc_launch>
                    ${PROJECT_SOURCE_DIR} ${case} 187)
   set_tests_properties(e2e.discovery.${case} PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
+endforeach()
+foreach(case_domain multicast:188 server:189 loss:188)
+  string(REPLACE ":" ";" case_domain "${case_domain}")
+  list(GET case_domain 0 case)
+  list(GET case_domain 1 domain)
+  add_test(NAME e2e.hosts.${case}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/hosts_test.sh $<TARGET_FILE_DIR:mrlc_launch>
+                   ${PROJECT_SOURCE_DIR} ${case} ${domain})
+  set_tests_properties(e2e.hosts.${case} PROPERTIES RUN_SERIAL TRUE TIMEOUT 900)
 endforeach()
 add_subdirectory(report)
 add_subdirectory(topic_tool)
