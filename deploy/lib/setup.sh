@@ -12,6 +12,7 @@ MRLC_PACKAGES=(
   python3 python3-matplotlib python3-numpy   # deploy/report and its test
   iproute2 nftables   # ip netns, packet loss: tests/e2e/discovery_test.sh, hosts_test.sh
   cyclonedds-dev cyclonedds-tools   # Cyclone DDS and its idlc: tests/interop (another vendor reads the samples)
+  tshark   # tests/interop: the RTPS traffic named by topic (installed noninteractively: no debconf question)
 )
 
 mrlc_log() { printf '[deploy] %s\n' "$*" >&2; }

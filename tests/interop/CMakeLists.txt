@@ -27,13 +27,14 @@ target_link_libraries(mrlc_cyclone_subscriber PRIVATE mrlc_cyclone_idl CycloneDD
 set_source_files_properties(cyclone_subscriber.c PROPERTIES
   COMPILE_OPTIONS "-Wall;-Wextra;-Wpedantic;-Wshadow;-Wconversion;-Wformat=2;-Werror")
 
-# The five real processes over Fast DDS, and the Cyclone subscriber beside them, on private domains
-# (196-199, apart from the other tests'), one test at a time.
+# The five real processes over Fast DDS on private domains (196-199, apart from the other tests'), one test
+# at a time: cyclone, the Cyclone subscriber beside them; tshark, a capture of their RTPS traffic (skipped,
+# exit 77, when tshark is missing or cannot capture).
 set(mrlc_interop_domain 196)
-foreach(case samples)
-  add_test(NAME interop.cyclone.${case}
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cyclone_interop_test.sh $<TARGET_FILE_DIR:mrlc_launch>
+foreach(case cyclone tshark)
+  add_test(NAME interop.${case}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/interop_test.sh $<TARGET_FILE_DIR:mrlc_launch>
                    $<TARGET_FILE:mrlc_cyclone_subscriber> ${PROJECT_SOURCE_DIR} ${case} ${mrlc_interop_domain})
-  set_tests_properties(interop.cyclone.${case} PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
+  set_tests_properties(interop.${case} PROPERTIES RUN_SERIAL TRUE TIMEOUT 300 SKIP_RETURN_CODE 77)
   math(EXPR mrlc_interop_domain "${mrlc_interop_domain} + 1")
 endforeach()
