@@ -97,11 +97,12 @@ class DiscoveryListener : public eprosima::fastdds::dds::DomainParticipantListen
   std::map<std::string, eprosima::fastrtps::types::DynamicType_ptr> dynamic_types_;
 };
 
-/// Fast DDS 2.9 dereferences a null pointer while building the DynamicType of a discovered type with a
-/// sequence of a type it knows only by hash (FeedforwardProfile: sequence<JointVector>), in its discovery
-/// thread. Registering a placeholder under the name its lookup falls back to ("UNDEF") turns that into
-/// a member left out of the DynamicType (which describe_type() reports as unresolved). Call once, before
-/// the first participant exists.
+/// Fast DDS 2.9 dereferences a null pointer, in its discovery thread, while it builds the DynamicType of a
+/// discovered type with a sequence of a type it knows only by hash (FeedforwardProfile:
+/// sequence<JointVector>): a process without the MRLC types crashed on discovering a feedforward endpoint.
+/// Filing an identifier under the name its lookup falls back to ("UNDEF") turns that into a member left
+/// out of the DynamicType, which describe_type() reports as unresolved. Call once, before the first
+/// participant exists.
 void guard_against_unknown_sequence_elements();
 
 }  // namespace mrlc::topic_tool
