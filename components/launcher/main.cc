@@ -231,6 +231,8 @@ int main(int argc, char** argv) {
     info.started = std::chrono::system_clock::now();
     spdlog::info("run directory {}; deployment {}: {} role{}", run_directory.string(), options.deployment, plans.size(),
                  plans.size() == 1 ? "" : "s");
+    if (info.discovery != "multicast" || info.transport != "builtin")
+      spdlog::info("discovery: {}; transport: {}", info.discovery, info.transport);
     SupervisorOptions supervisor_options;
     supervisor_options.stop_timeout_s = options.stop_timeout_s;
     supervisor_options.record_path = run_directory / "launch.yaml";

@@ -78,6 +78,23 @@ void check_host(const Deployment& deployment, const RoleSpec& role) {
                           "role " + role.name + ": host '" + role.host + "': " + reason);
 }
 
+namespace {
+
+/// Throws DeploymentError at key_path when the program that reaches host was not found.
+void check_host_program(const Deployment& deployment, const std::string& key_path, const std::string& host_text,
+                        const HostPrograms& programs) {
+  Host host;
+  std::string reason;
+  if (!parse_host(host_text, host, reason)) return;
+  if (host.kind == Host::Kind::kNetns && programs.ip.find('/') == std::string::npos)
+    throw DeploymentError(deployment.file, key_path, "host '" + host_text + "': ip not found on PATH (Debian package iproute2)");
+  if (host.kind == Host::Kind::kSsh && programs.ssh.find('/') == std::string::npos)
+    throw DeploymentError(deployment.file, key_path,
+                          "host '" + host_text + "': ssh not found on PATH (Debian package openssh-client)");
+}
+
+}  // namespace
+
 TransportMode effective_transport(const Deployment& deployment) {
   if (deployment.transport != TransportMode::kAuto) return deployment.transport;
   std::set<std::string> hosts;
@@ -128,11 +145,14 @@ RolePlan discovery_server_plan(const Deployment& deployment, const SearchPaths& 
 std::vector<RolePlan> plan_roles(const Deployment& deployment, const SearchPaths& search, const CommonArguments& common) {
   std::vector<RolePlan> plans;
   const HostPrograms programs = HostPrograms::find(search);
-  if (deployment.discovery.mode == DiscoveryMode::kServer && deployment.discovery.start_server)
+  if (deployment.discovery.mode == DiscoveryMode::kServer && deployment.discovery.start_server) {
+    check_host_program(deployment, "discovery.host", deployment.discovery.host, programs);
     plans.push_back(discovery_server_plan(deployment, search, common, programs));
+  }
   const std::vector<std::string> environment = role_environment(deployment);
   for (const auto& role : deployment.roles) {
     check_host(deployment, role);
+    check_host_program(deployment, "roles." + role.name + ".host", role.host, programs);
     RolePlan plan;
     plan.name = role.name;
     plan.command = resolve_command(deployment, role, search);
