@@ -9,7 +9,7 @@
  *   -d        DDS domain id (default 0, as deploy/launch --domain)
  *   -r        robot id R (default 0, as deploy/launch --robot-id)
  *   -n        stop once every TOPIC has delivered COUNT samples (default 0: until SIGINT/SIGTERM)
- *   -t        give up after SECONDS (default 0: never); exit status 1 if COUNT was not reached
+ *   -t        stop after SECONDS (default 0: never); exit status 1 if a COUNT was given and not reached
  *   -H        print a header line per topic first ("topic,robot_id,trial,step,...")
  *
  * Output: every line starts with the topic (leaf name), then the sample's fields in IDL order, arrays
@@ -23,7 +23,12 @@
  * does not drop samples here (the Fast DDS writers are KEEP_LAST: a reader that falls behind more than
  * their depth loses samples, it never slows the control loop).
  *
- * Exit status: 0 done (COUNT reached, or stopped by a signal), 1 timeout or DDS error, 2 usage. */
+ * Matches and unmatches of writers are reported on stderr ("mrlc/robot0/force: 1 writer(s) matched").
+ * Cyclone DDS 0.10 reads the Fast DDS writers only because they do not announce TypeInformation
+ * (mrlc::dds::Participant::register_type_support); with it, Cyclone drops them as invalid.
+ *
+ * Exit status: 0 done (COUNT reached, SECONDS over without a COUNT, or SIGINT/SIGTERM), 1 COUNT not reached
+ * in SECONDS or a DDS error, 2 usage. */
 #include <errno.h>
 #include <inttypes.h>
 #include <math.h>
@@ -256,7 +261,7 @@ static void usage(FILE* out) {
         "  -d DOMAIN   DDS domain id (default 0)\n"
         "  -r ROBOT_ID robot id (default 0)\n"
         "  -n COUNT    stop once every TOPIC delivered COUNT samples (default 0: until SIGINT)\n"
-        "  -t SECONDS  give up after SECONDS (default 0: never); exit 1 if COUNT was not reached\n"
+        "  -t SECONDS  stop after SECONDS (default 0: never); exit 1 if a COUNT was given and not reached\n"
         "  -H          print a header line per topic first\n"
         "One CSV line per sample: topic,robot_id,trial,step,fields...; doubles in shortest round-trip form.\n",
         out);
@@ -397,6 +402,7 @@ int main(int argc, char** argv) {
       if (all) break;
     }
     const dds_time_t now = dds_time();
+    if (now >= deadline && count == 0) break;
     if (now >= deadline) {
       fprintf(stderr, "mrlc_cyclone_subscriber: timeout after %lu s:", timeout_s);
       for (int i = 0; i < nsubs; ++i) fprintf(stderr, " %s %" PRIu64, subs[i].leaf, subs[i].received);
