@@ -54,6 +54,10 @@ foreach(case_domain multicast:188 server:189 loss:188)
                    ${PROJECT_SOURCE_DIR} ${case} ${domain})
   set_tests_properties(e2e.hosts.${case} PROPERTIES RUN_SERIAL TRUE TIMEOUT 900)
 endforeach()
+# Four robots at once on one domain, 20 processes (domain 180).
+add_test(NAME e2e.robots
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/robots_test.sh $<TARGET_FILE_DIR:mrlc_launch> ${PROJECT_SOURCE_DIR} 180)
+set_tests_properties(e2e.robots PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
 add_subdirectory(report)
 add_subdirectory(topic_tool)
 add_subdirectory(interop)

@@ -36,6 +36,7 @@ struct Options {
   std::optional<int> trials;
   std::string out;
   bool resume = false;
+  bool keep_shm = false;
   int domain = 0;
   int robot_id = 0;
   std::string log_level = "info";
@@ -133,6 +134,9 @@ int main(int argc, char** argv) {
   app.add_option("--out", options.out, "run directory (default runs/<UTC timestamp>); refused if it holds a run");
   app.add_flag("--resume", options.resume,
                "continue the run in --out DIR from the learner's last completed trial (its learner_state.csv)");
+  app.add_flag("--keep-shm", options.keep_shm,
+               "do not run 'fastdds shm clean' at the start: for launchers that share the host, where it can "
+               "remove the segments of another run's starting processes");
   app.add_option("--domain", options.domain, "DDS domain id passed to every role")
       ->check(CLI::Range(0, 232))
       ->capture_default_str();
@@ -227,7 +231,7 @@ int main(int argc, char** argv) {
 
   try {
     SignalChannel signals;
-    clean_fastdds_shared_memory();
+    if (!options.keep_shm) clean_fastdds_shared_memory();
     info.started = std::chrono::system_clock::now();
     spdlog::info("run directory {}; deployment {}: {} role{}", run_directory.string(), options.deployment, plans.size(),
                  plans.size() == 1 ? "" : "s");

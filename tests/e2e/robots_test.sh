@@ -30,8 +30,11 @@ fail() {
 config=(--config "$src/config/seiko_tt3000.yaml" --config "$src/config/scenarios/paper.yaml")
 
 echo "check [robots]: $robots robots at once on domain $domain, $trials trials each"
+# One shared-memory clean for all: a launcher's own clean at start can remove the segments of the others'
+# processes while they start (seen as discovery timeouts and aborts).
+command -v fastdds >/dev/null && fastdds shm clean >/dev/null 2>&1 || true
 for ((r = 0; r < robots; r++)); do
-  "$bin/mrlc_launch" --deployment "$src/deploy/local.yaml" "${config[@]}" --trials "$trials" \
+  "$bin/mrlc_launch" --keep-shm --deployment "$src/deploy/local.yaml" "${config[@]}" --trials "$trials" \
     --set "experiment.seed=$((11 + r))" --domain "$domain" --robot-id "$r" --out "$tmp/robot$r" \
     >"$tmp/robot$r.log" 2>&1 &
   pids+=($!)
