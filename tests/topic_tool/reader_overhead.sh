@@ -1,0 +1,79 @@
+#!/usr/bin/env bash
+# What mrlc_topic costs the lockstep run it watches (a measurement, not a ctest test): the distributed
+# experiment without a tool, with `mrlc_topic echo --json` and with `mrlc_topic hz` on joint_state, the
+# plant's writer on the lockstep path (the fastest topic, with plant_state, force and servo_command).
+# Conditions interleave, so a change of the machine's load spreads over all of them.
+#
+#   tests/topic_tool/reader_overhead.sh BIN_DIR SOURCE_DIR [DOMAIN] [REPEATS] [TRIALS]
+#
+# Per run: experiment_wall_s (learner_timing.yaml: START of trial 0 to the end of the last trial), the
+# CPU time of the five roles (user + system, from the launcher's reaped children), the tool's own CPU
+# time and how many samples it printed. Then per condition the medians of the completed runs, and
+# their ratio to the run without a tool.
+set -uo pipefail
+
+bin=$1 src=$2 domain=${3:-191} repeats=${4:-5} trials=${5:-20}
+tmp=$(mktemp -d)
+tool_pid="" launcher_pid=""
+cleanup() {
+  [ -n "$tool_pid" ] && kill -TERM "$tool_pid" 2>/dev/null
+  [ -n "$launcher_pid" ] && kill -TERM "$launcher_pid" 2>/dev/null
+  wait 2>/dev/null
+  rm -rf "$tmp"
+}
+trap cleanup EXIT
+
+ticks=$(getconf CLK_TCK)
+for rep in $(seq "$repeats"); do
+  for cond in none echo hz; do
+    run="$tmp/$cond-$rep" tool_pid=""
+    case $cond in
+      echo) "$bin/mrlc_topic" echo mrlc/robot0/joint_state --json --domain "$domain" --discovery-s 30 >"$run.out" 2>&1 &
+            tool_pid=$! ;;
+      hz)   "$bin/mrlc_topic" hz mrlc/robot0/joint_state --domain "$domain" --discovery-s 30 >"$run.out" 2>&1 &
+            tool_pid=$! ;;
+    esac
+    # The launcher under python, whose RUSAGE_CHILDREN then holds the roles' CPU time.
+    python3 -c 'import resource, subprocess, sys
+rc = subprocess.call(sys.argv[1:], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+r = resource.getrusage(resource.RUSAGE_CHILDREN)
+print("%.2f %d" % (r.ru_utime + r.ru_stime, rc))' \
+      "$bin/mrlc_launch" --deployment "$src/deploy/local.yaml" --config "$src/config/seiko_tt3000.yaml" \
+      --trials "$trials" --domain "$domain" --out "$run" >"$run.cpu" &
+    launcher_pid=$!
+    wait "$launcher_pid"
+    launcher_pid=""
+    tool_cpu=0 samples=0
+    if [ -n "$tool_pid" ]; then
+      tool_cpu=$(awk -v t="$ticks" '{ printf "%.2f", ($14 + $15) / t }' "/proc/$tool_pid/stat")
+      kill -INT "$tool_pid"
+      wait "$tool_pid"
+      tool_pid=""
+      samples=$(grep -c '^{' "$run.out")
+    fi
+    read -r roles_cpu status <"$run.cpu"
+    wall=$(awk '$1 == "experiment_wall_s:" { print $2 }' "$run/learner_timing.yaml" 2>/dev/null)
+    outcome=$([ "$status" = 0 ] && echo complete || echo failed)
+    echo "$cond $rep $outcome wall_s=${wall:-nan} roles_cpu_s=$roles_cpu tool_cpu_s=$tool_cpu echoed=$samples load=$(cut -d' ' -f1 /proc/loadavg)" |
+      tee -a "$tmp/runs.txt"
+  done
+done
+
+python3 - "$tmp/runs.txt" <<'EOF'
+import statistics, sys
+runs = {}
+for line in open(sys.argv[1]):
+    cond, _, outcome, *fields = line.split()
+    f = dict(kv.split("=") for kv in fields)
+    runs.setdefault(cond, []).append((outcome, float(f["wall_s"]), float(f["roles_cpu_s"])))
+def medians(cond):
+    done = [r for r in runs[cond] if r[0] == "complete"]
+    if not done:
+        return len(done), float("nan"), float("nan")
+    return len(done), statistics.median(r[1] for r in done), statistics.median(r[2] for r in done)
+_, base_wall, base_cpu = medians("none")
+for cond in ("none", "echo", "hz"):
+    n, wall, cpu = medians(cond)
+    print("%-5s %d/%d complete: median wall %.2f s (x%.2f), roles' CPU %.2f s (x%.2f)"
+          % (cond, n, len(runs[cond]), wall, wall / base_wall, cpu, cpu / base_cpu))
+EOF
