@@ -198,7 +198,7 @@ contact_first_step,contact_last_step,p_bar,w_true_inf_1,w_true_inf_2,w_true_inf_
     for i in $(seq 200); do
       grep -q "Capture started" "$tmp/tshark.log" && break
       kill -0 "$tshark_pid" 2>/dev/null ||
-        skip "tshark cannot capture on lo here: $(grep -v '^Running as' "$tmp/tshark.log" | head -3 | tr '\n' ' ')"
+        skip "tshark cannot capture on lo here: $(grep -m1 'permission to capture' "$tmp/tshark.log" || grep -m1 '^tshark: ' "$tmp/tshark.log") (root, or a member of group wireshark after dpkg-reconfigure wireshark-common)"
       sleep 0.1
     done
     grep -q "Capture started" "$tmp/tshark.log" || fail "tshark did not start capturing in 20 s"
