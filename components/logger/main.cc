@@ -412,16 +412,19 @@ class Recorder {
     std::lock_guard<std::mutex> lock(mutex_);
     count_received(kTopicSummary);
     if (summary.robot_id() != node_.robot_id()) return reject(kTopicSummary, summary, "summary of another robot");
+    // Noted even when the summary finds no slot (too many trials in flight): the trials before it must
+    // still be given up in time, or the logger would wait for them forever.
+    const int k = static_cast<int>(summary.trial());
+    if (k > latest_summary_ && k < trials_) {
+      latest_summary_ = k;
+      latest_summary_at_ = Clock::now();
+    }
     Slot* slot = slot_for(kTopicSummary, summary);
     if (slot == nullptr) return;
     if (slot->has_summary) return reject(kTopicSummary, summary, "duplicate summary");
     slot->summary = summary;
     slot->has_summary = true;
     if (!slot->aborted) slot->closing_since = Clock::now();
-    if (static_cast<int>(summary.trial()) > latest_summary_) {
-      latest_summary_ = static_cast<int>(summary.trial());
-      latest_summary_at_ = Clock::now();
-    }
     wake_.notify_one();
   }
 
