@@ -25,14 +25,17 @@
 namespace mrlc::dds {
 
 /// Realtime mode: the servo command is due once a period, so its writer offers and the plant's reader
-/// requests a DDS deadline of one period, and Fast DDS reports every missed command as well (readers
-/// without a deadline, e.g. the logger's, still match). The period comes from the configuration, which
-/// is why it is set here and not in the XML profile. Lockstep: no deadline (an empty tweak).
+/// requests a DDS deadline, and Fast DDS reports missed commands as well (readers without a deadline,
+/// e.g. the logger's, still match). The deadline is 1.5 periods: commands arrive one period apart give or
+/// take jitter, so a deadline of exactly one period is missed about every step (measured: 717 of 720 at
+/// 200 Hz with no command late), while a skipped command leaves a gap of two. The period comes from the
+/// configuration, which is why it is set here and not in the XML profile. Lockstep: no deadline.
 template <class Qos>
 std::function<void(Qos&)> command_deadline(const TimingConfig& timing) {
   if (timing.mode != TimingConfig::Mode::kRealtime) return {};
+  constexpr double kPeriods = 1.5;
   const auto period = std::chrono::duration_cast<std::chrono::nanoseconds>(
-      std::chrono::duration<double>(1.0 / timing.realtime_rate_Hz));
+      std::chrono::duration<double>(kPeriods / timing.realtime_rate_Hz));
   return [period](Qos& qos) { qos.deadline().period = detail::to_duration(period); };
 }
 
