@@ -41,6 +41,7 @@ class ForceSensorNode {
       ForceSensorNode sensor(std::move(noise), node);
       if (!sensor.wait_for_peers()) return 0;
       component::wait_until_stopped();
+      sensor.force_writer_.wait_for_acknowledgments(dds::kStopFlush);
       spdlog::info("stopped: {} forces published, {} rejected", node.counters().published.load(),
                    node.counters().rejected.load());
       return 0;

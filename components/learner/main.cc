@@ -71,6 +71,7 @@ class LearnerNode {
           [this](const msg::ComponentStatus& s, const auto&) {
             std::lock_guard<std::mutex> lock(mutex_);
             peer_state_[s.role().to_string()] = s.state();
+            if (s.role().to_string() == "logger") logger_done_ = static_cast<int>(s.trial());
             wake_.notify_all();
           }));
     }
@@ -100,6 +101,7 @@ class LearnerNode {
     node_.set_state(msg::COMPONENT_RUNNING);
     const auto experiment_start = std::chrono::steady_clock::now();
     for (int k = first; k < config_.experiment.trials; ++k) {
+      if (!wait_for_logger(k)) return 0;
       start_trial(k, m);
       if (!wait_for_trial(k)) return component::stop_requested() ? 0 : 1;
       TrialRecord& record = assembler_.record();
@@ -158,6 +160,32 @@ class LearnerNode {
       wake_.wait_for(lock, std::chrono::milliseconds(50));
     }
     return false;
+  }
+
+  /// Trial k starts only once the logger has written (or given up) every trial before k - 1: the logger,
+  /// the slowest reader of the per-step topics, then holds at most two trials in flight, 1442 samples a
+  /// topic, which the lockstep writers' KEEP_LAST 2048 history keeps for it. A logger that makes no
+  /// progress for 30 s (its own silence limit) is not waited for any longer. False on a stop request.
+  bool wait_for_logger(int k) {
+    constexpr auto kGiveUp = std::chrono::seconds(30);
+    std::unique_lock<std::mutex> lock(mutex_);
+    const auto start = std::chrono::steady_clock::now();
+    auto last_warning = start;
+    while (logger_done_ < k - 1) {
+      if (component::stop_requested()) return false;
+      wake_.wait_for(lock, std::chrono::milliseconds(50));
+      const auto now = std::chrono::steady_clock::now();
+      if (now - start > kGiveUp) {
+        spdlog::error("trial {}: the logger recorded {} trials and made no progress for 30 s; going on", k,
+                      logger_done_);
+        return true;
+      }
+      if (now - last_warning > std::chrono::seconds(5)) {
+        spdlog::warn("trial {} waits for the logger: {} trials recorded so far", k, logger_done_);
+        last_warning = now;
+      }
+    }
+    return true;
   }
 
   void start_trial(int k, const FeedforwardProfile& m) {
@@ -234,6 +262,7 @@ class LearnerNode {
   dds::Reader<msg::ForceMeasurementPubSubType> force_reader_;
   dds::Reader<msg::PlantStatePubSubType> plant_state_reader_;
   std::vector<dds::Reader<msg::ComponentStatusPubSubType>> status_readers_;
+  int logger_done_ = 0;  // trials the logger has written or given up (its heartbeat's trial)
 };
 
 }  // namespace

@@ -22,6 +22,7 @@
 // complete and its summary has arrived. A trial that can no longer complete (the summary of a later trial
 // arrived, or it stayed incomplete for a while after its own summary or its ABORT) is reported and left out,
 // never written in part. The run is recorded when the last trial is: exit 0 (1 if a trial was left out).
+// Its heartbeat's trial counts the trials written or given up; the learner paces the trials by it.
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -66,6 +67,12 @@ constexpr std::string_view kTableMarker = "|table| ";
 constexpr std::size_t kSlots = 4;
 /// How long a trial may stay incomplete after its summary (or its ABORT) before it is given up.
 constexpr auto kIncompleteGrace = std::chrono::seconds(5);
+/// Silence on every topic after which the trial being waited for is given up (the learner's own stall
+/// timeout is the same 30 s).
+constexpr auto kNothingReceived = std::chrono::seconds(30);
+/// At a stop, how long a trial with its summary may still take to complete (the launcher's stop timeout
+/// before SIGKILL is 2 s by default).
+constexpr auto kDrainAtStop = std::chrono::milliseconds(800);
 /// Rejected samples logged per topic: the first ones, then one in kRejectLogEvery.
 constexpr std::uint64_t kRejectLogFirst = 10;
 constexpr std::uint64_t kRejectLogEvery = 1000;
@@ -338,6 +345,7 @@ class Recorder {
   /// Waits for the peers, then records until the last trial is written or a stop is requested.
   /// Returns the exit status.
   int run() {
+    node_.counters().trial = static_cast<std::uint32_t>(next_);  // in the READY heartbeat: where it resumes
     // Each topic has exactly one writer.
     if (!node_.wait_for_peers({{&joint_state_reader_, 1},
                                {&plant_state_reader_, 1},
@@ -352,6 +360,7 @@ class Recorder {
     }
     const auto start = Clock::now();
     std::unique_lock<std::mutex> lock(mutex_);
+    last_received_at_ = start;  // the silence before trial 0 (discovery) does not count
     while (next_ < trials_ && !component::stop_requested()) {
       if (Slot* slot = ready(next_)) {
         write(*slot, lock);
@@ -390,7 +399,6 @@ class Recorder {
     if (slot == nullptr) return;
     const TrialAssembler::Verdict verdict = add(*slot->assembler);
     if (verdict != TrialAssembler::Verdict::kAccepted) return reject(topic, sample, verdict_text(verdict));
-    node_.counters().trial = sample.trial();
     node_.counters().step = sample.step();
     if (slot->assembler->complete()) wake_.notify_one();
   }
@@ -471,6 +479,7 @@ class Recorder {
   void count_received(Topic topic) {
     ++report_.counts[topic].received;
     node_.counters().received++;
+    last_received_at_ = Clock::now();
   }
 
   /// The slot of the sample's trial, taken from the free ones at the trial's first sample; nullptr (and the
@@ -548,8 +557,8 @@ class Recorder {
   }
 
   /// Gives trial next_ up when it cannot complete any more: it stayed incomplete for the grace period after
-  /// its summary or its ABORT, or it got neither within the grace period after a later trial's summary.
-  /// True if it was given up.
+  /// its summary or its ABORT, it got neither within the grace period after a later trial's summary, or
+  /// nothing at all has arrived for kNothingReceived. True if it was given up.
   bool give_up_if_hopeless(Clock::time_point now) {
     const int k = next_;
     const Slot* slot = find(k);
@@ -562,11 +571,23 @@ class Recorder {
       why = "still incomplete " + std::to_string(grace_s) + " s after its " + (slot->aborted ? "ABORT" : "summary");
     } else if (latest_summary_ > k && now - latest_summary_at_ > kIncompleteGrace) {
       why = "no summary " + std::to_string(grace_s) + " s after that of trial " + std::to_string(latest_summary_);
+    } else if (now - last_received_at_ > kNothingReceived) {
+      // E.g. its summary was lost and the learner has finished: nothing more will come.
+      why = "nothing received on any topic for " +
+            std::to_string(std::chrono::duration_cast<std::chrono::seconds>(kNothingReceived).count()) + " s";
     } else {
       return false;
     }
     give_up(k, why);
     return true;
+  }
+
+  /// The heartbeat's trial is the number of trials written or given up: the learner starts trial k only
+  /// once it is at least k - 1, so that this logger never falls the ~3 trials behind that the lockstep
+  /// writers' KEEP_LAST 2048 history would cost it samples. Published at once, not at the next period.
+  void report_progress() {
+    node_.counters().trial = static_cast<std::uint32_t>(next_);
+    node_.beat();
   }
 
   void give_up(int k, const std::string& why) {
@@ -577,6 +598,7 @@ class Recorder {
     report_.incomplete.push_back({k, reason});
     if (slot != nullptr) slot->trial = -1;
     if (next_ == k) next_ = k + 1;
+    report_progress();
   }
 
   /// Writes trial next_, whose record is complete and whose summary is in. The files are written with the
@@ -607,15 +629,23 @@ class Recorder {
     ++report_.trials_written;
     slot.writing = false;
     slot.trial = -1;
+    report_progress();
     spdlog::debug("trial {} written", k);
   }
 
   /// On a stop: writes, in order, every trial that is complete; a trial in the way is given up, and the
   /// trials left in flight are reported.
   void write_pending_at_stop(std::unique_lock<std::mutex>& lock) {
+    // A trial whose summary is in was complete at the learner: its last samples are still on their way
+    // (this reader lags behind the others). Give them a moment, well within the launcher's stop timeout.
+    const auto drain_until = Clock::now() + kDrainAtStop;
     while (next_ < trials_) {
       if (Slot* slot = ready(next_)) {
         write(*slot, lock);
+        continue;
+      }
+      if (const Slot* slot = find(next_); slot != nullptr && slot->has_summary && Clock::now() < drain_until) {
+        wake_.wait_until(lock, drain_until);
         continue;
       }
       bool later_ready = false;
@@ -660,6 +690,7 @@ class Recorder {
   int next_ = 0;            ///< the next trial to write; earlier ones are closed
   int latest_summary_ = -1;  ///< the latest trial whose summary arrived
   Clock::time_point latest_summary_at_{};  ///< when it arrived
+  Clock::time_point last_received_at_ = Clock::now();  ///< the latest sample of any topic
 
   // Last: destroyed first, so that no callback runs on a member already gone.
   dds::Reader<msg::JointStatePubSubType> joint_state_reader_;

@@ -57,6 +57,14 @@ class PlantNode {
     latency_us_.reserve(static_cast<std::size_t>(config.experiment.trials) * static_cast<std::size_t>(config.task.steps));
   }
 
+  /// At a stop, in lockstep: lets the logger receive the last states (dds::kStopFlush). Not in realtime
+  /// mode, where it held the plant past the launcher's 2 s stop timeout (not understood yet).
+  void flush() {
+    if (realtime_) return;
+    joint_state_writer_.wait_for_acknowledgments(dds::kStopFlush);
+    plant_state_writer_.wait_for_acknowledgments(dds::kStopFlush);
+  }
+
   bool wait_for_peers() {
     // joint_state: servo, learner, logger; plant_state: force sensor, learner, logger.
     return node_.wait_for_peers(
@@ -263,6 +271,7 @@ int main(int argc, char** argv) {
     } else {
       mrlc::component::wait_until_stopped();
     }
+    plant.flush();
     mrlc::write_text_file(std::filesystem::path(options.run_dir) / "plant_timing.yaml", plant.timing_report());
     spdlog::info("stopped: {} samples published, {} commands received, {} rejected",
                  node.counters().published.load(), node.counters().received.load(), node.counters().rejected.load());

@@ -40,6 +40,9 @@ class ServoNode {
     pending_.reserve(static_cast<std::size_t>(steps_) + 1);
   }
 
+  /// At a stop: lets the logger receive the last commands (dds::kStopFlush).
+  void flush() { command_writer_.wait_for_acknowledgments(dds::kStopFlush); }
+
   bool wait_for_peers() {
     // servo_command: plant and logger.
     return node_.wait_for_peers({{&command_writer_, 2}, {&joint_state_reader_, 1}, {&profile_reader_, 1}});
@@ -111,6 +114,7 @@ int main(int argc, char** argv) {
     mrlc::ServoNode servo(loaded.config, node);
     if (!servo.wait_for_peers()) return 0;
     mrlc::component::wait_until_stopped();
+    servo.flush();
     spdlog::info("stopped: {} commands, {} joint states received, {} rejected", node.counters().published.load(),
                  node.counters().received.load(), node.counters().rejected.load());
     return 0;

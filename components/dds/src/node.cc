@@ -31,8 +31,20 @@ Node::Node(const component::Options& options)
 
 Node::~Node() {
   state_ = msg::COMPONENT_STOPPING;
-  stopping_ = true;
+  {
+    std::lock_guard<std::mutex> lock(beat_mutex_);
+    stopping_ = true;
+  }
+  beat_cv_.notify_all();
   if (heartbeat_.joinable()) heartbeat_.join();
+}
+
+void Node::beat() {
+  {
+    std::lock_guard<std::mutex> lock(beat_mutex_);
+    beat_now_ = true;
+  }
+  beat_cv_.notify_all();
 }
 
 bool Node::wait_for_peers(const std::vector<std::pair<const Endpoint*, int>>& needs) {
@@ -77,7 +89,9 @@ void Node::heartbeat_loop() {
     status.samples_rejected(counters_.rejected);
     status.deadline_misses(counters_.deadline_misses);
     status_writer_.write(status);
-    for (int i = 0; i < 25 && !stopping_; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    std::unique_lock<std::mutex> lock(beat_mutex_);
+    beat_cv_.wait_for(lock, std::chrono::milliseconds(250), [this] { return beat_now_ || stopping_; });
+    beat_now_ = false;
   }
 }
 

@@ -10,8 +10,10 @@
 
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <cstdint>
 #include <functional>
+#include <mutex>
 #include <string>
 #include <thread>
 #include <utility>
@@ -38,6 +40,10 @@ std::function<void(Qos&)> command_deadline(const TimingConfig& timing) {
       std::chrono::duration<double>(kPeriods / timing.realtime_rate_Hz));
   return [period](Qos& qos) { qos.deadline().period = detail::to_duration(period); };
 }
+
+/// At a stop, how long a writer of per-step samples waits for its readers to acknowledge what it sent: the
+/// logger, the slowest reader, still receives the samples of the trials the learner has completed.
+inline constexpr std::chrono::milliseconds kStopFlush{500};
 
 /// Counters a component reports in its heartbeat; the per-step path only increments them.
 struct Counters {
@@ -74,6 +80,8 @@ class Node {
   /// ones after the peer timeout, or returns false if a stop was requested meanwhile. Then reports READY.
   bool wait_for_peers(const std::vector<std::pair<const Endpoint*, int>>& needs);
   void set_state(msg::ComponentState state) { state_ = state; }
+  /// Publishes a heartbeat now instead of at the next period: for progress a peer waits on.
+  void beat();
   /// Counts a sample that was not used, and says why (the first ten times).
   void reject(const char* why);
 
@@ -84,6 +92,9 @@ class Node {
 
  private:
   void heartbeat_loop();
+  std::mutex beat_mutex_;
+  std::condition_variable beat_cv_;
+  bool beat_now_ = false;
 
   component::Options options_;
   std::uint32_t robot_id_;
