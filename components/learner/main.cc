@@ -162,16 +162,18 @@ class LearnerNode {
     return false;
   }
 
-  /// Trial k starts only once the logger has written (or given up) every trial before k - 1: the logger,
-  /// the slowest reader of the per-step topics, then holds at most two trials in flight, 1442 samples a
-  /// topic, which the lockstep writers' KEEP_LAST 2048 history keeps for it. A logger that makes no
-  /// progress for 30 s (its own silence limit) is not waited for any longer. False on a stop request.
+  /// Trial k starts only once the logger has written (or given up) every trial before it. So the logger,
+  /// the slowest reader of the per-step topics, holds one trial in flight, well within the lockstep
+  /// writers' KEEP_LAST 2048 history, and a completed trial is a recorded one: a role that dies (its
+  /// unsent samples with it) can cost the trial in flight only. Waiting for the logger's (immediate)
+  /// heartbeat costs a few ms a trial. A logger that makes no progress for 30 s (its own silence limit)
+  /// is not waited for any longer. False on a stop request.
   bool wait_for_logger(int k) {
     constexpr auto kGiveUp = std::chrono::seconds(30);
     std::unique_lock<std::mutex> lock(mutex_);
     const auto start = std::chrono::steady_clock::now();
     auto last_warning = start;
-    while (logger_done_ < k - 1) {
+    while (logger_done_ < k) {
       if (component::stop_requested()) return false;
       wake_.wait_for(lock, std::chrono::milliseconds(50));
       const auto now = std::chrono::steady_clock::now();

@@ -583,8 +583,8 @@ class Recorder {
   }
 
   /// The heartbeat's trial is the number of trials written or given up: the learner starts trial k only
-  /// once it is at least k - 1, so that this logger never falls the ~3 trials behind that the lockstep
-  /// writers' KEEP_LAST 2048 history would cost it samples. Published at once, not at the next period.
+  /// once it is k, so that this logger never falls the ~3 trials behind that the lockstep writers'
+  /// KEEP_LAST 2048 history would cost it samples. Published at once, not at the next period.
   void report_progress() {
     node_.counters().trial = static_cast<std::uint32_t>(next_);
     node_.beat();
