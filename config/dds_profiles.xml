@@ -27,6 +27,10 @@
                  not request the historical sample.
     control      trial events (TrialControl, TrialSummary): RELIABLE, VOLATILE,
                  KEEP_LAST 32 (bursty, low rate, nothing may be lost).
+    trace        a trial's per-step signals in chunks of 128 steps (PlantTrace,
+                 ForceTrace), read by the learner and the logger instead of the
+                 lockstep topics: RELIABLE, VOLATILE, KEEP_LAST 64 (9 trials of
+                 720 steps; the learner keeps one trial in flight).
     status       ComponentStatus heartbeats, one topic per component:
                  BEST_EFFORT, KEEP_LAST 1, DEADLINE 1 s (heartbeats every
                  250 ms; a missed deadline means the component is stuck).
@@ -326,6 +330,76 @@
                     <max_instances>1</max_instances>
                     <max_samples_per_instance>32</max_samples_per_instance>
                     <allocated_samples>32</allocated_samples>
+                </resourceLimitsQos>
+            </topic>
+            <qos>
+                <reliability>
+                    <kind>RELIABLE</kind>
+                </reliability>
+                <durability>
+                    <kind>VOLATILE</kind>
+                </durability>
+                <data_sharing>
+                    <kind>OFF</kind>
+                </data_sharing>
+            </qos>
+            <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+        </data_reader>
+
+        <!-- =============================== trace ============================== -->
+        <data_writer profile_name="trace_writer">
+            <topic>
+                <historyQos>
+                    <kind>KEEP_LAST</kind>
+                    <depth>64</depth>
+                </historyQos>
+                <resourceLimitsQos>
+                    <max_samples>64</max_samples>
+                    <max_instances>1</max_instances>
+                    <max_samples_per_instance>64</max_samples_per_instance>
+                    <allocated_samples>8</allocated_samples>
+                </resourceLimitsQos>
+            </topic>
+            <qos>
+                <reliability>
+                    <kind>RELIABLE</kind>
+                    <max_blocking_time>
+                        <sec>0</sec>
+                        <nanosec>100000000</nanosec>
+                    </max_blocking_time>
+                </reliability>
+                <durability>
+                    <kind>VOLATILE</kind>
+                </durability>
+                <publishMode>
+                    <kind>SYNCHRONOUS</kind>
+                </publishMode>
+                <data_sharing>
+                    <kind>OFF</kind>
+                </data_sharing>
+            </qos>
+            <!-- 10 ms, as on lockstep: a lost fragment of a chunk delays the end of the trial by one
+                 heartbeat period at most. -->
+            <times>
+                <heartbeatPeriod>
+                    <sec>0</sec>
+                    <nanosec>10000000</nanosec>
+                </heartbeatPeriod>
+            </times>
+            <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+        </data_writer>
+
+        <data_reader profile_name="trace_reader">
+            <topic>
+                <historyQos>
+                    <kind>KEEP_LAST</kind>
+                    <depth>64</depth>
+                </historyQos>
+                <resourceLimitsQos>
+                    <max_samples>64</max_samples>
+                    <max_instances>1</max_instances>
+                    <max_samples_per_instance>64</max_samples_per_instance>
+                    <allocated_samples>8</allocated_samples>
                 </resourceLimitsQos>
             </topic>
             <qos>

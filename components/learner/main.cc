@@ -1,9 +1,9 @@
 // mrlc_learner: the learning law between trials, and the trial supervisor.
 //
 // Topics of robot r:
-//   reads   mrlc/robot<r>/joint_state      JointState          lockstep     x_hat_k(j), j = 0..N   <- plant
-//           mrlc/robot<r>/force            ForceMeasurement    lockstep     f_hat_k(j)             <- force_sensor
-//           mrlc/robot<r>/plant_state      PlantState          lockstep     x_k(j), f_k(j)         <- plant (summary only)
+//   reads   mrlc/robot<r>/plant_trace      PlantTrace          trace        x_hat_k(j), j = 0..N, and
+//                                                                           x_k(j), f_k(j) (summary only) <- plant
+//           mrlc/robot<r>/force_trace      ForceTrace          trace        f_hat_k(j)             <- force_sensor
 //           mrlc/robot<r>/status/<role>    ComponentStatus     status       READY before trial 0   <- plant, servo, force_sensor, logger
 //   writes  mrlc/robot<r>/feedforward      FeedforwardProfile  feedforward  m_k (late joiners get it) -> servo, logger
 //           mrlc/robot<r>/trial_control    TrialControl        control      START(k), END(k), ABORT   -> plant, logger
@@ -27,6 +27,7 @@
 #include "mrlc/component.h"
 #include "mrlc/dds/convert.h"
 #include "mrlc/dds/node.h"
+#include "mrlc/dds/trace.h"
 #include "mrlc/experiment.h"
 #include "mrlc/run_files.h"
 #include "mrlc/trial_assembly.h"
@@ -43,27 +44,24 @@ class LearnerNode {
         node_(node),
         experiment_(config),
         assembler_(config.task.steps, {TrialAssembler::Stream::kJointState, TrialAssembler::Stream::kForce,
-                                        TrialAssembler::Stream::kPlantState}),
+                                        TrialAssembler::Stream::kPlantState}),  // chunks add whole streams
         profile_writer_(node.writer<msg::FeedforwardProfilePubSubType>(dds::topics::kFeedforward)),
         control_writer_(node.writer<msg::TrialControlPubSubType>(dds::topics::kTrialControl)),
         summary_writer_(node.writer<msg::TrialSummaryPubSubType>(dds::topics::kTrialSummary)),
-        joint_state_reader_(node.reader<msg::JointStatePubSubType>(
-            dds::topics::kJointState,
-            [this](const msg::JointState& s, const auto&) {
-              add(s, [&] { return assembler_.add_joint_state(s.trial(), s.step(), dds::to_state(s)); });
-            })),
-        force_reader_(node.reader<msg::ForceMeasurementPubSubType>(
-            dds::topics::kForce,
-            [this](const msg::ForceMeasurement& s, const auto&) {
-              add(s, [&] { return assembler_.add_force(s.trial(), s.step(), dds::to_vec3(s.force())); });
-            })),
-        plant_state_reader_(node.reader<msg::PlantStatePubSubType>(
-            dds::topics::kPlantState, [this](const msg::PlantState& s, const auto&) {
-              add(s, [&] {
-                const auto verdict = assembler_.add_plant_state(s.trial(), s.step(), dds::to_state(s), dds::to_vec3(s.f()));
-                if (verdict == TrialAssembler::Verdict::kAccepted) deadline_misses_ = std::max(deadline_misses_, s.deadline_misses());
+        plant_trace_reader_(node.reader<msg::PlantTracePubSubType>(
+            dds::topics::kPlantTrace,
+            [this](const msg::PlantTrace& chunk, const auto&) {
+              add(chunk, [&] {
+                const auto verdict = dds::add_chunk(chunk, assembler_, /*with_commands=*/false);
+                if (verdict == TrialAssembler::Verdict::kAccepted)
+                  deadline_misses_ = std::max(deadline_misses_, chunk.deadline_misses());
                 return verdict;
               });
+            })),
+        force_trace_reader_(node.reader<msg::ForceTracePubSubType>(
+            dds::topics::kForceTrace,
+            [this](const msg::ForceTrace& chunk, const auto&) {
+              add(chunk, [&] { return dds::add_chunk(chunk, assembler_); });
             })) {
     for (const char* role : {"plant", "servo", "force_sensor", "logger"}) {
       status_readers_.push_back(node.participant().create_reader<msg::ComponentStatusPubSubType>(
@@ -80,7 +78,7 @@ class LearnerNode {
   int run() {
     std::vector<std::pair<const dds::Endpoint*, int>> needs = {
         {&profile_writer_, 2}, {&control_writer_, 2}, {&summary_writer_, 1},
-        {&joint_state_reader_, 1}, {&force_reader_, 1}, {&plant_state_reader_, 1}};
+        {&plant_trace_reader_, 1}, {&force_trace_reader_, 1}};
     for (const auto& reader : status_readers_) needs.push_back({&reader, 1});
     if (!node_.wait_for_peers(needs)) return 0;
     if (!wait_until_peers_ready()) return component::stop_requested() ? 0 : 1;
@@ -129,14 +127,21 @@ class LearnerNode {
   }
 
  private:
-  template <class Sample, class Add>
-  void add(const Sample& sample, Add&& add_to_assembler) {
+  /// A trace chunk: checked, then added to the trial whole, or rejected and counted.
+  template <class Chunk, class Add>
+  void add(const Chunk& chunk, Add&& add_to_assembler) {
     std::lock_guard<std::mutex> lock(mutex_);
     node_.counters().received++;
-    if (sample.robot_id() != node_.robot_id() || add_to_assembler() != TrialAssembler::Verdict::kAccepted) {
+    const char* why = chunk.robot_id() != node_.robot_id() ? "chunk of another robot"
+                                                           : dds::shape_error(chunk, config_.task.steps);
+    if (why == nullptr) {
+      const TrialAssembler::Verdict verdict = add_to_assembler();
+      if (verdict != TrialAssembler::Verdict::kAccepted) why = describe(verdict);
+    }
+    if (why != nullptr) {
       if (node_.counters().rejected++ < 10)
-        spdlog::warn("sample rejected: trial {} step {} (assembling trial {})", sample.trial(), sample.step(),
-                     assembler_.trial());
+        spdlog::warn("trace chunk rejected: trial {} step {} (assembling trial {}): {}", chunk.trial(),
+                     chunk.step(), assembler_.trial(), why);
       return;
     }
     if (assembler_.complete()) wake_.notify_all();
@@ -163,8 +168,8 @@ class LearnerNode {
   }
 
   /// Trial k starts only once the logger has written (or given up) every trial before it. So the logger,
-  /// the slowest reader of the per-step topics, holds one trial in flight, well within the lockstep
-  /// writers' KEEP_LAST 2048 history, and a completed trial is a recorded one: a role that dies (its
+  /// the slowest reader, holds one trial in flight, well within the trace writers' KEEP_LAST 64 history
+  /// (7 chunks a trial of 720 steps), and a completed trial is a recorded one: a role that dies (its
   /// unsent samples with it) can cost the trial in flight only. Waiting for the logger's (immediate)
   /// heartbeat costs a few ms a trial. A logger that makes no progress for 30 s (its own silence limit)
   /// is not waited for any longer. False on a stop request.
@@ -260,9 +265,8 @@ class LearnerNode {
   dds::Writer<msg::FeedforwardProfilePubSubType> profile_writer_;
   dds::Writer<msg::TrialControlPubSubType> control_writer_;
   dds::Writer<msg::TrialSummaryPubSubType> summary_writer_;
-  dds::Reader<msg::JointStatePubSubType> joint_state_reader_;
-  dds::Reader<msg::ForceMeasurementPubSubType> force_reader_;
-  dds::Reader<msg::PlantStatePubSubType> plant_state_reader_;
+  dds::Reader<msg::PlantTracePubSubType> plant_trace_reader_;
+  dds::Reader<msg::ForceTracePubSubType> force_trace_reader_;
   std::vector<dds::Reader<msg::ComponentStatusPubSubType>> status_readers_;
   int logger_done_ = 0;  // trials the logger has written or given up (its heartbeat's trial)
 };

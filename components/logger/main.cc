@@ -1,10 +1,9 @@
 // mrlc_logger: records the run of one robot into its run directory, the same files as the in-process runner.
 //
 // Topics of robot r (all read, none written; QoS profiles in config/dds_profiles.xml):
-//   reads   mrlc/robot<r>/joint_state    JointState          lockstep     x_hat_k(j), j = 0..N      <- plant
-//           mrlc/robot<r>/plant_state    PlantState          lockstep     x_k(j), f_k(j)            <- plant
-//           mrlc/robot<r>/force          ForceMeasurement    lockstep     f_hat_k(j)                <- force_sensor
-//           mrlc/robot<r>/servo_command  ServoCommand        lockstep     u_k(j), m_k(j), j < N     <- servo
+//   reads   mrlc/robot<r>/plant_trace    PlantTrace          trace        x_hat_k(j), x_k(j), f_k(j), j = 0..N,
+//                                                                         u_k(j), m_k(j) applied, j < N <- plant
+//           mrlc/robot<r>/force_trace    ForceTrace          trace        f_hat_k(j)                <- force_sensor
 //           mrlc/robot<r>/feedforward    FeedforwardProfile  feedforward  m_k as published          <- learner
 //           mrlc/robot<r>/trial_summary  TrialSummary        control      figures of trial k        <- learner
 //           mrlc/robot<r>/trial_control  TrialControl        control      START(k), END(k), ABORT   <- learner
@@ -16,6 +15,9 @@
 //   summary.csv    one row per trial, from the learner's TrialSummary, plus deadline_misses
 //   steps.csv      one row per trial and step (mrlc::StepsWriter), w_hat computed here by the same core
 //                  function as the in-process runner: same configuration and seed, same bytes
+// The per-step topics (joint_state, plant_state, force, servo_command) carry the same values as the traces,
+// one step at a time, for the closed loop and for tools; the traces bring them here in chunks of 128 steps,
+// which costs the machine far less than seven more deliveries a step (README, "Why trace topics").
 // The samples of a trial come from several writers and are not ordered with respect to each other: trial k
 // is assembled from its first sample on, whatever the topic. The DDS callbacks only check a sample and copy
 // it into its trial's assembler; the main thread writes the trials, in order, once a trial's record is
@@ -47,6 +49,7 @@
 #include "mrlc/component.h"
 #include "mrlc/dds/convert.h"
 #include "mrlc/dds/node.h"
+#include "mrlc/dds/trace.h"
 #include "mrlc/disturbance.h"
 #include "mrlc/experiment.h"
 #include "mrlc/reference_trajectory.h"
@@ -92,28 +95,15 @@ const char* stream_name(Stream stream) {
 
 /// The topics read, for the counters.
 enum Topic : std::size_t {
-  kTopicJointState,
-  kTopicPlantState,
-  kTopicForce,
-  kTopicServoCommand,
+  kTopicPlantTrace,
+  kTopicForceTrace,
   kTopicFeedforward,
   kTopicSummary,
   kTopicControl,
   kTopics
 };
-constexpr std::array<const char*, kTopics> kTopicNames = {"joint_state",   "plant_state", "force",
-                                                          "servo_command", "feedforward", "trial_summary",
-                                                          "trial_control"};
-
-const char* verdict_text(TrialAssembler::Verdict verdict) {
-  switch (verdict) {
-    case TrialAssembler::Verdict::kAccepted: return "accepted";
-    case TrialAssembler::Verdict::kOtherTrial: return "not the trial being assembled";
-    case TrialAssembler::Verdict::kStepOutOfRange: return "step out of range";
-    case TrialAssembler::Verdict::kDuplicate: return "duplicate step";
-  }
-  return "?";
-}
+constexpr std::array<const char*, kTopics> kTopicNames = {"plant_trace", "force_trace", "feedforward",
+                                                          "trial_summary", "trial_control"};
 
 std::string utc_now() {
   const auto now = std::chrono::system_clock::now();
@@ -298,33 +288,16 @@ class Recorder {
         files_(files),
         report_(report),
         no_feedforward_(static_cast<std::size_t>(config.task.steps), Vec3::Zero()),
-        joint_state_reader_(node.reader<msg::JointStatePubSubType>(
-            dds::topics::kJointState,
-            [this](const msg::JointState& s, const auto&) {
-              on_sample(kTopicJointState, s, [&](TrialAssembler& a) {
-                return a.add_joint_state(s.trial(), s.step(), dds::to_state(s));
-              });
+        plant_trace_reader_(node.reader<msg::PlantTracePubSubType>(
+            dds::topics::kPlantTrace,
+            [this](const msg::PlantTrace& chunk, const auto&) {
+              on_chunk(kTopicPlantTrace, chunk,
+                       [&](TrialAssembler& a) { return dds::add_chunk(chunk, a, /*with_commands=*/true); });
             })),
-        plant_state_reader_(node.reader<msg::PlantStatePubSubType>(
-            dds::topics::kPlantState,
-            [this](const msg::PlantState& s, const auto&) {
-              on_sample(kTopicPlantState, s, [&](TrialAssembler& a) {
-                return a.add_plant_state(s.trial(), s.step(), dds::to_state(s), dds::to_vec3(s.f()));
-              });
-            })),
-        force_reader_(node.reader<msg::ForceMeasurementPubSubType>(
-            dds::topics::kForce,
-            [this](const msg::ForceMeasurement& s, const auto&) {
-              on_sample(kTopicForce, s, [&](TrialAssembler& a) {
-                return a.add_force(s.trial(), s.step(), dds::to_vec3(s.force()));
-              });
-            })),
-        command_reader_(node.reader<msg::ServoCommandPubSubType>(
-            dds::topics::kServoCommand,
-            [this](const msg::ServoCommand& s, const auto&) {
-              on_sample(kTopicServoCommand, s, [&](TrialAssembler& a) {
-                return a.add_command(s.trial(), s.step(), dds::to_vec3(s.command()), dds::to_vec3(s.feedforward()));
-              });
+        force_trace_reader_(node.reader<msg::ForceTracePubSubType>(
+            dds::topics::kForceTrace,
+            [this](const msg::ForceTrace& chunk, const auto&) {
+              on_chunk(kTopicForceTrace, chunk, [&](TrialAssembler& a) { return dds::add_chunk(chunk, a); });
             })),
         feedforward_reader_(node.reader<msg::FeedforwardProfilePubSubType>(
             dds::topics::kFeedforward, [this](const msg::FeedforwardProfile& p, const auto&) { on_profile(p); })),
@@ -347,10 +320,8 @@ class Recorder {
   int run() {
     node_.counters().trial = static_cast<std::uint32_t>(next_);  // in the READY heartbeat: where it resumes
     // Each topic has exactly one writer.
-    if (!node_.wait_for_peers({{&joint_state_reader_, 1},
-                               {&plant_state_reader_, 1},
-                               {&force_reader_, 1},
-                               {&command_reader_, 1},
+    if (!node_.wait_for_peers({{&plant_trace_reader_, 1},
+                               {&force_trace_reader_, 1},
                                {&feedforward_reader_, 1},
                                {&summary_reader_, 1},
                                {&control_reader_, 1}})) {
@@ -390,16 +361,17 @@ class Recorder {
  private:
   // ---- DDS callbacks (Fast DDS threads): check, copy into the trial's assembler, wake the main thread.
 
-  template <class Sample, class Add>
-  void on_sample(Topic topic, const Sample& sample, Add&& add) {
+  template <class Chunk, class Add>
+  void on_chunk(Topic topic, const Chunk& chunk, Add&& add) {
     std::lock_guard<std::mutex> lock(mutex_);
     count_received(topic);
-    if (sample.robot_id() != node_.robot_id()) return reject(topic, sample, "sample of another robot");
-    Slot* slot = slot_for(topic, sample);
+    if (chunk.robot_id() != node_.robot_id()) return reject(topic, chunk, "chunk of another robot");
+    if (const char* why = dds::shape_error(chunk, steps_)) return reject(topic, chunk, why);
+    Slot* slot = slot_for(topic, chunk);
     if (slot == nullptr) return;
     const TrialAssembler::Verdict verdict = add(*slot->assembler);
-    if (verdict != TrialAssembler::Verdict::kAccepted) return reject(topic, sample, verdict_text(verdict));
-    node_.counters().step = sample.step();
+    if (verdict != TrialAssembler::Verdict::kAccepted) return reject(topic, chunk, describe(verdict));
+    node_.counters().step = chunk.step();
     if (slot->assembler->complete()) wake_.notify_one();
   }
 
@@ -583,8 +555,8 @@ class Recorder {
   }
 
   /// The heartbeat's trial is the number of trials written or given up: the learner starts trial k only
-  /// once it is k, so that this logger never falls the ~3 trials behind that the lockstep writers'
-  /// KEEP_LAST 2048 history would cost it samples. Published at once, not at the next period.
+  /// once it is k, so that this logger never falls the 9 trials behind that the trace writers'
+  /// KEEP_LAST 64 history would cost it chunks. Published at once, not at the next period.
   void report_progress() {
     node_.counters().trial = static_cast<std::uint32_t>(next_);
     node_.beat();
@@ -693,10 +665,8 @@ class Recorder {
   Clock::time_point last_received_at_ = Clock::now();  ///< the latest sample of any topic
 
   // Last: destroyed first, so that no callback runs on a member already gone.
-  dds::Reader<msg::JointStatePubSubType> joint_state_reader_;
-  dds::Reader<msg::PlantStatePubSubType> plant_state_reader_;
-  dds::Reader<msg::ForceMeasurementPubSubType> force_reader_;
-  dds::Reader<msg::ServoCommandPubSubType> command_reader_;
+  dds::Reader<msg::PlantTracePubSubType> plant_trace_reader_;
+  dds::Reader<msg::ForceTracePubSubType> force_trace_reader_;
   dds::Reader<msg::FeedforwardProfilePubSubType> feedforward_reader_;
   dds::Reader<msg::TrialSummaryPubSubType> summary_reader_;
   dds::Reader<msg::TrialControlPubSubType> control_reader_;

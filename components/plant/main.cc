@@ -1,19 +1,22 @@
 // mrlc_plant: the simulated SCARA arm, its surface and its encoders. It owns simulated time.
 //
 // Topics of robot r (QoS profiles in config/dds_profiles.xml):
-//   writes  mrlc/robot<r>/joint_state   JointState   lockstep   encoder measurement x_hat(j)   -> servo, learner, logger
-//           mrlc/robot<r>/plant_state   PlantState   lockstep   true x(j), f(j)               -> force_sensor, learner, logger
+//   writes  mrlc/robot<r>/joint_state   JointState   lockstep   encoder measurement x_hat(j)   -> servo
+//           mrlc/robot<r>/plant_state   PlantState   lockstep   true x(j), f(j)               -> force_sensor
+//           mrlc/robot<r>/plant_trace   PlantTrace   trace      128 steps of x_hat, x, f, u, m  -> learner, logger
 //   reads   mrlc/robot<r>/servo_command ServoCommand lockstep   u(j)                          <- servo
 //           mrlc/robot<r>/trial_control TrialControl control    START(k)                      <- learner
 // Lockstep: START(k) resets the arm to x^0 + sigma_k (7) with the surface of trial k and publishes step 0;
 // the command of step j advances the arm one period Delta and publishes step j + 1, until N. A command
-// for any other trial or step is rejected and counted, never applied.
+// for any other trial or step is rejected and counted, never applied. What was published and applied is
+// also collected into chunks of 128 steps (mrlc/dds/trace.h), written after the state that follows them.
 // Realtime mode (timing.mode: realtime): the steps advance on the wall clock at timing.realtime_rate_Hz
 // instead; a command that has not arrived by its step's tick is replaced by the last one (held), counted
 // in PlantState.deadline_misses and logged; the servo_command topic then carries a DDS deadline of one period
 // (dds::command_deadline), and the end of each trial logs Fast DDS's own count of missed deadlines beside ours.
-// The time from publishing a state to receiving its command is the lockstep step latency (two DDS hops and
-// the servo law); its median and p99 go to <run-dir>/plant_timing.yaml at exit.
+// The step period (from one state going out to the next: the whole cost of a lockstep step) and the command
+// latency (from a state going out to its command coming in: two DDS hops and the servo law) go, as median,
+// p99 and max, to <run-dir>/plant_timing.yaml at exit.
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -28,6 +31,7 @@
 #include "mrlc/disturbance.h"
 #include "mrlc/dds/convert.h"
 #include "mrlc/dds/node.h"
+#include "mrlc/dds/trace.h"
 #include "mrlc/measurement.h"
 #include "mrlc/plant.h"
 #include "mrlc/reference_trajectory.h"
@@ -49,12 +53,15 @@ class PlantNode {
         rate_Hz_(config.timing.realtime_rate_Hz),
         joint_state_writer_(node.writer<msg::JointStatePubSubType>(dds::topics::kJointState)),
         plant_state_writer_(node.writer<msg::PlantStatePubSubType>(dds::topics::kPlantState)),
+        trace_writer_(node.writer<msg::PlantTracePubSubType>(dds::topics::kPlantTrace)),
         command_reader_(node.reader<msg::ServoCommandPubSubType>(
             dds::topics::kServoCommand, [this](const msg::ServoCommand& c, const auto&) { on_command(c); },
             dds::command_deadline<dds::fdds::DataReaderQos>(config.timing))),
         control_reader_(node.reader<msg::TrialControlPubSubType>(
             dds::topics::kTrialControl, [this](const msg::TrialControl& c, const auto&) { on_control(c); })) {
-    latency_us_.reserve(static_cast<std::size_t>(config.experiment.trials) * static_cast<std::size_t>(config.task.steps));
+    const auto steps = static_cast<std::size_t>(config.experiment.trials) * static_cast<std::size_t>(config.task.steps);
+    latency_us_.reserve(steps);
+    period_us_.reserve(steps);
   }
 
   /// At a stop, in lockstep: lets the logger receive the last states (dds::kStopFlush). Not in realtime
@@ -63,12 +70,16 @@ class PlantNode {
     if (realtime_) return;
     joint_state_writer_.wait_for_acknowledgments(dds::kStopFlush);
     plant_state_writer_.wait_for_acknowledgments(dds::kStopFlush);
+    trace_writer_.wait_for_acknowledgments(dds::kStopFlush);
   }
 
   bool wait_for_peers() {
-    // joint_state: servo, learner, logger; plant_state: force sensor, learner, logger.
-    return node_.wait_for_peers(
-        {{&joint_state_writer_, 3}, {&plant_state_writer_, 3}, {&command_reader_, 1}, {&control_reader_, 1}});
+    // joint_state: servo; plant_state: force sensor; plant_trace: learner, logger.
+    return node_.wait_for_peers({{&joint_state_writer_, 1},
+                                 {&plant_state_writer_, 1},
+                                 {&trace_writer_, 2},
+                                 {&command_reader_, 1},
+                                 {&control_reader_, 1}});
   }
 
  private:
@@ -85,11 +96,13 @@ class PlantNode {
     fluctuation_.reset(config_.experiment.seed, trial_);
     next_command_ = 0;
     last_command_.setZero();
+    last_feedforward_.setZero();
     command_ready_ = false;
     deadline_misses_ = 0;
     new_trial_ = true;
     node_.counters().trial = control.trial();
     spdlog::info("trial {}: reset (surface at {:.4f} m)", trial_, conditions.surface_height);
+    dds::start_chunk(trace_, node_.robot_id(), control.trial(), 0);
     publish(0);
   }
 
@@ -102,6 +115,7 @@ class PlantNode {
     if (latency_us_.size() < latency_us_.capacity())
       latency_us_.push_back(std::chrono::duration<double, std::micro>(Clock::now() - published_at_).count());
     last_command_ = dds::to_vec3(command.command());
+    last_feedforward_ = dds::to_vec3(command.feedforward());
     if (realtime_) {
       command_ready_ = true;  // applied at the next tick
       return;
@@ -111,6 +125,7 @@ class PlantNode {
 
   /// One period under the last command, then the next state.
   void advance() {
+    dds::append_command(trace_, last_command_, last_feedforward_);
     plant_.step(last_command_, fluctuation_.next());
     publish(++next_command_);
     if (realtime_ && next_command_ == config_.task.steps) {
@@ -170,6 +185,7 @@ class PlantNode {
       }
       if (starting) dds_at_start = dds_deadline_misses();
       std::this_thread::sleep_until(tick);
+      const auto woke = Clock::now();
       tick += period;
       std::lock_guard<std::mutex> lock(mutex_);
       if (trial_ < 0 || next_command_ >= config_.task.steps) continue;
@@ -177,8 +193,11 @@ class PlantNode {
         ++deadline_misses_;
         node_.counters().deadline_misses++;
         if (deadline_misses_ <= 10 || deadline_misses_ % 1000 == 0)
-          spdlog::warn("trial {} step {}: command late, holding the last one ({} late this trial)", trial_,
-                       next_command_, deadline_misses_);
+          spdlog::warn("trial {} step {}: command late, holding the last one ({} late this trial; woke {:.0f} us "
+                       "after the tick, {:.0f} us after x(j) went out)",
+                       trial_, next_command_, deadline_misses_,
+                       std::chrono::duration<double, std::micro>(woke - (tick - period)).count(),
+                       std::chrono::duration<double, std::micro>(woke - published_at_).count());
       }
       command_ready_ = false;
       advance();
@@ -188,11 +207,17 @@ class PlantNode {
  private:
 
   /// Publishes the measured and the true state of step j. The servo waits on the first: it goes first.
+  /// Then the trace: the chunk that ended with command j - 1, and at j = N the last one.
   void publish(int j) {
     const auto step = static_cast<std::uint32_t>(j);
     const auto trial = static_cast<std::uint32_t>(trial_);
+    const auto now = Clock::now();
+    if (j > 0 && period_us_.size() < period_us_.capacity())
+      period_us_.push_back(std::chrono::duration<double, std::micro>(now - published_at_).count());
+    published_at_ = now;
+    const Vec6 measured = encoders_.measure(plant_.state()).state();
     dds::stamp(joint_state_, node_.robot_id(), trial, step);
-    dds::from_state(encoders_.measure(plant_.state()).state(), joint_state_);
+    dds::from_state(measured, joint_state_);
     joint_state_writer_.write(joint_state_);
     dds::stamp(plant_state_, node_.robot_id(), trial, step);
     dds::from_state(plant_.state(), plant_.contact_force(), j * plant_.dt(), plant_state_);
@@ -200,25 +225,42 @@ class PlantNode {
     plant_state_writer_.write(plant_state_);
     node_.counters().published += 2;
     node_.counters().step = step;
-    published_at_ = Clock::now();
+    if (j > 0 && j % dds::kTraceChunkSteps == 0) {
+      write_trace();
+      dds::start_chunk(trace_, node_.robot_id(), trial, step);
+    }
+    dds::append_state(trace_, measured, plant_.state(), plant_.contact_force());
+    if (j == config_.task.steps) write_trace();
+  }
+
+  void write_trace() {
+    trace_.deadline_misses(deadline_misses_);
+    trace_writer_.write(trace_);
+    node_.counters().published++;
   }
 
  public:
-  /// Median, p99 and max of the lockstep step latency, as YAML.
+  /// The step period and the command latency (median, p99, max), and in realtime mode the deadline counts,
+  /// as YAML.
   std::string timing_report() {
     std::lock_guard<std::mutex> lock(mutex_);
-    std::vector<double> v = latency_us_;
-    std::string deadlines;
+    auto figures = [](std::vector<double> v, const std::string& prefix) {
+      if (v.empty()) return prefix + "median_us: .nan\n";
+      std::sort(v.begin(), v.end());
+      auto at = [&](double q) { return std::to_string(v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))]); };
+      return prefix + "median_us: " + at(0.5) + "\n" + prefix + "p99_us: " + at(0.99) + "\n" + prefix +
+             "max_us: " + std::to_string(v.back()) + "\n";
+    };
+    std::string text = "# step period: from x(j) going out to x(j + 1) going out, the whole cost of a step in\n"
+                       "# lockstep (in realtime mode the tick) [us]\nsteps: " + std::to_string(period_us_.size()) +
+                       "\n" + figures(period_us_, "step_") +
+                       "# command latency: from x(j) going out to u(j) coming in [us]\n" +
+                       figures(latency_us_, "latency_");
     if (realtime_)
-      deadlines = "# realtime: commands held for being late, and Fast DDS's requested-deadline misses\n"
-                  "deadline_misses: " + std::to_string(deadline_misses_total_) +
-                  "\ndds_deadline_misses: " + std::to_string(dds_deadline_misses_total_) + "\n";
-    if (v.empty()) return "steps: 0\n" + deadlines;
-    std::sort(v.begin(), v.end());
-    auto at = [&](double q) { return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))]; };
-    return "# lockstep step latency: from publishing x(j) to receiving u(j) [us]\nsteps: " + std::to_string(v.size()) +
-           "\nmedian_us: " + std::to_string(at(0.5)) + "\np99_us: " + std::to_string(at(0.99)) +
-           "\nmax_us: " + std::to_string(v.back()) + "\n" + deadlines;
+      text += "# realtime: commands held for being late, and Fast DDS's requested-deadline misses\n"
+              "deadline_misses: " + std::to_string(deadline_misses_total_) +
+              "\ndds_deadline_misses: " + std::to_string(dds_deadline_misses_total_) + "\n";
+    return text;
   }
 
  private:
@@ -235,6 +277,7 @@ class PlantNode {
   const bool realtime_;
   const double rate_Hz_;
   Vec3 last_command_ = Vec3::Zero();
+  Vec3 last_feedforward_ = Vec3::Zero();  // m(j) that came with last_command_
   bool command_ready_ = false;
   std::uint32_t deadline_misses_ = 0;            // this trial
   bool report_pending_ = false;                  // a realtime trial ended: report_trial_deadlines is due
@@ -246,10 +289,13 @@ class PlantNode {
   using Clock = std::chrono::steady_clock;
   Clock::time_point published_at_{};
   std::vector<double> latency_us_;  // reserved once: the per-step path does not allocate
+  std::vector<double> period_us_;   // x(j - 1) out to x(j) out, j > 0, within a trial
   msg::JointState joint_state_;
   msg::PlantState plant_state_;
+  msg::PlantTrace trace_;  // the chunk being filled
   dds::Writer<msg::JointStatePubSubType> joint_state_writer_;
   dds::Writer<msg::PlantStatePubSubType> plant_state_writer_;
+  dds::Writer<msg::PlantTracePubSubType> trace_writer_;
   dds::Reader<msg::ServoCommandPubSubType> command_reader_;
   dds::Reader<msg::TrialControlPubSubType> control_reader_;
 };

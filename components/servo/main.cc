@@ -3,7 +3,7 @@
 // Topics of robot r:
 //   reads   mrlc/robot<r>/joint_state   JointState          lockstep     x_hat(j)        <- plant
 //           mrlc/robot<r>/feedforward   FeedforwardProfile  feedforward  m_k, N x 3      <- learner (transient local)
-//   writes  mrlc/robot<r>/servo_command ServoCommand        lockstep     u(j), m_k(j)    -> plant, logger
+//   writes  mrlc/robot<r>/servo_command ServoCommand        lockstep     u(j), m_k(j)    -> plant (which traces them)
 // The command is computed and written inside the joint-state callback: one DDS hop back to the plant.
 // Joint states of a trial whose profile has not arrived yet wait for it, in order (the two topics are not
 // ordered with respect to each other).
@@ -40,12 +40,12 @@ class ServoNode {
     pending_.reserve(static_cast<std::size_t>(steps_) + 1);
   }
 
-  /// At a stop: lets the logger receive the last commands (dds::kStopFlush).
+  /// At a stop: lets the plant receive the last commands (dds::kStopFlush).
   void flush() { command_writer_.wait_for_acknowledgments(dds::kStopFlush); }
 
   bool wait_for_peers() {
-    // servo_command: plant and logger.
-    return node_.wait_for_peers({{&command_writer_, 2}, {&joint_state_reader_, 1}, {&profile_reader_, 1}});
+    // servo_command: the plant.
+    return node_.wait_for_peers({{&command_writer_, 1}, {&joint_state_reader_, 1}, {&profile_reader_, 1}});
   }
 
  private:

@@ -56,5 +56,21 @@ TEST(TrialAssembler, BeginForgetsThePreviousTrial) {
   EXPECT_EQ(assembler.add_joint_state(3, 0, Vec6::Zero()), Verdict::kAccepted);
 }
 
+TEST(TrialAssembler, ChecksAChunkWholeWithoutAddingIt) {
+  TrialAssembler assembler = make();
+  EXPECT_EQ(assembler.check_chunk(Stream::kJointState, 2, 0, kSteps + 1), Verdict::kAccepted);
+  EXPECT_EQ(assembler.missing(Stream::kJointState), kSteps + 1) << "a check adds nothing";
+  EXPECT_EQ(assembler.check_chunk(Stream::kJointState, 1, 0, 1), Verdict::kOtherTrial);
+  EXPECT_EQ(assembler.check_chunk(Stream::kJointState, 2, 2, kSteps), Verdict::kStepOutOfRange);
+  EXPECT_EQ(assembler.check_chunk(Stream::kCommand, 2, 0, kSteps + 1), Verdict::kStepOutOfRange)
+      << "there is no command at step N";
+  EXPECT_EQ(assembler.check_chunk(Stream::kCommand, 2, 0, kSteps), Verdict::kAccepted);
+  ASSERT_EQ(assembler.add_joint_state(2, 3, Vec6::Zero()), Verdict::kAccepted);
+  EXPECT_EQ(assembler.check_chunk(Stream::kJointState, 2, 2, 2), Verdict::kDuplicate)
+      << "one step already there refuses the whole chunk";
+  EXPECT_EQ(assembler.check_chunk(Stream::kJointState, 2, 0, 3), Verdict::kAccepted);
+  EXPECT_EQ(assembler.rejected(), 4u);
+}
+
 }  // namespace
 }  // namespace mrlc

@@ -39,3 +39,8 @@ if(FASTDDS_TOOL)
     add_test(NAME dds.shm_clean COMMAND "${FASTDDS_TOOL}" shm clean)
     set_tests_properties(dds.shm_clean PROPERTIES FIXTURES_CLEANUP dds_shm)
 endif()
+
+# The trace chunks (no DDS traffic): boundaries, shape checks, whole-or-nothing assembly.
+add_executable(dds_trace_tests trace_test.cc)
+target_link_libraries(dds_trace_tests PRIVATE mrlc_dds GTest::gtest_main mrlc_warnings)
+gtest_discover_tests(dds_trace_tests TEST_PREFIX dds.)

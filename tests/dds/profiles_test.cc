@@ -25,6 +25,7 @@
 
 #include <mrlc/dds/participant.h>
 #include <mrlc/dds/topics.h>
+#include <mrlc/dds/trace.h>
 #include <mrlc_idl/mrlcPubSubTypes.h>
 #include <mrlc_idl/mrlcTypeObject.h>
 
@@ -52,6 +53,7 @@ const Expect kExpected[] = {
     {"feedforward", fdds::RELIABLE_RELIABILITY_QOS, fdds::TRANSIENT_LOCAL_DURABILITY_QOS, 1, -1,
      fdds::OFF},
     {"control", fdds::RELIABLE_RELIABILITY_QOS, fdds::VOLATILE_DURABILITY_QOS, 32, -1, fdds::OFF},
+    {"trace", fdds::RELIABLE_RELIABILITY_QOS, fdds::VOLATILE_DURABILITY_QOS, 64, -1, fdds::OFF},
     {"status", fdds::BEST_EFFORT_RELIABILITY_QOS, fdds::VOLATILE_DURABILITY_QOS, 1, 1, fdds::OFF},
 };
 
@@ -178,6 +180,20 @@ int run(std::uint32_t domain, const std::string& profiles)
     sc.feedforward({0.1, 0.2, 0.3});
     roundtrip<mrlc::msg::ServoCommandPubSubType>(a, b, mrlc::dds::topic_name(robot, kServoCommand),
                                             kServoCommand, sc);
+
+    // A full trace chunk (the largest one, 21.6 kB).
+    mrlc::msg::PlantTrace pt;
+    mrlc::dds::start_chunk(pt, robot, 4, 128);
+    for (int j = 0; j < mrlc::dds::kTraceChunkSteps; ++j) {
+        mrlc::dds::append_state(pt, mrlc::Vec6::Constant(j), mrlc::Vec6::Constant(-j), mrlc::Vec3::Constant(j));
+        mrlc::dds::append_command(pt, mrlc::Vec3::Constant(2 * j), mrlc::Vec3::Constant(0.5 * j));
+    }
+    roundtrip<mrlc::msg::PlantTracePubSubType>(a, b, mrlc::dds::topic_name(robot, kPlantTrace), kPlantTrace, pt);
+
+    mrlc::msg::ForceTrace ft;
+    mrlc::dds::start_chunk(ft, robot, 4, 0);
+    for (int j = 0; j < mrlc::dds::kTraceChunkSteps; ++j) mrlc::dds::append_force(ft, mrlc::Vec3::Constant(j));
+    roundtrip<mrlc::msg::ForceTracePubSubType>(a, b, mrlc::dds::topic_name(robot, kForceTrace), kForceTrace, ft);
 
     mrlc::msg::FeedforwardProfile ff;
     ff.robot_id(robot);

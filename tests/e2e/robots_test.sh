@@ -55,15 +55,13 @@ done
 cmp -s "$tmp/robot0/steps.csv" "$tmp/robot1/steps.csv" && fail "robots 0 and 1 have the same steps.csv: seeds not applied"
 
 echo "check [robots]: each logger received exactly its robot's samples, none rejected"
-states=$((trials * 721)) commands=$((trials * 720))
+chunks=$((trials * 6))  # 720 steps: states 0..720 in chunks of 128 (trace topics)
 for ((r = 0; r < robots; r++)); do
   meta="$tmp/robot$r/metadata.yaml"
   grep -q "^robot_id: $r\$" "$meta" || fail "robot $r: metadata.yaml does not say robot_id $r"
-  for topic in joint_state plant_state force; do
-    grep -q "^  $topic: {received: $states, rejected: 0}\$" "$meta" ||
-      fail "robot $r: $topic is not {received: $states, rejected: 0}: $(grep "  $topic:" "$meta")"
+  for topic in plant_trace force_trace; do
+    grep -q "^  $topic: {received: $chunks, rejected: 0}\$" "$meta" ||
+      fail "robot $r: $topic is not {received: $chunks, rejected: 0}: $(grep "  $topic:" "$meta")"
   done
-  grep -q "^  servo_command: {received: $commands, rejected: 0}\$" "$meta" ||
-    fail "robot $r: servo_command: $(grep "  servo_command:" "$meta")"
 done
 echo "ok [robots]"

@@ -223,24 +223,25 @@ contact_first_step,contact_last_step,p_bar,w_true_inf_1,w_true_inf_2,w_true_inf_
 
     check "discovery DATA(w)/DATA(r) name every topic and type of the run"
     cut -f2,3 "$tmp/rtps.txt" | tr '\t,' '\n\n' | sort -u >"$tmp/names.txt"
-    for t in joint_state plant_state force servo_command feedforward trial_control trial_summary \
-             status/plant status/servo status/force_sensor status/learner status/logger; do
+    for t in joint_state plant_state force servo_command plant_trace force_trace feedforward trial_control \
+             trial_summary status/plant status/servo status/force_sensor status/learner status/logger; do
       grep -qx "mrlc/robot0/$t" "$tmp/names.txt" || fail "topic mrlc/robot0/$t not in the discovery traffic"
     done
-    for t in JointState PlantState ForceMeasurement ServoCommand FeedforwardProfile TrialControl TrialSummary \
-             ComponentStatus; do
+    for t in JointState PlantState ForceMeasurement ServoCommand PlantTrace ForceTrace FeedforwardProfile \
+             TrialControl TrialSummary ComponentStatus; do
       grep -qx "mrlc::msg::$t" "$tmp/names.txt" || fail "type mrlc::msg::$t not in the discovery traffic"
     done
     grep -q "DATA(w)" "$tmp/rtps.txt" && grep -q "DATA(r)" "$tmp/rtps.txt" || fail "no DATA(w) / DATA(r) submessages"
     echo "  $(grep -c '^mrlc/' "$tmp/names.txt") topics, $(grep -c '^mrlc::' "$tmp/names.txt") types named"
 
     check "user DATA submessages carry the topic of their writer (the dissector's writer GUID -> topic map)"
-    # Every step: joint_state and plant_state (plant), servo_command (servo), force (force_sensor), each sent
-    # to each of its readers, so well over 2 trials x 721 packets per topic.
-    for t in joint_state plant_state servo_command force; do
-      n=$(cut -f1 "$tmp/rtps.txt" | grep -c "DATA -> mrlc/robot0/$t\($\|,\)" || true)
-      echo "  $t: $n packets with DATA -> mrlc/robot0/$t"
-      [ "$n" -ge 1442 ] || fail "only $n packets carry DATA of mrlc/robot0/$t (2 trials x 721 samples)"
+    # Every step: joint_state and plant_state (plant) and servo_command (servo), each sent to its reader, so
+    # at least 2 trials x 720 packets per topic (force has no reader in this run: no DATA is sent); every
+    # 128 steps a chunk of plant_trace (plant) and of force_trace (force_sensor), 2 trials x 6 at least.
+    for t in joint_state:1440 plant_state:1440 servo_command:1440 plant_trace:12 force_trace:12; do
+      n=$(cut -f1 "$tmp/rtps.txt" | grep -c "DATA -> mrlc/robot0/${t%:*}\($\|,\)" || true)
+      echo "  ${t%:*}: $n packets with DATA -> mrlc/robot0/${t%:*}"
+      [ "$n" -ge "${t#*:}" ] || fail "only $n packets carry DATA of mrlc/robot0/${t%:*} (at least ${t#*:} expected)"
     done
     ;;
 

@@ -77,8 +77,8 @@ check "list: every topic with its type, its writer and readers, their hosts and 
 topic list --discovery-s 3 >"$tmp/list.out"
 [ "$status" -eq 0 ] || fail "list exited $status"
 for pair in joint_state:JointState plant_state:PlantState force:ForceMeasurement servo_command:ServoCommand \
-            feedforward:FeedforwardProfile trial_control:TrialControl trial_summary:TrialSummary \
-            status/plant:ComponentStatus; do
+            plant_trace:PlantTrace force_trace:ForceTrace feedforward:FeedforwardProfile \
+            trial_control:TrialControl trial_summary:TrialSummary status/plant:ComponentStatus; do
   grep -q "^mrlc/robot0/${pair%%:*}  \[mrlc::msg::${pair##*:}\]" "$tmp/list.out" ||
     fail "list does not show mrlc/robot0/${pair%%:*} with type mrlc::msg::${pair##*:}"
 done
@@ -93,7 +93,9 @@ assert [w["participant"] for w in js["writers"]] == ["mrlc_plant"], js["writers"
 assert js["writers"][0]["pid"] == sys.argv[2], (js["writers"][0], sys.argv[2])
 assert js["writers"][0]["host"] == sys.argv[3], (js["writers"][0], sys.argv[3])
 readers = sorted(r["participant"] for r in js["readers"])
-assert readers == ["mrlc_learner", "mrlc_logger", "mrlc_servo"], readers
+assert readers == ["mrlc_servo"], readers
+trace = topics["mrlc/robot0/plant_trace"]
+assert sorted(r["participant"] for r in trace["readers"]) == ["mrlc_learner", "mrlc_logger"], trace
 EOF
 
 check "echo --json: JSON lines, and the values the logger recorded"
@@ -134,6 +136,26 @@ assert len(docs) == 2 and all(d["step"] == 100 and len(d["command"]) == 3 for d 
 assert docs[0]["trial"] < docs[1]["trial"], docs
 EOF
 fi
+check "echo a trace chunk: flat sequences of doubles, the values the logger recorded"
+topic echo mrlc/robot0/plant_trace --json --count 1 --filter step=128 --discovery-s 5 >"$tmp/trace.json"
+[ "$status" -eq 0 ] || fail "echo plant_trace exited $status"
+trace_trial=$(python3 -c 'import json,sys; print(json.loads(open(sys.argv[1]).readline())["trial"])' "$tmp/trace.json")
+for _ in $(seq 200); do
+  [ "$(($(wc -l <"$tmp/run/summary.csv") - 1))" -gt "$trace_trial" ] && break
+  sleep 0.1
+done
+python3 - "$tmp/trace.json" "$tmp/run/steps.csv" <<'EOF' || fail "echoed plant_trace differs from steps.csv"
+import csv, json, sys
+chunk = json.loads(open(sys.argv[1]).readline())
+rows = {(int(r["trial"]), int(r["step"])): r for r in csv.DictReader(open(sys.argv[2]))}
+assert chunk["step"] == 128 and len(chunk["measured"]) == 6 * 128 and len(chunk["command"]) == 3 * 128, chunk.keys()
+for i in range(128):
+    row = rows[(chunk["trial"], 128 + i)]
+    expected = [float(row["theta_%d" % n]) for n in (1, 2, 3)] + [float(row["theta_dot_%d" % n]) for n in (1, 2, 3)]
+    assert chunk["measured"][6 * i:6 * i + 6] == expected, (i, chunk["measured"][6 * i:6 * i + 6], expected)
+    assert chunk["command"][3 * i:3 * i + 3] == [float(row["u_%d" % n]) for n in (1, 2, 3)], i
+EOF
+
 status=0
 timeout 4 "$topic_tool" echo mrlc/robot0/joint_state --json --filter robot_id=7 --domain "$domain" >"$tmp/none.json" ||
   status=$?
@@ -169,7 +191,7 @@ check "info: the type as IDL and the QoS as the endpoints announce it"
 topic info mrlc/robot0/joint_state --discovery-s 3 >"$tmp/info.out"
 [ "$status" -eq 0 ] || fail "info exited $status"
 for expected in "^@final$" "^struct mrlc::msg::JointState {$" "^    uint32 robot_id;$" "^    double position\[3\];$" \
-                "^writers: 1$" "^readers: 3$" "mrlc_plant (pid $plant_pid on $(hostname))" \
+                "^writers: 1$" "^readers: 1$" "mrlc_plant (pid $plant_pid on $(hostname))" \
                 "reliability: RELIABLE, max_blocking_time 0.1 s" "durability: VOLATILE" "publish_mode: SYNCHRONOUS"; do
   grep -q -- "$expected" "$tmp/info.out" || fail "info joint_state lacks '$expected'"
 done

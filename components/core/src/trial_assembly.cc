@@ -45,6 +45,26 @@ TrialAssembler::Verdict TrialAssembler::check(Stream stream, std::uint32_t trial
   return verdict;
 }
 
+TrialAssembler::Verdict TrialAssembler::check_chunk(Stream stream, std::uint32_t trial, std::uint32_t first,
+                                                    std::uint32_t count) {
+  Verdict verdict = Verdict::kAccepted;
+  const auto end = static_cast<std::uint64_t>(first) + count;
+  if (record_.trial < 0 || trial != static_cast<std::uint32_t>(record_.trial)) {
+    verdict = Verdict::kOtherTrial;
+  } else if (end > static_cast<std::uint64_t>(samples(stream))) {
+    verdict = Verdict::kStepOutOfRange;
+  } else {
+    const auto& seen = seen_[static_cast<std::size_t>(index(stream))];
+    for (std::uint64_t j = first; j < end; ++j)
+      if (seen[j]) {
+        verdict = Verdict::kDuplicate;
+        break;
+      }
+  }
+  if (verdict != Verdict::kAccepted) ++rejected_;
+  return verdict;
+}
+
 TrialAssembler::Verdict TrialAssembler::add_joint_state(std::uint32_t trial, std::uint32_t step, const Vec6& measured) {
   const Verdict v = check(Stream::kJointState, trial, step);
   if (v == Verdict::kAccepted) record_.measured[step] = measured;
@@ -86,6 +106,16 @@ bool TrialAssembler::complete() const {
   for (Stream s : required_)
     if (missing(s) != 0) return false;
   return true;
+}
+
+const char* describe(TrialAssembler::Verdict verdict) {
+  switch (verdict) {
+    case TrialAssembler::Verdict::kAccepted: return "accepted";
+    case TrialAssembler::Verdict::kOtherTrial: return "not the trial being assembled";
+    case TrialAssembler::Verdict::kStepOutOfRange: return "step out of range";
+    case TrialAssembler::Verdict::kDuplicate: return "duplicate step";
+  }
+  return "?";
 }
 
 }  // namespace mrlc

@@ -3,7 +3,9 @@
 // The learner and the logger receive the joint states, forces, true plant states and commands of a trial
 // as separate samples. A sample is accepted only if it belongs to the trial being assembled, its step is
 // in range and it has not been seen yet; anything else is rejected and counted, never used. The record is
-// complete when every step of every stream that is asked for has arrived.
+// complete when every step of every stream that is asked for has arrived. Samples that carry a chunk of
+// consecutive steps (the trace topics) are checked whole first (check_chunk), so that a chunk is used
+// entirely or not at all.
 #pragma once
 
 #include <cstdint>
@@ -30,6 +32,10 @@ class TrialAssembler {
   Verdict add_plant_state(std::uint32_t trial, std::uint32_t step, const Vec6& true_state, const Vec3& force_true);
   Verdict add_command(std::uint32_t trial, std::uint32_t step, const Vec3& command, const Vec3& feedforward);
 
+  /// Whether `count` samples of a stream for the steps first .. first + count - 1 would all be accepted.
+  /// Adds nothing; a refusal is counted as one rejection.
+  Verdict check_chunk(Stream stream, std::uint32_t trial, std::uint32_t first, std::uint32_t count);
+
   bool complete() const;
   /// How many samples of a stream are still missing.
   int missing(Stream stream) const;
@@ -49,5 +55,8 @@ class TrialAssembler {
   std::vector<int> received_;
   std::uint64_t rejected_ = 0;
 };
+
+/// "accepted", "not the trial being assembled", ...: for logs.
+const char* describe(TrialAssembler::Verdict verdict);
 
 }  // namespace mrlc

@@ -29,6 +29,9 @@ inline constexpr TopicSpec kJointState{"joint_state", "lockstep_writer", "lockst
 inline constexpr TopicSpec kPlantState{"plant_state", "lockstep_writer", "lockstep_reader"};
 inline constexpr TopicSpec kForce{"force", "lockstep_writer", "lockstep_reader"};
 inline constexpr TopicSpec kServoCommand{"servo_command", "lockstep_writer", "lockstep_reader"};
+// A trial's per-step signals in chunks (RELIABLE, VOLATILE, KEEP_LAST 64), for learner and logger.
+inline constexpr TopicSpec kPlantTrace{"plant_trace", "trace_writer", "trace_reader"};
+inline constexpr TopicSpec kForceTrace{"force_trace", "trace_writer", "trace_reader"};
 // Learned feedforward m_k (RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1).
 inline constexpr TopicSpec kFeedforward{"feedforward", "feedforward_writer", "feedforward_reader"};
 // Trial events (RELIABLE, VOLATILE, KEEP_LAST 32).

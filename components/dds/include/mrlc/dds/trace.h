@@ -1,0 +1,50 @@
+// The trace topics: one trial's per-step signals in chunks of TRACE_CHUNK_STEPS steps (idl/mrlc.idl,
+// PlantTrace and ForceTrace), for the readers that need whole trials (learner, logger) rather than each
+// step as it happens.
+//
+// Chunk c of a trial of N steps starts at step c * S (S = TRACE_CHUNK_STEPS) and holds the states of the
+// steps c * S .. min((c + 1) * S, N + 1) - 1 and the commands of those below N. The writers fill a chunk
+// row by row in place (the sequences keep their capacity: no allocation after the first chunk); the
+// readers check a chunk's shape, then let the TrialAssembler check its steps, and use it whole or not at all.
+#pragma once
+
+#include <mrlc_idl/mrlc.h>
+
+#include <algorithm>
+#include <cstdint>
+#include <vector>
+
+#include "mrlc/trial_assembly.h"
+#include "mrlc/types.h"
+
+namespace mrlc::dds {
+
+constexpr int kTraceChunkSteps = static_cast<int>(msg::TRACE_CHUNK_STEPS);
+
+/// States in the chunk that starts at step `first` of a trial of `steps` steps (states 0..N).
+inline int chunk_states(int first, int steps) { return std::max(0, std::min(kTraceChunkSteps, steps + 1 - first)); }
+/// Commands in that chunk (commands 0..N-1).
+inline int chunk_commands(int first, int steps) { return std::max(0, std::min(kTraceChunkSteps, steps - first)); }
+
+/// Empties a chunk and stamps it as the one of `trial` starting at `first`.
+void start_chunk(msg::PlantTrace& chunk, std::uint32_t robot_id, std::uint32_t trial, std::uint32_t first);
+void start_chunk(msg::ForceTrace& chunk, std::uint32_t robot_id, std::uint32_t trial, std::uint32_t first);
+
+/// Appends the state of the next step of the chunk.
+void append_state(msg::PlantTrace& chunk, const Vec6& measured, const Vec6& true_state, const Vec3& force_true);
+/// Appends the command applied at the next command step of the chunk.
+void append_command(msg::PlantTrace& chunk, const Vec3& command, const Vec3& feedforward);
+void append_force(msg::ForceTrace& chunk, const Vec3& force);
+
+/// Why a received chunk cannot be one of a trial of `steps` steps (a step that is no chunk start, or
+/// sequence lengths that do not match it), or nullptr when its shape is right.
+const char* shape_error(const msg::PlantTrace& chunk, int steps);
+const char* shape_error(const msg::ForceTrace& chunk, int steps);
+
+/// Adds a chunk of the right shape to the trial being assembled: measured and true states, and the
+/// commands with their feedforward if `with_commands`. Nothing is added unless every step is accepted;
+/// the verdict is the first refusal, or kAccepted.
+TrialAssembler::Verdict add_chunk(const msg::PlantTrace& chunk, TrialAssembler& assembler, bool with_commands);
+TrialAssembler::Verdict add_chunk(const msg::ForceTrace& chunk, TrialAssembler& assembler);
+
+}  // namespace mrlc::dds

@@ -1,0 +1,114 @@
+// The trace chunks: every state and command of a trial lands in exactly one chunk, a chunk of the wrong
+// shape is refused, and an accepted chunk gives the assembler the same record as the per-step samples.
+#include <gtest/gtest.h>
+
+#include "mrlc/dds/trace.h"
+
+namespace mrlc::dds {
+namespace {
+
+using Stream = TrialAssembler::Stream;
+using Verdict = TrialAssembler::Verdict;
+
+/// The chunks a writer publishes for a trial of `steps` steps, filled with values that name their step.
+std::vector<msg::PlantTrace> plant_chunks(int steps, std::uint32_t trial) {
+  std::vector<msg::PlantTrace> chunks;
+  for (int first = 0; first <= steps; first += kTraceChunkSteps) {
+    msg::PlantTrace chunk;
+    start_chunk(chunk, 1, trial, static_cast<std::uint32_t>(first));
+    for (int j = first; j < first + chunk_states(first, steps); ++j)
+      append_state(chunk, Vec6::Constant(j), Vec6::Constant(-j), Vec3::Constant(0.5 * j));
+    for (int j = first; j < first + chunk_commands(first, steps); ++j)
+      append_command(chunk, Vec3::Constant(10.0 * j), Vec3::Constant(0.1 * j));
+    chunks.push_back(chunk);
+  }
+  return chunks;
+}
+
+TrialAssembler assembler_for(int steps, std::uint32_t trial) {
+  TrialAssembler a(steps, {Stream::kJointState, Stream::kPlantState, Stream::kCommand, Stream::kForce});
+  a.begin(static_cast<int>(trial), std::vector<Vec6>(static_cast<std::size_t>(steps) + 1, Vec6::Zero()),
+          FeedforwardProfile(static_cast<std::size_t>(steps), Vec3::Zero()));
+  return a;
+}
+
+TEST(TraceChunks, CoverEveryStateAndCommandOnce) {
+  for (const int steps : {1, 127, 128, 129, 255, 256, 720}) {
+    int states = 0, commands = 0;
+    for (int first = 0; first <= steps; first += kTraceChunkSteps) {
+      EXPECT_GE(chunk_states(first, steps), 1) << "no empty chunk, N = " << steps;
+      states += chunk_states(first, steps);
+      commands += chunk_commands(first, steps);
+    }
+    EXPECT_EQ(states, steps + 1) << "N = " << steps;
+    EXPECT_EQ(commands, steps) << "N = " << steps;
+  }
+  EXPECT_EQ(chunk_states(640, 720), 81);
+  EXPECT_EQ(chunk_commands(640, 720), 80);
+  EXPECT_EQ(chunk_commands(256, 256), 0) << "the last chunk of N = 256 holds x(N) only";
+}
+
+TEST(TraceChunks, AssembleTheSameRecordAsPerStepSamples) {
+  constexpr int kSteps = 300;
+  TrialAssembler a = assembler_for(kSteps, 4);
+  for (const msg::PlantTrace& chunk : plant_chunks(kSteps, 4)) {
+    ASSERT_EQ(shape_error(chunk, kSteps), nullptr);
+    ASSERT_EQ(add_chunk(chunk, a, true), Verdict::kAccepted);
+  }
+  for (int first = 0; first <= kSteps; first += kTraceChunkSteps) {
+    msg::ForceTrace chunk;
+    start_chunk(chunk, 1, 4, static_cast<std::uint32_t>(first));
+    for (int j = first; j < first + chunk_states(first, kSteps); ++j) append_force(chunk, Vec3::Constant(2.0 * j));
+    ASSERT_EQ(shape_error(chunk, kSteps), nullptr);
+    ASSERT_EQ(add_chunk(chunk, a), Verdict::kAccepted);
+  }
+  ASSERT_TRUE(a.complete());
+  for (const int j : {0, 127, 128, 299, 300}) {
+    EXPECT_EQ(a.record().measured[static_cast<std::size_t>(j)], Vec6::Constant(j));
+    EXPECT_EQ(a.record().true_state[static_cast<std::size_t>(j)], Vec6::Constant(-j));
+    EXPECT_EQ(a.record().force_true[static_cast<std::size_t>(j)], Vec3::Constant(0.5 * j));
+    EXPECT_EQ(a.record().force_measured[static_cast<std::size_t>(j)], Vec3::Constant(2.0 * j));
+  }
+  EXPECT_EQ(a.record().command[299], Vec3::Constant(2990.0));
+  EXPECT_EQ(a.record().feedforward[128], Vec3::Constant(12.8));
+  EXPECT_EQ(a.rejected(), 0u);
+}
+
+TEST(TraceChunks, RefusesTheWrongShape) {
+  constexpr int kSteps = 300;
+  msg::PlantTrace good = plant_chunks(kSteps, 0)[2];  // steps 256..300: 45 states, 44 commands
+  ASSERT_EQ(shape_error(good, kSteps), nullptr);
+  msg::PlantTrace bad = good;
+  bad.step(255);
+  EXPECT_NE(shape_error(bad, kSteps), nullptr) << "not a chunk start";
+  bad = good;
+  bad.step(384);
+  EXPECT_NE(shape_error(bad, kSteps), nullptr) << "after step N";
+  bad = good;
+  bad.measured().pop_back();
+  EXPECT_NE(shape_error(bad, kSteps), nullptr) << "a state row cut short";
+  bad = good;
+  append_command(bad, Vec3::Zero(), Vec3::Zero());
+  EXPECT_NE(shape_error(bad, kSteps), nullptr) << "a command for step N";
+  EXPECT_NE(shape_error(good, 299), nullptr) << "a chunk of another trial length";
+  msg::ForceTrace force;
+  start_chunk(force, 1, 0, 0);
+  append_force(force, Vec3::Zero());
+  EXPECT_NE(shape_error(force, kSteps), nullptr) << "one force where 128 belong";
+}
+
+TEST(TraceChunks, AChunkIsUsedWholeOrNotAtAll) {
+  constexpr int kSteps = 300;
+  TrialAssembler a = assembler_for(kSteps, 4);
+  const std::vector<msg::PlantTrace> chunks = plant_chunks(kSteps, 4);
+  ASSERT_EQ(a.add_command(4, 200, Vec3::Constant(7.0), Vec3::Zero()), Verdict::kAccepted);
+  EXPECT_EQ(add_chunk(chunks[1], a, true), Verdict::kDuplicate);
+  EXPECT_EQ(a.missing(Stream::kJointState), kSteps + 1) << "no state of the refused chunk was used";
+  EXPECT_EQ(a.record().command[200], Vec3::Constant(7.0));
+  EXPECT_EQ(add_chunk(chunks[1], a, false), Verdict::kAccepted) << "without its commands it fits";
+  EXPECT_EQ(add_chunk(plant_chunks(kSteps, 5)[0], a, true), Verdict::kOtherTrial);
+  EXPECT_EQ(a.rejected(), 2u);
+}
+
+}  // namespace
+}  // namespace mrlc::dds
