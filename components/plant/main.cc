@@ -185,10 +185,19 @@ class PlantNode {
       }
       if (starting) dds_at_start = dds_deadline_misses();
       std::this_thread::sleep_until(tick);
-      const auto woke = Clock::now();
+      const auto due = tick, woke = Clock::now();
       tick += period;
       std::lock_guard<std::mutex> lock(mutex_);
       if (trial_ < 0 || next_command_ >= config_.task.steps) continue;
+      if (tick - woke < period / 2) {
+        // The plant itself woke late: keeping the schedule would give the servo less than half a period
+        // for the next command (after a long delay, none: a burst of late commands). Start it afresh.
+        tick = woke + period;
+        if (++overruns_ <= 10 || overruns_ % 1000 == 0)
+          spdlog::warn("trial {} step {}: the plant woke {:.0f} us after its tick; schedule restarted ({} so far)",
+                       trial_, next_command_,
+                       std::chrono::duration<double, std::micro>(woke - due).count(), overruns_);
+      }
       if (!command_ready_) {
         ++deadline_misses_;
         node_.counters().deadline_misses++;
@@ -196,7 +205,7 @@ class PlantNode {
           spdlog::warn("trial {} step {}: command late, holding the last one ({} late this trial; woke {:.0f} us "
                        "after the tick, {:.0f} us after x(j) went out)",
                        trial_, next_command_, deadline_misses_,
-                       std::chrono::duration<double, std::micro>(woke - (tick - period)).count(),
+                       std::chrono::duration<double, std::micro>(woke - due).count(),
                        std::chrono::duration<double, std::micro>(woke - published_at_).count());
       }
       command_ready_ = false;
@@ -259,7 +268,9 @@ class PlantNode {
     if (realtime_)
       text += "# realtime: commands held for being late, and Fast DDS's requested-deadline misses\n"
               "deadline_misses: " + std::to_string(deadline_misses_total_) +
-              "\ndds_deadline_misses: " + std::to_string(dds_deadline_misses_total_) + "\n";
+              "\ndds_deadline_misses: " + std::to_string(dds_deadline_misses_total_) +
+              "\n# ticks the plant itself woke too late for (schedule restarted, not counted as misses)\n"
+              "tick_overruns: " + std::to_string(overruns_) + "\n";
     return text;
   }
 
@@ -285,6 +296,7 @@ class PlantNode {
   std::uint32_t finished_late_ = 0;
   std::uint64_t deadline_misses_total_ = 0;      // every trial, for plant_timing.yaml
   std::uint64_t dds_deadline_misses_total_ = 0;
+  std::uint64_t overruns_ = 0;                   // realtime ticks the plant woke too late for
   bool new_trial_ = false;
   using Clock = std::chrono::steady_clock;
   Clock::time_point published_at_{};
@@ -308,6 +320,7 @@ int main(int argc, char** argv) {
       argc, argv, "plant", "MRLC plant: the simulated SCARA arm with its surface and encoders (lockstep).");
   const mrlc::LoadedConfig loaded = mrlc::component::load_configuration(options);
   try {
+    mrlc::component::use_realtime_scheduling(loaded.config.timing);
     mrlc::dds::Node node(options);
     mrlc::PlantNode plant(loaded.config, node);
     if (!plant.wait_for_peers()) return 0;

@@ -110,6 +110,7 @@ int main(int argc, char** argv) {
       mrlc::component::parse_command_line(argc, argv, "servo", "MRLC servo: PD law (44) plus the learned feedforward.");
   const mrlc::LoadedConfig loaded = mrlc::component::load_configuration(options);
   try {
+    mrlc::component::use_realtime_scheduling(loaded.config.timing);
     mrlc::dds::Node node(options);
     mrlc::ServoNode servo(loaded.config, node);
     if (!servo.wait_for_peers()) return 0;

@@ -1,10 +1,13 @@
 #include "mrlc/component.h"
 
 #include <pthread.h>
+#include <sched.h>
 #include <signal.h>
 #include <spdlog/spdlog.h>
 
+#include <cerrno>
 #include <condition_variable>
+#include <cstring>
 #include <cstdlib>
 #include <mutex>
 #include <thread>
@@ -80,6 +83,19 @@ void request_stop() {
     g_stop = true;
   }
   g_wake.notify_all();
+}
+
+void use_realtime_scheduling(const TimingConfig& timing) {
+  if (timing.mode != TimingConfig::Mode::kRealtime || timing.realtime_priority == 0) return;
+  sched_param param{};
+  param.sched_priority = timing.realtime_priority;
+  if (sched_setscheduler(0, SCHED_FIFO, &param) != 0) {
+    spdlog::warn("SCHED_FIFO priority {} refused ({}): normal scheduling, so busy cores can make steps late "
+                 "(run as root or with CAP_SYS_NICE, or set timing.realtime_priority: 0 to silence this)",
+                 timing.realtime_priority, std::strerror(errno));
+    return;
+  }
+  spdlog::info("realtime: SCHED_FIFO priority {} for the control path's threads", timing.realtime_priority);
 }
 
 bool wait_for_stop(std::chrono::milliseconds timeout) {

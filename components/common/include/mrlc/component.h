@@ -41,6 +41,11 @@ Options parse_command_line(int argc, char** argv, const std::string& role, const
 /// Loads the layered configuration; on a refused configuration logs the reason and exits 2.
 LoadedConfig load_configuration(const Options& options);
 
+/// Realtime mode with timing.realtime_priority > 0: puts the calling thread, and so every thread it creates
+/// afterwards (call it before any DDS entity exists), under SCHED_FIFO at that priority. Refused (no
+/// permission): a warning, and the normal scheduler. Lockstep mode: nothing.
+void use_realtime_scheduling(const TimingConfig& timing);
+
 /// True once SIGINT or SIGTERM arrived (or request_stop() was called).
 bool stop_requested();
 void request_stop();
