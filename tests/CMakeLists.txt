@@ -39,7 +39,7 @@ foreach(case equals swap shutdown dead resume realtime)
   math(EXPR mrlc_e2e_domain "${mrlc_e2e_domain} + 1")
 endforeach()
 # Discovery without multicast, and several hosts as network namespaces (root: ip netns, nftables), domains 187-189.
-foreach(case server control)
+foreach(case server stock control)
   add_test(NAME e2e.discovery.${case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/discovery_test.sh $<TARGET_FILE_DIR:mrlc_launch>
                    ${PROJECT_SOURCE_DIR} ${case} 187)

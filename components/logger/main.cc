@@ -379,7 +379,7 @@ class Recorder {
     std::lock_guard<std::mutex> lock(mutex_);
     count_received(kTopicFeedforward);
     if (profile.robot_id() != node_.robot_id()) return reject(kTopicFeedforward, profile, "profile of another robot");
-    if (static_cast<int>(profile.m().size()) != steps_)
+    if (dds::profile_steps(profile) != steps_)
       return reject(kTopicFeedforward, profile, "profile of the wrong length");
     Slot* slot = slot_for(kTopicFeedforward, profile);
     if (slot == nullptr) return;

@@ -51,7 +51,7 @@ class ServoNode {
  private:
   void on_profile(const msg::FeedforwardProfile& profile) {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (profile.robot_id() != node_.robot_id() || static_cast<int>(profile.m().size()) != steps_) {
+    if (profile.robot_id() != node_.robot_id() || dds::profile_steps(profile) != steps_) {
       node_.reject("feedforward profile of another robot or of the wrong length");
       return;
     }

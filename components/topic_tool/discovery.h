@@ -98,8 +98,9 @@ class DiscoveryListener : public eprosima::fastdds::dds::DomainParticipantListen
 };
 
 /// Fast DDS 2.9 dereferences a null pointer, in its discovery thread, while it builds the DynamicType of a
-/// discovered type with a sequence of a type it knows only by hash (FeedforwardProfile:
-/// sequence<JointVector>): a process without the MRLC types crashed on discovering a feedforward endpoint.
+/// discovered type with a sequence of a type it knows only by hash (a sequence of structs: the MRLC types
+/// had one, FeedforwardProfile's sequence<JointVector>, and the tool crashed on discovering it; they have
+/// flat sequences now, other projects' types may not).
 /// Filing an identifier under the name its lookup falls back to ("UNDEF") turns that into a member left
 /// out of the DynamicType, which describe_type() reports as unresolved. Call once, before the first
 /// participant exists.

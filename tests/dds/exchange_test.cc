@@ -94,6 +94,11 @@ bool same_bits(const std::array<double, 3>& a, const std::array<double, 3>& b)
     return std::memcmp(a.data(), b.data(), sizeof(double) * 3) == 0;
 }
 
+bool same_bits(double a, double b)
+{
+    return std::memcmp(&a, &b, sizeof(double)) == 0;
+}
+
 double ff_value(std::uint32_t trial, std::uint32_t step, int joint)
 {
     return trial * 1000.0 + step + joint * 0.125 + 1.0 / 3.0;
@@ -105,12 +110,12 @@ mrlc::msg::FeedforwardProfile make_profile(std::uint32_t trial, std::uint32_t st
     p.robot_id(kRobot);
     p.trial(trial);
     p.step(0);
-    p.m().resize(steps);
+    p.m().resize(3 * std::size_t{steps});
     for (std::uint32_t t = 0; t < steps; ++t)
     {
         for (int j = 0; j < 3; ++j)
         {
-            p.m()[t].value()[static_cast<std::size_t>(j)] = ff_value(trial, t, j);
+            p.m()[3 * t + static_cast<std::size_t>(j)] = ff_value(trial, t, j);
         }
     }
     return p;
@@ -252,12 +257,11 @@ int parent_late_joiner(const Args& a)
                                     std::to_string(got.size()) + " samples");
     const mrlc::msg::FeedforwardProfile& s = got.front();
     MRLC_CHECK(s.trial() == 2, "got trial " + std::to_string(s.trial()) + ", expected 2");
-    MRLC_CHECK(s.m().size() == a.steps, "got " + std::to_string(s.m().size()) + " steps");
+    MRLC_CHECK(s.m().size() == 3 * std::size_t{a.steps}, "got " + std::to_string(s.m().size() / 3) + " steps");
     const mrlc::msg::FeedforwardProfile ref = make_profile(2, a.steps);
     for (std::size_t t = 0; t < s.m().size(); ++t)
     {
-        MRLC_CHECK(same_bits(s.m()[t].value(), ref.m()[t].value()),
-                   "step " + std::to_string(t) + " differs");
+        MRLC_CHECK(same_bits(s.m()[t], ref.m()[t]), "value " + std::to_string(t) + " differs");
     }
     std::printf("late_joiner: got trial 2 only, %u steps (%zu B payload) intact\n", a.steps,
                 static_cast<std::size_t>(mrlc::msg::FeedforwardProfile::getCdrSerializedSize(s)));

@@ -198,8 +198,8 @@ int run(std::uint32_t domain, const std::string& profiles)
     mrlc::msg::FeedforwardProfile ff;
     ff.robot_id(robot);
     ff.trial(4);
-    ff.m().resize(720);
-    ff.m()[719].value({7, 8, 9});
+    ff.m().resize(3 * 720);
+    ff.m()[3 * 719 + 2] = 9;
     roundtrip<mrlc::msg::FeedforwardProfilePubSubType>(a, b, mrlc::dds::topic_name(robot, kFeedforward),
                                                   kFeedforward, ff);
 
@@ -258,10 +258,10 @@ int run(std::uint32_t domain, const std::string& profiles)
             mrlc::dds::topic_name(robot, "feedforward_too_long"),
             std::string(kFeedforward.writer_profile));
         mrlc::msg::FeedforwardProfile too_long;
-        too_long.m().resize(mrlc::msg::MAX_TRIAL_STEPS + 1);
+        too_long.m().resize(3 * mrlc::msg::MAX_TRIAL_STEPS + 1);
         MRLC_CHECK(!w.write(too_long), "write() accepted N > MAX_TRIAL_STEPS");
         mrlc::msg::FeedforwardProfile longest;
-        longest.m().resize(mrlc::msg::MAX_TRIAL_STEPS);
+        longest.m().resize(3 * mrlc::msg::MAX_TRIAL_STEPS);
         MRLC_CHECK(w.write(longest), "write() refused N == MAX_TRIAL_STEPS");
     }
     return 0;

@@ -7,6 +7,8 @@
 #
 # CASE: server    5 trials of `ideal` through the server: steps.csv and summary.csv equal the in-process run's,
 #                 the server's UDP port received packets, the launcher stopped the server at the end
+#       stock     the same through Fast DDS's own server (`fastdds discovery`, started by the test; the roles with
+#                 start_server: false): the MRLC types do not crash it, it is still up after the run
 #       control   the same namespace with multicast discovery: the roles never find each other (so the firewall
 #                 does block discovery there), and the launcher fails
 # Needs root (network namespaces, nftables); fails with a clear message without. The namespace and everything
@@ -87,6 +89,27 @@ case "$case" in
          in_server && /^    stopped_by: launcher$/ { found = 1 } END { exit !found }' "$tmp/run/launch.yaml" ||
       fail "the server was not stopped by the launcher"
     [ -z "$(ip netns pids "$ns")" ] || fail "processes left in the namespace"
+    ;;
+
+  stock)
+    command -v fastdds >/dev/null || fail "fastdds (Debian fastdds-tools) is not installed"
+    "$bin/mrlc_inprocess" --robot "$robot" --config "$ideal" --quiet --out "$tmp/reference" --trials 3 \
+      >"$tmp/inprocess.log" 2>&1 || fail "the in-process reference run failed"
+    ip netns exec "$ns" fastdds discovery -i 0 -l 127.0.0.1 -p "$port" >"$tmp/fastdds-discovery.log" 2>&1 &
+    server_pid=$!
+    sleep 1
+    kill -0 "$server_pid" 2>/dev/null || fail "fastdds discovery did not start"
+    sed -e "s/^  server: .*/  server: 127.0.0.1:$port/" -e "s/^  start_server: .*/  start_server: false/" \
+      "$src/deploy/examples/discovery-server.yaml" >"$tmp/stock.yaml"
+    check "3 trials of ideal through fastdds discovery on 127.0.0.1:$port, multicast dropped"
+    launch_in_namespace --deployment "$tmp/stock.yaml" --out "$tmp/run" --trials 3 || fail "mrlc_launch exited $?"
+    check "steps.csv and summary.csv equal the in-process run's; the server is still up"
+    why=$(same_result "$tmp/reference" "$tmp/run") || fail "$why"
+    [ "$(nft_packets "$ns" to_server)" -gt 0 ] || fail "no packet went to the server's port $port"
+    kill -0 "$server_pid" 2>/dev/null || fail "fastdds discovery died during the run"
+    grep -q "^discovery: server 127.0.0.1:$port" "$tmp/run/launch.yaml" || fail "launch.yaml does not record the server"
+    kill "$server_pid"
+    wait "$server_pid" 2>/dev/null || true
     ;;
 
   control)

@@ -163,8 +163,8 @@ static void print_servo_command(FILE* o, const void* p) {
 static void head_feedforward(FILE* o) { fputs(",length,m_1(0),m_2(0),m_3(0),m_1(1),...", o); }
 static void print_feedforward(FILE* o, const void* p) {
   const mrlc_msg_FeedforwardProfile* s = p;
-  put_u(o, s->m._length);
-  for (uint32_t j = 0; j < s->m._length; ++j) put_doubles(o, s->m._buffer[j].value, 3);
+  put_u(o, s->m._length / 3);  /* steps: m is flat, 3 doubles a step */
+  put_doubles(o, s->m._buffer, s->m._length);
 }
 
 static void head_trial_control(FILE* o) { fputs(",command,num_steps,reason", o); }

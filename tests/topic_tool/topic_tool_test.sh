@@ -197,8 +197,23 @@ for expected in "^@final$" "^struct mrlc::msg::JointState {$" "^    uint32 robot
 done
 topic info mrlc/robot0/feedforward --discovery-s 3 >"$tmp/info_ff.out"
 grep -q "durability: TRANSIENT_LOCAL" "$tmp/info_ff.out" || fail "info feedforward: not TRANSIENT_LOCAL"
-grep -q "^    sequence</\* type not announced, TypeObject hash 0x[0-9a-f]* \*/, 8192> m;$" "$tmp/info_ff.out" ||
-  fail "info feedforward does not show m as unresolved"
+grep -q "^    sequence<double, 24576> m;$" "$tmp/info_ff.out" || fail "info feedforward does not show m as flat doubles"
+topic echo mrlc/robot0/feedforward --json --count 1 --discovery-s 5 >"$tmp/ff.json"
+[ "$status" -eq 0 ] || fail "echo feedforward exited $status"
+ff_trial=$(python3 -c 'import json,sys; print(json.loads(open(sys.argv[1]).readline())["trial"])' "$tmp/ff.json")
+for _ in $(seq 200); do
+  [ "$(($(wc -l <"$tmp/run/summary.csv") - 1))" -gt "$ff_trial" ] && break
+  sleep 0.1
+done
+python3 - "$tmp/ff.json" "$tmp/run/steps.csv" <<'EOF' || fail "echoed feedforward differs from steps.csv"
+import csv, json, sys
+profile = json.loads(open(sys.argv[1]).readline())
+m = {int(r["step"]): [float(r["m_%d" % n]) for n in (1, 2, 3)]
+     for r in csv.DictReader(open(sys.argv[2])) if int(r["trial"]) == profile["trial"]}
+assert len(profile["m"]) == 3 * len(m) == 3 * 720, (len(profile["m"]), len(m))
+for j, row in m.items():
+    assert profile["m"][3 * j:3 * j + 3] == row, (j, profile["m"][3 * j:3 * j + 3], row)
+EOF
 
 check "mrlc_topic joins as a reader only"
 "$topic_tool" hz mrlc/robot0/plant_state --duration 8 --domain "$domain" >"$tmp/hz_bg.out" 2>&1 &

@@ -47,13 +47,18 @@ inline void from_state(const Vec6& x, const Vec3& f, double time_s, msg::PlantSt
   s.sim_time(time_s);
 }
 
+/// Steps in a profile sample (its m holds 3 doubles a step; a length that is no multiple of 3 gives -1).
+inline int profile_steps(const msg::FeedforwardProfile& s) {
+  return s.m().size() % kJoints == 0 ? static_cast<int>(s.m().size() / kJoints) : -1;
+}
 inline void to_profile(const msg::FeedforwardProfile& s, FeedforwardProfile& m) {
-  m.resize(s.m().size());
-  for (std::size_t j = 0; j < m.size(); ++j) m[j] = to_vec3(s.m()[j].value());
+  m.resize(s.m().size() / kJoints);
+  for (std::size_t j = 0; j < m.size(); ++j) m[j] = Vec3(s.m()[kJoints * j], s.m()[kJoints * j + 1], s.m()[kJoints * j + 2]);
 }
 inline void from_profile(const FeedforwardProfile& m, msg::FeedforwardProfile& s) {
-  s.m().resize(m.size());
-  for (std::size_t j = 0; j < m.size(); ++j) from_vec3(m[j], s.m()[j].value());
+  s.m().resize(kJoints * m.size());
+  for (std::size_t j = 0; j < m.size(); ++j)
+    for (int i = 0; i < kJoints; ++i) s.m()[kJoints * j + static_cast<std::size_t>(i)] = m[j][i];
 }
 
 inline void from_summary(const TrialSummary& t, msg::TrialSummary& s) {
