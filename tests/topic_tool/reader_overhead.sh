@@ -1,18 +1,28 @@
 #!/usr/bin/env bash
 # What mrlc_topic costs the lockstep run it watches (a measurement, not a ctest test): the distributed
-# experiment without a tool, with `mrlc_topic echo --json` and with `mrlc_topic hz` on joint_state, the
-# plant's writer on the lockstep path (the fastest topic, with plant_state, force and servo_command).
+# experiment without a tool, with `mrlc_topic echo --json` and with `mrlc_topic hz` on one topic: by
+# default joint_state, the plant's writer on the closed loop (every step: one more delivery on the
+# critical path); plant_trace is the same data off the loop, in chunks of 128 steps.
 # Conditions interleave, so a change of the machine's load spreads over all of them.
 #
-#   tests/topic_tool/reader_overhead.sh BIN_DIR SOURCE_DIR [DOMAIN] [REPEATS] [TRIALS]
+#   tests/topic_tool/reader_overhead.sh BIN_DIR SOURCE_DIR [DOMAIN] [REPEATS] [TRIALS] [TOPIC]
+#
+# TOPIC: joint_state (default) or any leaf of mrlc/robot0/, e.g. plant_trace (off the closed loop).
+# MRLC_TOOL_ARGS adds options to the tool (e.g. --reliability best_effort), MRLC_TOOL_PREFIX a command
+# before it (e.g. nice -n 19).
 #
 # Per run: experiment_wall_s (learner_timing.yaml: START of trial 0 to the end of the last trial), the
 # CPU time of the five roles (user + system, from the launcher's reaped children), the tool's own CPU
-# time and how many samples it printed. Then per condition the medians of the completed runs, and
+# time and the share of the run's joint states it received (the tool attaches while the run starts up: a
+# run it joined late, under 95 %, does not count). Then per condition the medians of the counted runs, and
 # their ratio to the run without a tool.
 set -uo pipefail
 
-bin=$1 src=$2 domain=${3:-191} repeats=${4:-5} trials=${5:-20}
+bin=$1 src=$2 domain=${3:-191} repeats=${4:-5} trials=${5:-60} topic=${6:-joint_state}
+case $topic in
+  plant_trace|force_trace) per_trial=6 ;;  # chunks of 128 of the 721 states
+  *) per_trial=721 ;;
+esac
 tmp=$(mktemp -d)
 tool_pid="" launcher_pid=""
 cleanup() {
@@ -28,9 +38,9 @@ for rep in $(seq "$repeats"); do
   for cond in none echo hz; do
     run="$tmp/$cond-$rep" tool_pid=""
     case $cond in
-      echo) "$bin/mrlc_topic" echo mrlc/robot0/joint_state --json --domain "$domain" --discovery-s 30 >"$run.out" 2>&1 &
+      echo) ${MRLC_TOOL_PREFIX:-} "$bin/mrlc_topic" echo "mrlc/robot0/$topic" --json ${MRLC_TOOL_ARGS:-} --domain "$domain" --discovery-s 30 >"$run.out" 2>&1 &
             tool_pid=$! ;;
-      hz)   "$bin/mrlc_topic" hz mrlc/robot0/joint_state --domain "$domain" --discovery-s 30 >"$run.out" 2>&1 &
+      hz)   ${MRLC_TOOL_PREFIX:-} "$bin/mrlc_topic" hz "mrlc/robot0/$topic" --json ${MRLC_TOOL_ARGS:-} --domain "$domain" --discovery-s 30 >"$run.out" 2>&1 &
             tool_pid=$! ;;
     esac
     # The launcher under python, whose RUSAGE_CHILDREN then holds the roles' CPU time.
@@ -49,12 +59,15 @@ print("%.2f %d" % (r.ru_utime + r.ru_stime, rc))' \
       kill -INT "$tool_pid"
       wait "$tool_pid"
       tool_pid=""
-      samples=$(grep -c '^{' "$run.out")
+      if [ "$cond" = echo ]; then samples=$(grep -c '^{' "$run.out")
+      else samples=$(grep '^{' "$run.out" | tail -1 | python3 -c 'import json, sys; print(json.loads(sys.stdin.read() or "{}").get("samples", 0))')
+      fi
     fi
+    share=$(awk -v n="$samples" -v t="$trials" -v p="$per_trial" 'BEGIN { printf "%.2f", n / (t * p) }')
     read -r roles_cpu status <"$run.cpu"
     wall=$(awk '$1 == "experiment_wall_s:" { print $2 }' "$run/learner_timing.yaml" 2>/dev/null)
     outcome=$([ "$status" = 0 ] && echo complete || echo failed)
-    echo "$cond $rep $outcome wall_s=${wall:-nan} roles_cpu_s=$roles_cpu tool_cpu_s=$tool_cpu echoed=$samples load=$(cut -d' ' -f1 /proc/loadavg)" |
+    echo "$cond $rep $outcome wall_s=${wall:-nan} roles_cpu_s=$roles_cpu tool_cpu_s=$tool_cpu received=$samples share=$share load=$(cut -d' ' -f1 /proc/loadavg)" |
       tee -a "$tmp/runs.txt"
   done
 done
@@ -65,15 +78,16 @@ runs = {}
 for line in open(sys.argv[1]):
     cond, _, outcome, *fields = line.split()
     f = dict(kv.split("=") for kv in fields)
-    runs.setdefault(cond, []).append((outcome, float(f["wall_s"]), float(f["roles_cpu_s"])))
+    counted = outcome == "complete" and (cond == "none" or float(f["share"]) >= 0.95)
+    runs.setdefault(cond, []).append((counted, float(f["wall_s"]), float(f["roles_cpu_s"])))
 def medians(cond):
-    done = [r for r in runs[cond] if r[0] == "complete"]
+    done = [r for r in runs[cond] if r[0]]
     if not done:
         return len(done), float("nan"), float("nan")
     return len(done), statistics.median(r[1] for r in done), statistics.median(r[2] for r in done)
 _, base_wall, base_cpu = medians("none")
 for cond in ("none", "echo", "hz"):
     n, wall, cpu = medians(cond)
-    print("%-5s %d/%d complete: median wall %.2f s (x%.2f), roles' CPU %.2f s (x%.2f)"
+    print("%-5s %d/%d counted: median wall %.2f s (x%.2f), roles' CPU %.2f s (x%.2f)"
           % (cond, n, len(runs[cond]), wall, wall / base_wall, cpu, cpu / base_cpu))
 EOF
