@@ -98,10 +98,16 @@ class LearnerNode {
     }
     node_.set_state(msg::COMPONENT_RUNNING);
     const auto experiment_start = std::chrono::steady_clock::now();
+    double logger_wait_s = 0, trials_s = 0;  // where the wall time goes: waiting for the logger, running trials
     for (int k = first; k < config_.experiment.trials; ++k) {
+      const auto waiting = std::chrono::steady_clock::now();
       if (!wait_for_logger(k)) return 0;
+      const auto started = std::chrono::steady_clock::now();
+      logger_wait_s += std::chrono::duration<double>(started - waiting).count();
       start_trial(k, m);
       if (!wait_for_trial(k)) return component::stop_requested() ? 0 : 1;
+      const auto complete = std::chrono::steady_clock::now();
+      trials_s += std::chrono::duration<double>(complete - started).count();
       TrialRecord& record = assembler_.record();
       experiment_.compute_impedance_error(record);
       const TrialSummary summary = experiment_.summarise(record);
@@ -117,7 +123,10 @@ class LearnerNode {
                     "# from START of the first trial to the end of the last, this learner's trials only\ntrials: " +
                         std::to_string(config_.experiment.trials - first) + "\nexperiment_wall_s: " +
                         std::to_string(wall_s) + "\nsimulated_s: " + std::to_string(simulated_s) +
-                        "\nrealtime_factor: " + std::to_string(simulated_s / wall_s) + "\n");
+                        "\nrealtime_factor: " + std::to_string(simulated_s / wall_s) +
+                        "\n# of the wall time: START(k) to the trial's last sample, and waiting for the logger "
+                        "before START(k)\ntrials_s: " + std::to_string(trials_s) +
+                        "\nlogger_wait_s: " + std::to_string(logger_wait_s) + "\n");
     spdlog::info("{:.1f} s simulated in {:.2f} s ({:.0f}x real time)", simulated_s, wall_s, simulated_s / wall_s);
     // Let the logger and the plant acknowledge the last samples before the participant goes away.
     summary_writer_.wait_for_acknowledgments(std::chrono::seconds(5));
