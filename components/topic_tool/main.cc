@@ -6,14 +6,11 @@
 //
 // Exit status: 0 done (or stopped by SIGINT/SIGTERM), 1 no such topic after the discovery time or a type
 // it cannot decode, 2 bad command line.
-#include <pthread.h>
-#include <signal.h>
 
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <condition_variable>
 #include <cstdio>
 #include <iostream>
 #include <limits>
@@ -21,7 +18,6 @@
 #include <optional>
 #include <sstream>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -45,6 +41,7 @@
 #include <fastrtps/types/DynamicDataFactory.h>
 #include <fastrtps/types/DynamicPubSubType.h>
 
+#include "mrlc/stop.h"
 #include "discovery.h"
 #include "dynamic_value.h"
 #include "opaque_type.h"
@@ -65,45 +62,11 @@ using Clock = std::chrono::steady_clock;
 
 constexpr int kExitNotFound = 1;
 
-// ---------------------------------------------------------------------------------------------------
-// Stop on SIGINT/SIGTERM, or when a subcommand is done. Signals are blocked in every thread and taken
-// by one thread, so Fast DDS threads are never interrupted.
-
-std::mutex g_stop_mutex;
-std::condition_variable g_stop_wake;
-bool g_stop = false;
-
-void request_stop() {
-  {
-    std::lock_guard<std::mutex> lock(g_stop_mutex);
-    g_stop = true;
-  }
-  g_stop_wake.notify_all();
-}
-
-/// Sleeps until a stop is requested or `until` passes; returns true if stopped.
-bool wait_for_stop_until(Clock::time_point until) {
-  std::unique_lock<std::mutex> lock(g_stop_mutex);
-  g_stop_wake.wait_until(lock, until, [] { return g_stop; });
-  return g_stop;
-}
-
-bool stop_requested() {
-  std::lock_guard<std::mutex> lock(g_stop_mutex);
-  return g_stop;
-}
-
-void start_signal_thread() {
-  sigset_t set;
-  sigemptyset(&set);
-  sigaddset(&set, SIGINT);
-  sigaddset(&set, SIGTERM);
-  pthread_sigmask(SIG_BLOCK, &set, nullptr);
-  std::thread([set] {
-    int signal_number = 0;
-    while (sigwait(&set, &signal_number) == 0) request_stop();
-  }).detach();
-}
+// Stop on SIGINT/SIGTERM (mrlc/stop.h), or when a subcommand is done (request_stop).
+using mrlc::component::request_stop;
+using mrlc::component::start_signal_thread;
+using mrlc::component::stop_requested;
+using mrlc::component::wait_for_stop_until;
 
 [[noreturn]] void fail(int status, const std::string& message) {
   std::cerr << "mrlc_topic: " << message << '\n';

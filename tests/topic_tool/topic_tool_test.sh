@@ -39,6 +39,13 @@ fail() {
   exit 1
 }
 check() { echo "check: $*"; }
+# Waits (up to 20 s) until the logger has written trial $1 to summary.csv: steps.csv gets a trial whole.
+wait_for_recorded() {
+  for _ in $(seq 200); do
+    [ -f "$tmp/run/summary.csv" ] && [ "$(($(wc -l <"$tmp/run/summary.csv") - 1))" -gt "$1" ] && return 0
+    sleep 0.1
+  done
+}
 
 # Runs mrlc_topic on the test domain with a time limit; its exit status is in $status.
 topic() {
@@ -103,11 +110,7 @@ topic echo mrlc/robot0/joint_state --json --count 5 --discovery-s 5 >"$tmp/echo.
 [ "$status" -eq 0 ] || fail "echo --json --count 5 exited $status"
 [ "$(wc -l <"$tmp/echo.json")" -eq 5 ] || fail "echo --count 5 printed $(wc -l <"$tmp/echo.json") lines"
 echoed_trial=$(python3 -c 'import json,sys; print(max(json.loads(l)["trial"] for l in open(sys.argv[1])))' "$tmp/echo.json")
-# steps.csv gets a trial when it is complete.
-for _ in $(seq 200); do
-  [ -f "$tmp/run/summary.csv" ] && [ "$(($(wc -l <"$tmp/run/summary.csv") - 1))" -gt "$echoed_trial" ] && break
-  sleep 0.1
-done
+wait_for_recorded "$echoed_trial"
 python3 - "$tmp/echo.json" "$tmp/run/steps.csv" <<'EOF' || fail "echoed joint_state differs from steps.csv"
 import csv, json, sys
 rows = {(int(r["trial"]), int(r["step"])): r for r in csv.DictReader(open(sys.argv[2]))}
@@ -140,10 +143,7 @@ check "echo a trace chunk: flat sequences of doubles, the values the logger reco
 topic echo mrlc/robot0/plant_trace --json --count 1 --filter step=128 --discovery-s 5 >"$tmp/trace.json"
 [ "$status" -eq 0 ] || fail "echo plant_trace exited $status"
 trace_trial=$(python3 -c 'import json,sys; print(json.loads(open(sys.argv[1]).readline())["trial"])' "$tmp/trace.json")
-for _ in $(seq 200); do
-  [ "$(($(wc -l <"$tmp/run/summary.csv") - 1))" -gt "$trace_trial" ] && break
-  sleep 0.1
-done
+wait_for_recorded "$trace_trial"
 python3 - "$tmp/trace.json" "$tmp/run/steps.csv" <<'EOF' || fail "echoed plant_trace differs from steps.csv"
 import csv, json, sys
 chunk = json.loads(open(sys.argv[1]).readline())
@@ -201,10 +201,7 @@ grep -q "^    sequence<double, 24576> m;$" "$tmp/info_ff.out" || fail "info feed
 topic echo mrlc/robot0/feedforward --json --count 1 --discovery-s 5 >"$tmp/ff.json"
 [ "$status" -eq 0 ] || fail "echo feedforward exited $status"
 ff_trial=$(python3 -c 'import json,sys; print(json.loads(open(sys.argv[1]).readline())["trial"])' "$tmp/ff.json")
-for _ in $(seq 200); do
-  [ "$(($(wc -l <"$tmp/run/summary.csv") - 1))" -gt "$ff_trial" ] && break
-  sleep 0.1
-done
+wait_for_recorded "$ff_trial"
 python3 - "$tmp/ff.json" "$tmp/run/steps.csv" <<'EOF' || fail "echoed feedforward differs from steps.csv"
 import csv, json, sys
 profile = json.loads(open(sys.argv[1]).readline())

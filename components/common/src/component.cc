@@ -1,43 +1,13 @@
 #include "mrlc/component.h"
 
-#include <pthread.h>
 #include <sched.h>
-#include <signal.h>
 #include <spdlog/spdlog.h>
 
 #include <cerrno>
-#include <condition_variable>
 #include <cstring>
 #include <cstdlib>
-#include <mutex>
-#include <thread>
 
 namespace mrlc::component {
-
-namespace {
-
-std::atomic<bool> g_stop{false};
-std::mutex g_mutex;
-std::condition_variable g_wake;
-
-/// SIGINT/SIGTERM are blocked everywhere and collected here, so no work happens in a signal handler and
-/// DDS threads are never interrupted.
-void start_signal_thread() {
-  sigset_t set;
-  sigemptyset(&set);
-  sigaddset(&set, SIGINT);
-  sigaddset(&set, SIGTERM);
-  pthread_sigmask(SIG_BLOCK, &set, nullptr);
-  std::thread([set] {
-    int signal_number = 0;
-    while (sigwait(&set, &signal_number) == 0) {
-      spdlog::info("received {}, stopping", signal_number == SIGINT ? "SIGINT" : "SIGTERM");
-      request_stop();
-    }
-  }).detach();
-}
-
-}  // namespace
 
 Options parse_command_line(int argc, char** argv, const std::string& role, const std::string& description,
                            const std::function<void(CLI::App&)>& extra) {
@@ -62,7 +32,7 @@ Options parse_command_line(int argc, char** argv, const std::string& role, const
   }
   spdlog::set_level(spdlog::level::from_str(options.log_level));
   spdlog::set_pattern("[%H:%M:%S.%e] [%l] %v");
-  start_signal_thread();
+  start_signal_thread([](const char* signal) { spdlog::info("received {}, stopping", signal); });
   return options;
 }
 
@@ -73,16 +43,6 @@ LoadedConfig load_configuration(const Options& options) {
     spdlog::error("configuration refused: {}", e.what());
     std::exit(2);
   }
-}
-
-bool stop_requested() { return g_stop.load(); }
-
-void request_stop() {
-  {
-    std::lock_guard<std::mutex> lock(g_mutex);
-    g_stop = true;
-  }
-  g_wake.notify_all();
 }
 
 void use_realtime_scheduling(const TimingConfig& timing) {
@@ -96,17 +56,6 @@ void use_realtime_scheduling(const TimingConfig& timing) {
     return;
   }
   spdlog::info("realtime: SCHED_FIFO priority {} for the control path's threads", timing.realtime_priority);
-}
-
-bool wait_for_stop(std::chrono::milliseconds timeout) {
-  std::unique_lock<std::mutex> lock(g_mutex);
-  g_wake.wait_for(lock, timeout, [] { return g_stop.load(); });
-  return g_stop.load();
-}
-
-void wait_until_stopped() {
-  std::unique_lock<std::mutex> lock(g_mutex);
-  g_wake.wait(lock, [] { return g_stop.load(); });
 }
 
 }  // namespace mrlc::component

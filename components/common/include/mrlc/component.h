@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "mrlc/config_loader.h"
+#include "mrlc/stop.h"  // stop_requested(), wait_for_stop(), ...: part of every component's lifecycle
 
 namespace mrlc::component {
 
@@ -46,12 +47,5 @@ LoadedConfig load_configuration(const Options& options);
 /// permission): a warning, and the normal scheduler. Lockstep mode: nothing.
 void use_realtime_scheduling(const TimingConfig& timing);
 
-/// True once SIGINT or SIGTERM arrived (or request_stop() was called).
-bool stop_requested();
-void request_stop();
-/// Sleeps until stop is requested or the timeout passes; returns stop_requested().
-bool wait_for_stop(std::chrono::milliseconds timeout);
-/// Sleeps until stop is requested.
-void wait_until_stopped();
 
 }  // namespace mrlc::component
