@@ -99,7 +99,7 @@ analysis:                          # convergence analysis of the lifted trial-to
 timing:                            # how the distributed plant keeps time (the in-process runner ignores it)
   mode: lockstep                   # lockstep (step j waits for command j) | realtime (wall clock; late commands held)
   realtime_rate_Hz: 48.8           # wall-clock steps per second in realtime mode; 48.8 = 1 / Delta [Hz]
-  realtime_priority: 50            # realtime mode: SCHED_FIFO priority of plant and servo, 1-99; 0 = normal scheduling [-]
+  realtime_priority: 0             # realtime mode: SCHED_FIFO priority of plant and servo, 1-99; 0 = normal scheduling [-]
 
 experiment:
   trials: 50                       # number of trials [-]

@@ -141,9 +141,10 @@ struct TimingConfig {
   Mode mode = Mode::kLockstep;
   double realtime_rate_Hz = 48.8;  ///< wall-clock steps per second in realtime mode (48.8 = 1 / Delta) [Hz]
   /// Realtime mode: SCHED_FIFO priority of the plant and the servo (1-99), so that the other processes on
-  /// their cores cannot delay a step; 0 leaves them to the normal scheduler. Needs root or CAP_SYS_NICE
-  /// (without, a warning, and normal scheduling).
-  int realtime_priority = 50;
+  /// their cores cannot delay a step; 0 (default) leaves them to the normal scheduler. Needs root or
+  /// CAP_SYS_NICE (without, a warning, and normal scheduling). At a rate the machine cannot keep, the two
+  /// then take the cores from the force sensor, learner and logger (at 20 kHz here the run stalled).
+  int realtime_priority = 0;
 };
 
 struct ExperimentConfig {
