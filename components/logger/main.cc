@@ -271,6 +271,7 @@ struct Slot {
   msg::TrialSummary summary;
   bool has_profile = false;
   FeedforwardProfile profile;  ///< m_k as the learner published it
+  std::vector<char> held;      ///< per command step: the plant held the last command (realtime, late)
   bool aborted = false;
   std::string abort_reason;
   Clock::time_point closing_since;  ///< when the summary or the ABORT arrived
@@ -291,13 +292,17 @@ class Recorder {
         plant_trace_reader_(node.reader<msg::PlantTracePubSubType>(
             dds::topics::kPlantTrace,
             [this](const msg::PlantTrace& chunk, const auto&) {
-              on_chunk(kTopicPlantTrace, chunk,
-                       [&](TrialAssembler& a) { return dds::add_chunk(chunk, a, /*with_commands=*/true); });
+              on_chunk(kTopicPlantTrace, chunk, [&](Slot& slot) {
+                const auto verdict = dds::add_chunk(chunk, *slot.assembler, /*with_commands=*/true);
+                if (verdict == TrialAssembler::Verdict::kAccepted)
+                  std::copy(chunk.held().begin(), chunk.held().end(), slot.held.begin() + chunk.step());
+                return verdict;
+              });
             })),
         force_trace_reader_(node.reader<msg::ForceTracePubSubType>(
             dds::topics::kForceTrace,
             [this](const msg::ForceTrace& chunk, const auto&) {
-              on_chunk(kTopicForceTrace, chunk, [&](TrialAssembler& a) { return dds::add_chunk(chunk, a); });
+              on_chunk(kTopicForceTrace, chunk, [&](Slot& slot) { return dds::add_chunk(chunk, *slot.assembler); });
             })),
         feedforward_reader_(node.reader<msg::FeedforwardProfilePubSubType>(
             dds::topics::kFeedforward, [this](const msg::FeedforwardProfile& p, const auto&) { on_profile(p); })),
@@ -311,6 +316,7 @@ class Recorder {
     for (int j = 0; j <= steps_; ++j) desired_.push_back(trajectory.at_step(j).state());
     for (Slot& slot : slots_) {
       slot.profile.resize(static_cast<std::size_t>(steps_));
+      slot.held.assign(static_cast<std::size_t>(steps_), 0);
       slot.abort_reason.reserve(80);
     }
   }
@@ -369,7 +375,7 @@ class Recorder {
     if (const char* why = dds::shape_error(chunk, steps_)) return reject(topic, chunk, why);
     Slot* slot = slot_for(topic, chunk);
     if (slot == nullptr) return;
-    const TrialAssembler::Verdict verdict = add(*slot->assembler);
+    const TrialAssembler::Verdict verdict = add(*slot);
     if (verdict != TrialAssembler::Verdict::kAccepted) return reject(topic, chunk, describe(verdict));
     node_.counters().step = chunk.step();
     if (slot->assembler->complete()) wake_.notify_one();
@@ -487,6 +493,7 @@ class Recorder {
     slot.writing = false;
     slot.assembler->begin(k, desired_, no_feedforward_);
     slot.started = slot.has_summary = slot.has_profile = slot.aborted = false;
+    std::fill(slot.held.begin(), slot.held.end(), 0);
     slot.abort_reason.clear();
   }
 
@@ -585,10 +592,14 @@ class Recorder {
     TrialRecord& record = slot.assembler->record();
     record.surface_height = draw_trial_conditions(config_, desired_.front(), k).surface_height;
     experiment_.compute_impedance_error(record);
+    // The m that came with each applied command must be the learner's m_k (a held command's is the step
+    // before's). steps.csv gets m_k itself, beside the u that was applied.
     std::uint64_t mismatches = 0;
     if (slot.has_profile)
-      for (std::size_t j = 0; j < record.feedforward.size(); ++j)
-        if (record.feedforward[j] != slot.profile[j]) ++mismatches;
+      for (std::size_t j = 0; j < record.feedforward.size(); ++j) {
+        if (!slot.held[j] && record.feedforward[j] != slot.profile[j]) ++mismatches;
+        record.feedforward[j] = slot.profile[j];
+      }
     if (mismatches > 0)
       spdlog::error("trial {}: the servo's feedforward differs from the learner's m_{} at {} of {} steps", k, k,
                     mismatches, steps_);

@@ -123,9 +123,9 @@ class PlantNode {
     advance();
   }
 
-  /// One period under the last command, then the next state.
-  void advance() {
-    dds::append_command(trace_, last_command_, last_feedforward_);
+  /// One period under the last command (held: the step's own command came late), then the next state.
+  void advance(bool held = false) {
+    dds::append_command(trace_, last_command_, last_feedforward_, held);
     plant_.step(last_command_, fluctuation_.next());
     publish(++next_command_);
     if (realtime_ && next_command_ == config_.task.steps) {
@@ -198,7 +198,8 @@ class PlantNode {
                        trial_, next_command_,
                        std::chrono::duration<double, std::micro>(woke - due).count(), overruns_);
       }
-      if (!command_ready_) {
+      const bool held = !command_ready_;
+      if (held) {
         ++deadline_misses_;
         node_.counters().deadline_misses++;
         if (deadline_misses_ <= 10 || deadline_misses_ % 1000 == 0)
@@ -209,7 +210,7 @@ class PlantNode {
                        std::chrono::duration<double, std::micro>(woke - published_at_).count());
       }
       command_ready_ = false;
-      advance();
+      advance(held);
     }
   }
 

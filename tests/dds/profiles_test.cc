@@ -186,7 +186,7 @@ int run(std::uint32_t domain, const std::string& profiles)
     mrlc::dds::start_chunk(pt, robot, 4, 128);
     for (int j = 0; j < mrlc::dds::kTraceChunkSteps; ++j) {
         mrlc::dds::append_state(pt, mrlc::Vec6::Constant(j), mrlc::Vec6::Constant(-j), mrlc::Vec3::Constant(j));
-        mrlc::dds::append_command(pt, mrlc::Vec3::Constant(2 * j), mrlc::Vec3::Constant(0.5 * j));
+        mrlc::dds::append_command(pt, mrlc::Vec3::Constant(2 * j), mrlc::Vec3::Constant(0.5 * j), j % 2 == 0);
     }
     roundtrip<mrlc::msg::PlantTracePubSubType>(a, b, mrlc::dds::topic_name(robot, kPlantTrace), kPlantTrace, pt);
 

@@ -19,7 +19,7 @@ std::vector<msg::PlantTrace> plant_chunks(int steps, std::uint32_t trial) {
     for (int j = first; j < first + chunk_states(first, steps); ++j)
       append_state(chunk, Vec6::Constant(j), Vec6::Constant(-j), Vec3::Constant(0.5 * j));
     for (int j = first; j < first + chunk_commands(first, steps); ++j)
-      append_command(chunk, Vec3::Constant(10.0 * j), Vec3::Constant(0.1 * j));
+      append_command(chunk, Vec3::Constant(10.0 * j), Vec3::Constant(0.1 * j), j % 7 == 0);
     chunks.push_back(chunk);
   }
   return chunks;
@@ -88,8 +88,11 @@ TEST(TraceChunks, RefusesTheWrongShape) {
   bad.measured().pop_back();
   EXPECT_NE(shape_error(bad, kSteps), nullptr) << "a state row cut short";
   bad = good;
-  append_command(bad, Vec3::Zero(), Vec3::Zero());
+  append_command(bad, Vec3::Zero(), Vec3::Zero(), false);
   EXPECT_NE(shape_error(bad, kSteps), nullptr) << "a command for step N";
+  bad = good;
+  bad.held().pop_back();
+  EXPECT_NE(shape_error(bad, kSteps), nullptr) << "a held flag missing";
   EXPECT_NE(shape_error(good, 299), nullptr) << "a chunk of another trial length";
   msg::ForceTrace force;
   start_chunk(force, 1, 0, 0);

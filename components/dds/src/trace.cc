@@ -45,6 +45,8 @@ void start_chunk(msg::PlantTrace& chunk, std::uint32_t robot_id, std::uint32_t t
     sequence->clear();
     sequence->reserve(kChunkRows * kJoints);
   }
+  chunk.held().clear();
+  chunk.held().reserve(kChunkRows);
 }
 
 void start_chunk(msg::ForceTrace& chunk, std::uint32_t robot_id, std::uint32_t trial, std::uint32_t first) {
@@ -61,9 +63,10 @@ void append_state(msg::PlantTrace& chunk, const Vec6& measured, const Vec6& true
   append(chunk.force_true(), force_true);
 }
 
-void append_command(msg::PlantTrace& chunk, const Vec3& command, const Vec3& feedforward) {
+void append_command(msg::PlantTrace& chunk, const Vec3& command, const Vec3& feedforward, bool held) {
   append(chunk.command(), command);
   append(chunk.feedforward(), feedforward);
+  chunk.held().push_back(held ? 1 : 0);
 }
 
 void append_force(msg::ForceTrace& chunk, const Vec3& force) { append(chunk.force(), force); }
@@ -75,7 +78,8 @@ const char* shape_error(const msg::PlantTrace& chunk, int steps) {
   if (!holds(chunk.measured(), states, kState) || !holds(chunk.true_state(), states, kState) ||
       !holds(chunk.force_true(), states, kJoints))
     return "state sequences of the wrong length for the chunk";
-  if (!holds(chunk.command(), commands, kJoints) || !holds(chunk.feedforward(), commands, kJoints))
+  if (!holds(chunk.command(), commands, kJoints) || !holds(chunk.feedforward(), commands, kJoints) ||
+      chunk.held().size() != static_cast<std::size_t>(commands))
     return "command sequences of the wrong length for the chunk";
   return nullptr;
 }

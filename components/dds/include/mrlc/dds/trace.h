@@ -32,8 +32,9 @@ void start_chunk(msg::ForceTrace& chunk, std::uint32_t robot_id, std::uint32_t t
 
 /// Appends the state of the next step of the chunk.
 void append_state(msg::PlantTrace& chunk, const Vec6& measured, const Vec6& true_state, const Vec3& force_true);
-/// Appends the command applied at the next command step of the chunk.
-void append_command(msg::PlantTrace& chunk, const Vec3& command, const Vec3& feedforward);
+/// Appends the command applied at the next command step of the chunk; held: it is the last one again, the
+/// step's own command came late (realtime mode).
+void append_command(msg::PlantTrace& chunk, const Vec3& command, const Vec3& feedforward, bool held);
 void append_force(msg::ForceTrace& chunk, const Vec3& force);
 
 /// Why a received chunk cannot be one of a trial of `steps` steps (a step that is no chunk start, or
