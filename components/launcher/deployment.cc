@@ -84,26 +84,21 @@ class Parser {
     }
     if (!root.IsDefined() || root.IsNull()) fail("roles", "missing key (the file is empty)");
     if (!root.IsMap()) fail("", "the top level must be a map with the key roles, got " + describe(root));
-    const std::vector<std::string> top_keys = {"roles", "discovery", "transport"};
     YAML::Node roles, discovery, transport;
     bool have_roles = false, have_discovery = false, have_transport = false;
-    std::vector<std::string> seen_keys;
-    for (const auto& entry : root) {
-      const std::string key = key_of(entry.first, "");
-      if (std::find(top_keys.begin(), top_keys.end(), key) == top_keys.end()) fail(key, unknown_key_reason(key, top_keys));
-      if (std::find(seen_keys.begin(), seen_keys.end(), key) != seen_keys.end()) fail(key, "duplicate key");
-      seen_keys.push_back(key);
-      if (key == "roles") {
-        roles = entry.second;
-        have_roles = true;
-      } else if (key == "discovery") {
-        discovery = entry.second;
-        have_discovery = true;
-      } else {
-        transport = entry.second;
-        have_transport = true;
-      }
-    }
+    for_each_key(root, "", {"roles", "discovery", "transport"},
+                 [&](const std::string& key, const std::string&, const YAML::Node& value) {
+                   if (key == "roles") {
+                     roles = value;
+                     have_roles = true;
+                   } else if (key == "discovery") {
+                     discovery = value;
+                     have_discovery = true;
+                   } else {
+                     transport = value;
+                     have_transport = true;
+                   }
+                 });
     if (!have_roles) fail("roles", "missing key");
     if (!roles.IsMap()) fail("roles", "expected a map of roles (name: {command: ...}), got " + describe(roles));
     if (roles.size() == 0) fail("roles", "expected at least one role");
@@ -139,17 +134,11 @@ class Parser {
   DiscoverySpec parse_discovery(const YAML::Node& node) {
     const std::string path = "discovery";
     if (!node.IsMap()) fail(path, "expected a map with the key mode (multicast or server), got " + describe(node));
-    const std::vector<std::string> known = {"mode", "server", "start_server", "host", "command"};
     DiscoverySpec spec;
-    std::vector<std::string> seen;
     bool have_server = false;
-    for (const auto& entry : node) {
-      const std::string key = key_of(entry.first, path);
-      const std::string key_path = path + "." + key;
-      if (std::find(known.begin(), known.end(), key) == known.end()) fail(key_path, unknown_key_reason(key, known));
-      if (std::find(seen.begin(), seen.end(), key) != seen.end()) fail(key_path, "duplicate key");
-      seen.push_back(key);
-      const YAML::Node& value = entry.second;
+    const std::vector<std::string> seen = for_each_key(
+        node, path, {"mode", "server", "start_server", "host", "command"},
+        [&](const std::string& key, const std::string& key_path, const YAML::Node& value) {
       if (key == "mode") {
         const std::string mode = string_of(value, key_path);
         if (mode == "multicast") spec.mode = DiscoveryMode::kMulticast;
@@ -170,7 +159,7 @@ class Parser {
         std::string reason;
         if (!parse_host(spec.host, host, reason)) fail(key_path, "host '" + spec.host + "': " + reason);
       }
-    }
+    });
     if (spec.mode == DiscoveryMode::kServer && !have_server)
       fail(path + ".server", "missing key: mode server needs the server's address, IPv4:port (e.g. 127.0.0.1:11811)");
     if (spec.mode == DiscoveryMode::kMulticast) {
@@ -183,17 +172,11 @@ class Parser {
 
   RoleSpec parse_role(const std::string& name, const YAML::Node& node, const std::string& path) {
     if (!node.IsMap()) fail(path, "expected a map with the key command, got " + describe(node));
-    const std::vector<std::string> known = {"command", "args", "host", "finishes_run", "required"};
     RoleSpec role;
     role.name = name;
-    std::vector<std::string> seen;
-    for (const auto& entry : node) {
-      const std::string key = key_of(entry.first, path);
-      const std::string key_path = path + "." + key;
-      if (std::find(known.begin(), known.end(), key) == known.end()) fail(key_path, unknown_key_reason(key, known));
-      if (std::find(seen.begin(), seen.end(), key) != seen.end()) fail(key_path, "duplicate key");
-      seen.push_back(key);
-      const YAML::Node& value = entry.second;
+    const std::vector<std::string> seen = for_each_key(
+        node, path, {"command", "args", "host", "finishes_run", "required"},
+        [&](const std::string& key, const std::string& key_path, const YAML::Node& value) {
       if (key == "command") {
         role.command = string_of(value, key_path);
       } else if (key == "host") {
@@ -214,9 +197,26 @@ class Parser {
       } else {
         role.required = bool_of(value, key_path);
       }
-    }
+    });
     if (std::find(seen.begin(), seen.end(), "command") == seen.end()) fail(path + ".command", "missing key");
     return role;
+  }
+
+  /// Calls handle(key, key_path, value) for every entry of the map `node` at `path`, refusing a key not in
+  /// `known` and a key given twice; returns the keys seen, in order.
+  template <class Handle>
+  std::vector<std::string> for_each_key(const YAML::Node& node, const std::string& path,
+                                        const std::vector<std::string>& known, Handle&& handle) const {
+    std::vector<std::string> seen;
+    for (const auto& entry : node) {
+      const std::string key = key_of(entry.first, path);
+      const std::string key_path = path.empty() ? key : path + "." + key;
+      if (std::find(known.begin(), known.end(), key) == known.end()) fail(key_path, unknown_key_reason(key, known));
+      if (std::find(seen.begin(), seen.end(), key) != seen.end()) fail(key_path, "duplicate key");
+      seen.push_back(key);
+      handle(key, key_path, entry.second);
+    }
+    return seen;
   }
 
   std::string key_of(const YAML::Node& key, const std::string& path) const {

@@ -20,6 +20,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <mutex>
@@ -55,7 +56,11 @@ class PlantNode {
         plant_state_writer_(node.writer<msg::PlantStatePubSubType>(dds::topics::kPlantState)),
         trace_writer_(node.writer<msg::PlantTracePubSubType>(dds::topics::kPlantTrace)),
         command_reader_(node.reader<msg::ServoCommandPubSubType>(
-            dds::topics::kServoCommand, [this](const msg::ServoCommand& c, const auto&) { on_command(c); },
+            dds::topics::kServoCommand,
+            [this](const msg::ServoCommand& c, const auto& info) {
+              if (realtime_) note_slow_delivery(c, dds::delivery_delay_us(info));
+              on_command(c);
+            },
             dds::command_deadline<dds::fdds::DataReaderQos>(config.timing))),
         control_reader_(node.reader<msg::TrialControlPubSubType>(
             dds::topics::kTrialControl, [this](const msg::TrialControl& c, const auto&) { on_control(c); })) {
@@ -104,6 +109,16 @@ class PlantNode {
     spdlog::info("trial {}: reset (surface at {:.4f} m)", trial_, conditions.surface_height);
     dds::start_chunk(trace_, node_.robot_id(), control.trial(), 0);
     publish(0);
+  }
+
+  /// Realtime mode: a command that took more than half a period from the servo's write() to here (the
+  /// servo logs the same for the joint states: together they say which hop a late command lost its time on).
+  void note_slow_delivery(const msg::ServoCommand& command, double delay_us) {
+    if (delay_us <= 0.5e6 / rate_Hz_) return;
+    const std::uint64_t n = ++slow_deliveries_;
+    if (n <= 10 || n % 1000 == 0)
+      spdlog::warn("trial {} step {}: command delivered {:.0f} us after the servo wrote it ({} so far)",
+                   command.trial(), command.step(), delay_us, n);
   }
 
   void on_command(const msg::ServoCommand& command) {
@@ -271,7 +286,9 @@ class PlantNode {
               "deadline_misses: " + std::to_string(deadline_misses_total_) +
               "\ndds_deadline_misses: " + std::to_string(dds_deadline_misses_total_) +
               "\n# ticks the plant itself woke too late for (schedule restarted, not counted as misses)\n"
-              "tick_overruns: " + std::to_string(overruns_) + "\n";
+              "tick_overruns: " + std::to_string(overruns_) +
+              "\n# commands that took more than half a period from the servo's write() to the plant\n"
+              "slow_command_deliveries: " + std::to_string(slow_deliveries_.load()) + "\n";
     return text;
   }
 
@@ -298,6 +315,7 @@ class PlantNode {
   std::uint64_t deadline_misses_total_ = 0;      // every trial, for plant_timing.yaml
   std::uint64_t dds_deadline_misses_total_ = 0;
   std::uint64_t overruns_ = 0;                   // realtime ticks the plant woke too late for
+  std::atomic<std::uint64_t> slow_deliveries_{0};  // realtime: commands that took over half a period to come
   bool new_trial_ = false;
   using Clock = std::chrono::steady_clock;
   Clock::time_point published_at_{};

@@ -9,6 +9,7 @@
 // ordered with respect to each other).
 #include <spdlog/spdlog.h>
 
+#include <atomic>
 #include <map>
 #include <mutex>
 #include <vector>
@@ -26,12 +27,18 @@ class ServoNode {
  public:
   ServoNode(const Config& config, dds::Node& node)
       : steps_(config.task.steps),
+        slow_delivery_us_(config.timing.mode == TimingConfig::Mode::kRealtime ? 0.5e6 / config.timing.realtime_rate_Hz
+                                                                               : 0.0),
         node_(node),
         servo_(config.servo),
         command_writer_(node.writer<msg::ServoCommandPubSubType>(
             dds::topics::kServoCommand, dds::command_deadline<dds::fdds::DataWriterQos>(config.timing))),
         joint_state_reader_(node.reader<msg::JointStatePubSubType>(
-            dds::topics::kJointState, [this](const msg::JointState& s, const auto&) { on_joint_state(s); })),
+            dds::topics::kJointState,
+            [this](const msg::JointState& s, const auto& info) {
+              if (slow_delivery_us_ > 0) note_slow_delivery(s, dds::delivery_delay_us(info));
+              on_joint_state(s);
+            })),
         profile_reader_(node.reader<msg::FeedforwardProfilePubSubType>(
             dds::topics::kFeedforward, [this](const msg::FeedforwardProfile& p, const auto&) { on_profile(p); })) {
     const ReferenceTrajectory trajectory(config.task);
@@ -62,6 +69,20 @@ class ServoNode {
     pending_.clear();
   }
 
+  /// Realtime mode: a joint state that took more than half a period from the plant's write() to here
+  /// (where the time of a late command goes: this hop, or the way back, logged by the plant).
+  void note_slow_delivery(const msg::JointState& state, double delay_us) {
+    if (delay_us <= slow_delivery_us_) return;
+    const std::uint64_t n = ++slow_deliveries_;
+    if (n <= 10 || n % 1000 == 0)
+      spdlog::warn("trial {} step {}: joint state delivered {:.0f} us after it was written ({} so far)", state.trial(),
+                   state.step(), delay_us, n);
+  }
+
+ public:
+  std::uint64_t slow_deliveries() const { return slow_deliveries_; }
+
+ private:
   void on_joint_state(const msg::JointState& state) {
     std::lock_guard<std::mutex> lock(mutex_);
     node_.counters().received++;
@@ -89,6 +110,8 @@ class ServoNode {
   }
 
   const int steps_;
+  const double slow_delivery_us_;  // realtime: half a period; 0: not watched
+  std::atomic<std::uint64_t> slow_deliveries_{0};
   dds::Node& node_;
   ServoLaw servo_;
   std::vector<Vec6> desired_;
@@ -116,8 +139,9 @@ int main(int argc, char** argv) {
     if (!servo.wait_for_peers()) return 0;
     mrlc::component::wait_until_stopped();
     servo.flush();
-    spdlog::info("stopped: {} commands, {} joint states received, {} rejected", node.counters().published.load(),
-                 node.counters().received.load(), node.counters().rejected.load());
+    spdlog::info("stopped: {} commands, {} joint states received ({} delivered slowly), {} rejected",
+                 node.counters().published.load(), node.counters().received.load(), servo.slow_deliveries(),
+                 node.counters().rejected.load());
     return 0;
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());

@@ -41,6 +41,15 @@ std::function<void(Qos&)> command_deadline(const TimingConfig& timing) {
   return [period](Qos& qos) { qos.deadline().period = detail::to_duration(period); };
 }
 
+/// How long a sample took from its writer's write() to this reader's callback (its source timestamp
+/// against this host's clock: meaningful when both ends share a clock, i.e. on one host) [us].
+inline double delivery_delay_us(const fdds::SampleInfo& info) {
+  const auto sent = std::chrono::seconds(info.source_timestamp.seconds()) +
+                    std::chrono::nanoseconds(info.source_timestamp.nanosec());
+  const auto now = std::chrono::system_clock::now().time_since_epoch();
+  return std::chrono::duration<double, std::micro>(now - sent).count();
+}
+
 /// At a stop, how long a writer of per-step samples waits for its readers to acknowledge what it sent: the
 /// logger, the slowest reader, still receives the samples of the trials the learner has completed.
 inline constexpr std::chrono::milliseconds kStopFlush{500};
