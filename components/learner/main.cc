@@ -44,7 +44,7 @@ class LearnerNode {
         node_(node),
         experiment_(config),
         assembler_(config.task.steps, {TrialAssembler::Stream::kJointState, TrialAssembler::Stream::kForce,
-                                        TrialAssembler::Stream::kPlantState}),  // chunks add whole streams
+                                        TrialAssembler::Stream::kPlantState}),
         profile_writer_(node.writer<msg::FeedforwardProfilePubSubType>(dds::topics::kFeedforward)),
         control_writer_(node.writer<msg::TrialControlPubSubType>(dds::topics::kTrialControl)),
         summary_writer_(node.writer<msg::TrialSummaryPubSubType>(dds::topics::kTrialSummary)),

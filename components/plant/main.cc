@@ -12,8 +12,9 @@
 // also collected into chunks of 128 steps (mrlc/dds/trace.h), written after the state that follows them.
 // Realtime mode (timing.mode: realtime): the steps advance on the wall clock at timing.realtime_rate_Hz
 // instead; a command that has not arrived by its step's tick is replaced by the last one (held), counted
-// in PlantState.deadline_misses and logged; the servo_command topic then carries a DDS deadline of one period
-// (dds::command_deadline), and the end of each trial logs Fast DDS's own count of missed deadlines beside ours.
+// in PlantState.deadline_misses, flagged in plant_trace and logged; the servo_command topic then carries a
+// DDS deadline of 1.5 periods (dds::command_deadline), and the end of each trial logs Fast DDS's own count of
+// missed deadlines beside ours. With timing.realtime_priority > 0 the plant runs under SCHED_FIFO.
 // The step period (from one state going out to the next: the whole cost of a lockstep step) and the command
 // latency (from a state going out to its command coming in: two DDS hops and the servo law) go, as median,
 // p99 and max, to <run-dir>/plant_timing.yaml at exit.
@@ -69,7 +70,7 @@ class PlantNode {
     period_us_.reserve(steps);
   }
 
-  /// At a stop, in lockstep: lets the logger receive the last states (dds::kStopFlush). Not in realtime
+  /// At a stop, in lockstep: lets the readers receive the last states and chunks (dds::kStopFlush). Not in realtime
   /// mode, where it held the plant past the launcher's 2 s stop timeout (not understood yet).
   void flush() {
     if (realtime_) return;
