@@ -19,20 +19,8 @@ bin=$1 src=$2 case=$3 domain=$4
 source "$(dirname "${BASH_SOURCE[0]}")/netns_lib.sh"
 netns_require
 
-tmp=$(mktemp -d)
+netns_test_frame
 ns="mrlc-ds-$$"
-cleanup() {
-  netns_cleanup
-  rm -rf "$tmp"
-}
-trap cleanup EXIT
-
-fail() {
-  echo "FAIL [$case]: $*" >&2
-  for f in "$tmp"/*.log; do [ -f "$f" ] && { echo "--- $f (last 40 lines)" >&2; tail -40 "$f" >&2; }; done
-  exit 1
-}
-check() { echo "check [$case]: $*"; }
 
 robot="$src/config/seiko_tt3000.yaml"
 ideal="$src/config/scenarios/ideal.yaml"

@@ -12,6 +12,19 @@ netns_require() {
   ip netns del "$probe"
 }
 
+# The frame every such test shares: a scratch directory $tmp, removed with the namespaces on exit, pass or
+# fail; fail() names the case ($case) and shows the end of every log in $tmp; check() announces a step.
+netns_test_frame() {
+  tmp=$(mktemp -d)
+  trap 'netns_cleanup; rm -rf "$tmp"' EXIT
+}
+fail() {
+  echo "FAIL [$case]: $*" >&2
+  for f in "$tmp"/*.log; do [ -f "$f" ] && { echo "--- $f (last 40 lines)" >&2; tail -40 "$f" >&2; }; done
+  exit 1
+}
+check() { echo "check [$case]: $*"; }
+
 # The namespaces this test created, removed by netns_cleanup (call it from the EXIT trap).
 netns_created=()
 netns_add() {
