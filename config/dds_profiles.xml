@@ -10,13 +10,13 @@
     lockstep     per-step samples of the closed loop (JointState, PlantState,
                  ForceMeasurement, ServoCommand): RELIABLE, VOLATILE,
                  KEEP_LAST 2048. Keep-last (not keep-all) so that a slow
-                 reader can never block the control loop; 2048 is more than a
-                 trial's N + 1 = 721 samples, and the learner starts trial k+1
-                 only once it holds all of trial k, so no sample is lost unless
-                 a reader falls almost three trials behind (the logger would
-                 then report the trial incomplete, never write it partly).
-                 No deadline: the loop runs in simulated lockstep time, and the
-                 learner's pause between trials would count as misses.
+                 reader (a tool) can never block the control loop; 2048 is
+                 more than a trial's N + 1 = 721 samples. The readers are the
+                 servo, the force sensor and the plant (and tools): learner
+                 and logger read the trace topics.
+                 No deadline in the profile: the loop runs in simulated
+                 lockstep time, and the learner's pause between trials would
+                 count as misses (realtime mode sets one in code).
                  Components must still wait until all their endpoints are
                  matched (mrlc::dds::require_matched) before reporting READY.
     lockstep_be  the same with BEST_EFFORT (benchmark / optional logger taps).

@@ -50,8 +50,8 @@ inline double delivery_delay_us(const fdds::SampleInfo& info) {
   return std::chrono::duration<double, std::micro>(now - sent).count();
 }
 
-/// At a stop, how long a writer of per-step samples waits for its readers to acknowledge what it sent: the
-/// logger, the slowest reader, still receives the samples of the trials the learner has completed.
+/// At a stop, how long a writer of per-step samples or trace chunks waits for its readers to acknowledge what
+/// it sent: the logger still receives the chunks of the trials the learner has completed.
 inline constexpr std::chrono::milliseconds kStopFlush{500};
 
 /// Counters a component reports in its heartbeat; the per-step path only increments them.
