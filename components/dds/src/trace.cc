@@ -1,12 +1,14 @@
 #include "mrlc/dds/trace.h"
 
+#include "mrlc/dds/convert.h"
+
 namespace mrlc::dds {
 
 namespace {
 
 using Verdict = TrialAssembler::Verdict;
 using Stream = TrialAssembler::Stream;
-constexpr std::size_t kChunkRows = msg::TRACE_CHUNK_STEPS;
+constexpr auto kChunkRows = static_cast<std::size_t>(kTraceChunkSteps);
 
 template <class Vector>
 void append(std::vector<double>& sequence, const Vector& v) {
@@ -32,9 +34,7 @@ bool holds(const std::vector<double>& sequence, int rows, int width) {
 }  // namespace
 
 void start_chunk(msg::PlantTrace& chunk, std::uint32_t robot_id, std::uint32_t trial, std::uint32_t first) {
-  chunk.robot_id(robot_id);
-  chunk.trial(trial);
-  chunk.step(first);
+  stamp(chunk, robot_id, trial, first);
   chunk.deadline_misses(0);
   // Capacity for a full chunk (a no-op after the first): appending never allocates.
   for (auto* sequence : {&chunk.measured(), &chunk.true_state()}) {
@@ -50,9 +50,7 @@ void start_chunk(msg::PlantTrace& chunk, std::uint32_t robot_id, std::uint32_t t
 }
 
 void start_chunk(msg::ForceTrace& chunk, std::uint32_t robot_id, std::uint32_t trial, std::uint32_t first) {
-  chunk.robot_id(robot_id);
-  chunk.trial(trial);
-  chunk.step(first);
+  stamp(chunk, robot_id, trial, first);
   chunk.force().clear();
   chunk.force().reserve(kChunkRows * kJoints);
 }
