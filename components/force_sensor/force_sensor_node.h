@@ -1,11 +1,14 @@
-// The force-sensor role: turns the true contact force of each plant state into a measured force.
+// The force-sensor role: turns the true contact force of each step into a measured force.
 //
 // Topics of robot r:
-//   reads   mrlc/robot<r>/plant_state  PlantState        lockstep  true f(j)    <- plant
+//   reads   mrlc/robot<r>/plant_trace  PlantTrace        trace     128 true f   <- plant
 //   writes  mrlc/robot<r>/force        ForceMeasurement  lockstep  f_hat(j)     -> any tool that listens
 //           mrlc/robot<r>/force_trace  ForceTrace        trace     128 f_hat    -> learner, logger
-// A sensor of one's own publishes both: the learner and the logger read the trace (mrlc/dds/trace.h), whole
-// trials in chunks of 128 steps, each chunk written with its last step.
+// The sensor works a chunk of 128 steps at a time (mrlc/dds/trace.h): nobody on the closed loop waits for
+// the measured force (the servo law (44) does not use it; the learner needs whole trials), so reading the
+// per-step plant_state would only add a third process woken every step, on the critical path's cores.
+// Each chunk in gives one force_trace chunk out, of the same steps, and its steps one by one on `force`.
+// A sensor of one's own does the same: the learner and the logger read force_trace.
 // The noise itself is a template parameter, so that the configured chain (mrlc_force_sensor) and the
 // replayed trace (mrlc_force_replay) share everything else. A NoiseModel has
 //   void start_trial(int k);  Vec3 measure(const Vec3& f_true, int k, int j);
@@ -33,12 +36,12 @@ class ForceSensorNode {
         node_(node),
         force_writer_(node.writer<msg::ForceMeasurementPubSubType>(dds::topics::kForce)),
         trace_writer_(node.writer<msg::ForceTracePubSubType>(dds::topics::kForceTrace)),
-        plant_state_reader_(node.reader<msg::PlantStatePubSubType>(
-            dds::topics::kPlantState, [this](const msg::PlantState& s, const auto&) { on_plant_state(s); })) {}
+        plant_trace_reader_(node.reader<msg::PlantTracePubSubType>(
+            dds::topics::kPlantTrace, [this](const msg::PlantTrace& c, const auto&) { on_plant_trace(c); })) {}
 
   bool wait_for_peers() {
     // force_trace: learner and logger (force has no required reader).
-    return node_.wait_for_peers({{&trace_writer_, 2}, {&plant_state_reader_, 1}});
+    return node_.wait_for_peers({{&trace_writer_, 2}, {&plant_trace_reader_, 1}});
   }
 
   /// The common main of every force-sensor executable.
@@ -59,31 +62,33 @@ class ForceSensorNode {
   }
 
  private:
-  void on_plant_state(const msg::PlantState& state) {
+  void on_plant_trace(const msg::PlantTrace& chunk) {
     std::lock_guard<std::mutex> lock(mutex_);
     node_.counters().received++;
-    const int k = static_cast<int>(state.trial()), j = static_cast<int>(state.step());
-    if (state.robot_id() != node_.robot_id()) return node_.reject("plant state of another robot");
-    if (j == 0) {  // a new trial: restart the noise streams
+    if (chunk.robot_id() != node_.robot_id()) return node_.reject("plant trace of another robot");
+    if (const char* why = dds::shape_error(chunk, steps_)) return node_.reject(why);
+    const int k = static_cast<int>(chunk.trial()), first = static_cast<int>(chunk.step());
+    if (first == 0) {  // a new trial: restart the noise streams
       trial_ = k;
       next_step_ = 0;
       noise_.start_trial(k);
     }
-    if (k != trial_ || j != next_step_ || j > steps_) return node_.reject("plant state out of order");
-    ++next_step_;
-    const Vec3 measured = noise_.measure(dds::to_vec3(state.f()), k, j);
-    dds::stamp(force_, node_.robot_id(), state.trial(), state.step());
-    dds::from_vec3(measured, force_.force());
-    force_writer_.write(force_);
-    node_.counters().published++;
-    if (j % dds::kTraceChunkSteps == 0) dds::start_chunk(trace_, node_.robot_id(), state.trial(), state.step());
-    dds::append_force(trace_, measured);
-    if ((j + 1) % dds::kTraceChunkSteps == 0 || j == steps_) {
-      trace_writer_.write(trace_);
-      node_.counters().published++;
+    if (k != trial_ || first != next_step_) return node_.reject("plant trace chunk out of order");
+    dds::start_chunk(trace_, node_.robot_id(), chunk.trial(), chunk.step());
+    const int states = dds::chunk_states(first, steps_);
+    for (int r = 0; r < states; ++r) {  // in step order: the noise streams are drawn as in the in-process run
+      const int j = first + r;
+      const Vec3 measured = noise_.measure(dds::true_force(chunk, r), k, j);
+      dds::stamp(force_, node_.robot_id(), chunk.trial(), static_cast<std::uint32_t>(j));
+      dds::from_vec3(measured, force_.force());
+      force_writer_.write(force_);
+      dds::append_force(trace_, measured);
     }
-    node_.counters().trial = state.trial();
-    node_.counters().step = state.step();
+    next_step_ = first + states;
+    trace_writer_.write(trace_);
+    node_.counters().published += static_cast<std::uint64_t>(states) + 1;
+    node_.counters().trial = chunk.trial();
+    node_.counters().step = static_cast<std::uint32_t>(next_step_ - 1);
   }
 
   NoiseModel noise_;
@@ -96,7 +101,7 @@ class ForceSensorNode {
   msg::ForceTrace trace_;  // the chunk being filled
   dds::Writer<msg::ForceMeasurementPubSubType> force_writer_;
   dds::Writer<msg::ForceTracePubSubType> trace_writer_;
-  dds::Reader<msg::PlantStatePubSubType> plant_state_reader_;
+  dds::Reader<msg::PlantTracePubSubType> plant_trace_reader_;
 };
 
 }  // namespace mrlc

@@ -2,8 +2,9 @@
 //
 // Topics of robot r (QoS profiles in config/dds_profiles.xml):
 //   writes  mrlc/robot<r>/joint_state   JointState   lockstep   encoder measurement x_hat(j)   -> servo
-//           mrlc/robot<r>/plant_state   PlantState   lockstep   true x(j), f(j)               -> force_sensor
-//           mrlc/robot<r>/plant_trace   PlantTrace   trace      128 steps of x_hat, x, f, u, m  -> learner, logger
+//           mrlc/robot<r>/plant_state   PlantState   lockstep   true x(j), f(j)               -> any tool that listens
+//           mrlc/robot<r>/plant_trace   PlantTrace   trace      128 steps of x_hat, x, f, u, m  -> force_sensor,
+//                                                                                               learner, logger
 //   reads   mrlc/robot<r>/servo_command ServoCommand lockstep   u(j)                          <- servo
 //           mrlc/robot<r>/trial_control TrialControl control    START(k)                      <- learner
 // Lockstep: START(k) resets the arm to x^0 + sigma_k (7) with the surface of trial k and publishes step 0;
@@ -80,10 +81,9 @@ class PlantNode {
   }
 
   bool wait_for_peers() {
-    // joint_state: servo; plant_state: force sensor; plant_trace: learner, logger.
+    // joint_state: servo; plant_trace: force sensor, learner, logger (plant_state has no required reader).
     return node_.wait_for_peers({{&joint_state_writer_, 1},
-                                 {&plant_state_writer_, 1},
-                                 {&trace_writer_, 2},
+                                 {&trace_writer_, 3},
                                  {&command_reader_, 1},
                                  {&control_reader_, 1}});
   }

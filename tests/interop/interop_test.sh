@@ -235,10 +235,10 @@ contact_first_step,contact_last_step,p_bar,w_true_inf_1,w_true_inf_2,w_true_inf_
     echo "  $(grep -c '^mrlc/' "$tmp/names.txt") topics, $(grep -c '^mrlc::' "$tmp/names.txt") types named"
 
     check "user DATA submessages carry the topic of their writer (the dissector's writer GUID -> topic map)"
-    # Every step: joint_state and plant_state (plant) and servo_command (servo), each sent to its reader, so
-    # at least 2 trials x 720 packets per topic (force has no reader in this run: no DATA is sent); every
-    # 128 steps a chunk of plant_trace (plant) and of force_trace (force_sensor), 2 trials x 6 at least.
-    for t in joint_state:1440 plant_state:1440 servo_command:1440 plant_trace:12 force_trace:12; do
+    # Every step: joint_state (plant) and servo_command (servo), each sent to its reader, so at least
+    # 2 trials x 720 packets per topic (plant_state and force have no reader in this run: no DATA is sent);
+    # every 128 steps a chunk of plant_trace (plant) and of force_trace (force_sensor), 2 trials x 6 at least.
+    for t in joint_state:1440 servo_command:1440 plant_trace:12 force_trace:12; do
       n=$(cut -f1 "$tmp/rtps.txt" | grep -c "DATA -> mrlc/robot0/${t%:*}\($\|,\)" || true)
       echo "  ${t%:*}: $n packets with DATA -> mrlc/robot0/${t%:*}"
       [ "$n" -ge "${t#*:}" ] || fail "only $n packets carry DATA of mrlc/robot0/${t%:*} (at least ${t#*:} expected)"

@@ -102,7 +102,7 @@ assert js["writers"][0]["host"] == sys.argv[3], (js["writers"][0], sys.argv[3])
 readers = sorted(r["participant"] for r in js["readers"])
 assert readers == ["mrlc_servo"], readers
 trace = topics["mrlc/robot0/plant_trace"]
-assert sorted(r["participant"] for r in trace["readers"]) == ["mrlc_learner", "mrlc_logger"], trace
+assert sorted(r["participant"] for r in trace["readers"]) == ["mrlc_force_sensor", "mrlc_learner", "mrlc_logger"], trace
 EOF
 
 check "echo --json: JSON lines, and the values the logger recorded"

@@ -69,6 +69,8 @@ void append_command(msg::PlantTrace& chunk, const Vec3& command, const Vec3& fee
 
 void append_force(msg::ForceTrace& chunk, const Vec3& force) { append(chunk.force(), force); }
 
+Vec3 true_force(const msg::PlantTrace& chunk, int r) { return row<kJoints>(chunk.force_true(), r); }
+
 const char* shape_error(const msg::PlantTrace& chunk, int steps) {
   if (const char* why = start_error(chunk.step(), steps)) return why;
   const int first = static_cast<int>(chunk.step());

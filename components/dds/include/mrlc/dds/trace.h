@@ -37,6 +37,9 @@ void append_state(msg::PlantTrace& chunk, const Vec6& measured, const Vec6& true
 void append_command(msg::PlantTrace& chunk, const Vec3& command, const Vec3& feedforward, bool held);
 void append_force(msg::ForceTrace& chunk, const Vec3& force);
 
+/// The true contact force of row r (step chunk.step() + r) of a chunk of the right shape.
+Vec3 true_force(const msg::PlantTrace& chunk, int r);
+
 /// Why a received chunk cannot be one of a trial of `steps` steps (a step that is no chunk start, or
 /// sequence lengths that do not match it), or nullptr when its shape is right.
 const char* shape_error(const msg::PlantTrace& chunk, int steps);
