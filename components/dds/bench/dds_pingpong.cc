@@ -317,6 +317,9 @@ int run_ping(const Options& o)
     }
     writer.wait_for_acknowledgments(std::chrono::seconds(1));
 
+    // Paced: the round trips a loop of that period would have missed its deadline on (lost ones too).
+    const auto over_interval = static_cast<std::uint64_t>(std::count_if(
+        rtt_us.begin(), rtt_us.end(), [&](double rtt) { return rtt > static_cast<double>(o.interval_us); })) + lost;
     const Stats st = compute_stats(rtt_us);
     std::uint64_t stale_count = 0;
     {
@@ -331,6 +334,12 @@ int run_ping(const Options& o)
         o.data_sharing.c_str(), st.n, static_cast<unsigned long long>(lost),
         static_cast<unsigned long long>(stale_count), elapsed_s, st.p50, st.p90, st.p99, st.p999,
         st.min, st.max, st.mean);
+    if (o.interval_us > 0)
+    {
+        std::printf("  longer than the %u us interval: %llu of %u (%.3f %%)\n", o.interval_us,
+                    static_cast<unsigned long long>(over_interval), o.samples,
+                    100.0 * static_cast<double>(over_interval) / static_cast<double>(o.samples));
+    }
 
     if (!o.json.empty())
     {
@@ -342,6 +351,8 @@ int run_ping(const Options& o)
           << "  \"data_sharing\": \"" << o.data_sharing << "\",\n"
           << "  \"samples\": " << st.n << ",\n"
           << "  \"lost\": " << lost << ",\n"
+          << "  \"interval_us\": " << o.interval_us << ",\n"
+          << "  \"over_interval\": " << (o.interval_us > 0 ? over_interval : 0) << ",\n"
           << "  \"rtt_us\": {\"median\": " << st.p50 << ", \"p90\": " << st.p90
           << ", \"p99\": " << st.p99 << ", \"p999\": " << st.p999 << ", \"min\": " << st.min
           << ", \"max\": " << st.max << ", \"mean\": " << st.mean << "}\n"
