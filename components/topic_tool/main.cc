@@ -85,7 +85,7 @@ struct ReaderChoice {
 struct Options {
   int domain = 0;
   std::string profiles;  // Fast DDS XML; its default participant profile replaces Fast DDS's defaults
-  std::string transport = "udp";
+  std::string transport = "builtin";
   double discovery_s = 2.0;
   bool verbose = false;
   std::string topic;
@@ -134,10 +134,11 @@ class Session {
     qos.name("mrlc_topic");
     use_discovery_server_if_set(qos);
     if (o.transport == "udp") {
-      // UDPv4 only by default: the tool then shares no memory segment with the writers, and a
-      // shared-memory port it reuses cannot be left in a bad state by an earlier participant. Measured
-      // with Fast DDS 2.9 on a domain where earlier participants had crashed (SIGSEGV): with the builtin
-      // transports (shared memory and UDP) a new participant discovered no endpoint, with UDP only all.
+      // Fast DDS's builtin transports by default: to a writer on the same host, one more reader costs less
+      // over shared memory than over UDP (reader_overhead.sh on joint_state, lockstep: x1.08-x1.10 against
+      // x1.21-x1.22 of the run's wall time). UDPv4 only shares no memory segment with the writers: a
+      // shared-memory port left in a bad state by crashed participants cannot hide them (seen with Fast
+      // DDS 2.9 after SIGSEGVs: with the builtin transports a new participant discovered no endpoint).
       qos.transport().use_builtin_transports = false;
       qos.transport().user_transports.clear();
       qos.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
@@ -224,7 +225,9 @@ std::vector<EndpointInfo> require_topic(const DiscoverySnapshot& snapshot, const
   message << "no topic '" << o.topic << "' on domain " << o.domain << " after " << seconds << " s of discovery";
   const std::vector<std::string> topics = snapshot.topics();
   if (topics.empty()) {
-    message << " (no topic at all: is anything running on this domain?)";
+    message << " (no topic at all: is anything running on this domain?";
+    if (o.transport == "builtin") message << " If its participants crashed before, try --transport udp";
+    message << ")";
   } else {
     message << "; topics seen:";
     for (const std::string& t : topics) message << "\n  " << t;
@@ -623,7 +626,7 @@ int main(int argc, char** argv) {
   app.add_option("--profiles", o.profiles,
                  "Fast DDS XML profiles file: its default participant profile (e.g. discovery servers) is used")
       ->check(CLI::ExistingFile);
-  app.add_option("--transport", o.transport, "udp (UDPv4 only) or builtin (Fast DDS's: shared memory and UDPv4)")
+  app.add_option("--transport", o.transport, "builtin (Fast DDS's: shared memory and UDPv4) or udp (UDPv4 only: when crashed participants left shared memory broken)")
       ->check(CLI::IsMember({"udp", "builtin"}));
   app.add_flag("--verbose", o.verbose, "Fast DDS warnings too");
   app.fallthrough();
