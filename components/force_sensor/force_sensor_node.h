@@ -51,7 +51,7 @@ class ForceSensorNode {
       ForceSensorNode sensor(std::move(noise), steps, node);
       if (!sensor.wait_for_peers()) return 0;
       component::wait_until_stopped();
-      sensor.trace_writer_.wait_for_acknowledgments(dds::kStopFlush);
+      dds::flush_at_stop(sensor.trace_writer_, sensor.force_writer_);
       spdlog::info("stopped: {} forces published, {} rejected", node.counters().published.load(),
                    node.counters().rejected.load());
       return 0;

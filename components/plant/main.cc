@@ -71,14 +71,8 @@ class PlantNode {
     period_us_.reserve(steps);
   }
 
-  /// At a stop, in lockstep: lets the readers receive the last states and chunks (dds::kStopFlush). Not in realtime
-  /// mode, where it held the plant past the launcher's 2 s stop timeout (not understood yet).
-  void flush() {
-    if (realtime_) return;
-    joint_state_writer_.wait_for_acknowledgments(dds::kStopFlush);
-    plant_state_writer_.wait_for_acknowledgments(dds::kStopFlush);
-    trace_writer_.wait_for_acknowledgments(dds::kStopFlush);
-  }
+  /// At a stop: lets the readers receive the last states and chunks (dds::flush_at_stop).
+  void flush() { dds::flush_at_stop(joint_state_writer_, plant_state_writer_, trace_writer_); }
 
   bool wait_for_peers() {
     // joint_state: servo; plant_trace: force sensor, learner, logger (plant_state has no required reader).
@@ -350,8 +344,8 @@ int main(int argc, char** argv) {
     } else {
       mrlc::component::wait_until_stopped();
     }
-    plant.flush();
     mrlc::write_text_file(std::filesystem::path(options.run_dir) / "plant_timing.yaml", plant.timing_report());
+    plant.flush();
     spdlog::info("stopped: {} samples published, {} commands received, {} rejected",
                  node.counters().published.load(), node.counters().received.load(), node.counters().rejected.load());
     return 0;

@@ -47,8 +47,8 @@ class ServoNode {
     pending_.reserve(static_cast<std::size_t>(steps_) + 1);
   }
 
-  /// At a stop: lets the plant receive the last commands (dds::kStopFlush).
-  void flush() { command_writer_.wait_for_acknowledgments(dds::kStopFlush); }
+  /// At a stop: lets the plant receive the last commands (dds::flush_at_stop).
+  void flush() { dds::flush_at_stop(command_writer_); }
 
   bool wait_for_peers() {
     // servo_command: the plant.

@@ -8,6 +8,7 @@
 
 #include <mrlc_idl/mrlcPubSubTypes.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -53,6 +54,16 @@ inline double delivery_delay_us(const fdds::SampleInfo& info) {
 /// At a stop, how long a writer of per-step samples or trace chunks waits for its readers to acknowledge what
 /// it sent: the logger still receives the chunks of the trials the learner has completed.
 inline constexpr std::chrono::milliseconds kStopFlush{500};
+
+/// At a stop: waits until the readers acknowledged what these writers sent, kStopFlush for all of them
+/// together. Not each: a reader that stopped first never acknowledges, and in realtime mode (where the
+/// plant writes until the end) three writers waiting kStopFlush for it in turn outlasted the launcher's 2 s.
+template <class... Writers>
+void flush_at_stop(Writers&... writers) {
+  const auto deadline = std::chrono::steady_clock::now() + kStopFlush;
+  auto left = [&] { return std::max(std::chrono::nanoseconds(0), std::chrono::nanoseconds(deadline - std::chrono::steady_clock::now())); };
+  (writers.wait_for_acknowledgments(left()), ...);
+}
 
 /// Counters a component reports in its heartbeat; the per-step path only increments them.
 struct Counters {
