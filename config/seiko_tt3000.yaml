@@ -100,6 +100,7 @@ timing:                            # how the distributed plant keeps time (the i
   mode: lockstep                   # lockstep (step j waits for command j) | realtime (wall clock; late commands held)
   realtime_rate_Hz: 48.8           # wall-clock steps per second in realtime mode; 48.8 = 1 / Delta [Hz]
   realtime_priority: 0             # realtime mode: SCHED_FIFO priority of plant and servo, 1-99; 0 = normal scheduling [-]
+  keep_cpus_awake: false           # realtime mode: plant and servo busy-poll every idle CPU (SCHED_IDLE): no halted CPU to wake
 
 experiment:
   trials: 50                       # number of trials [-]

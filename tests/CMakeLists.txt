@@ -22,6 +22,11 @@ target_link_libraries(config_tests PRIVATE mrlc_config GTest::gtest_main mrlc_wa
 target_compile_definitions(config_tests PRIVATE MRLC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(config_tests)
 
+# The components' shared lifecycle: realtime helpers.
+add_executable(component_tests common/keep_cpus_awake_test.cc)
+target_link_libraries(component_tests PRIVATE mrlc_component GTest::gtest_main mrlc_warnings)
+gtest_discover_tests(component_tests)
+
 # The command line of the in-process runner: exit statuses, messages, run directory contents.
 add_test(NAME cli.inprocess
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/inprocess_cli_test.sh $<TARGET_FILE:mrlc_inprocess> ${PROJECT_SOURCE_DIR})

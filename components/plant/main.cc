@@ -334,6 +334,7 @@ int main(int argc, char** argv) {
       argc, argv, "plant", "MRLC plant: the simulated SCARA arm with its surface and encoders (lockstep).");
   const mrlc::LoadedConfig loaded = mrlc::component::load_configuration(options);
   try {
+    const mrlc::component::KeepCpusAwake awake(loaded.config.timing);  // before SCHED_FIFO: never inherits it
     mrlc::component::use_realtime_scheduling(loaded.config.timing);
     mrlc::dds::Node node(options);
     mrlc::PlantNode plant(loaded.config, node);

@@ -133,6 +133,7 @@ int main(int argc, char** argv) {
       mrlc::component::parse_command_line(argc, argv, "servo", "MRLC servo: PD law (44) plus the learned feedforward.");
   const mrlc::LoadedConfig loaded = mrlc::component::load_configuration(options);
   try {
+    const mrlc::component::KeepCpusAwake awake(loaded.config.timing);  // before SCHED_FIFO: never inherits it
     mrlc::component::use_realtime_scheduling(loaded.config.timing);
     mrlc::dds::Node node(options);
     mrlc::ServoNode servo(loaded.config, node);

@@ -104,6 +104,7 @@ void ExpectSameConfig(const Config& a, const Config& b) {
   EXPECT_EQ(a.timing.mode, b.timing.mode);
   EXPECT_EQ(a.timing.realtime_rate_Hz, b.timing.realtime_rate_Hz);
   EXPECT_EQ(a.timing.realtime_priority, b.timing.realtime_priority);
+  EXPECT_EQ(a.timing.keep_cpus_awake, b.timing.keep_cpus_awake);
 
   EXPECT_EQ(a.experiment.trials, b.experiment.trials);
   EXPECT_EQ(a.experiment.seed, b.experiment.seed);

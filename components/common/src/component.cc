@@ -1,5 +1,6 @@
 #include "mrlc/component.h"
 
+#include <pthread.h>
 #include <sched.h>
 #include <spdlog/spdlog.h>
 
@@ -56,6 +57,43 @@ void use_realtime_scheduling(const TimingConfig& timing) {
     return;
   }
   spdlog::info("realtime: SCHED_FIFO priority {} for the control path's threads", timing.realtime_priority);
+}
+
+KeepCpusAwake::KeepCpusAwake(const TimingConfig& timing) {
+  if (timing.mode != TimingConfig::Mode::kRealtime || !timing.keep_cpus_awake) return;
+  cpu_set_t allowed;
+  CPU_ZERO(&allowed);
+  if (sched_getaffinity(0, sizeof allowed, &allowed) != 0) {
+    spdlog::warn("timing.keep_cpus_awake: cannot read the CPU affinity ({}): CPUs may halt between steps",
+                 std::strerror(errno));
+    return;
+  }
+  for (int cpu = 0; cpu < CPU_SETSIZE; ++cpu) {
+    if (!CPU_ISSET(cpu, &allowed)) continue;
+    threads_.emplace_back([this, cpu] {
+      // SCHED_IDLE first: a loop at any other policy would compete with the control path.
+      sched_param none{};
+      if (pthread_setschedparam(pthread_self(), SCHED_IDLE, &none) != 0) {
+        spdlog::warn("timing.keep_cpus_awake: SCHED_IDLE refused on CPU {}: no loop there", cpu);
+        return;
+      }
+      cpu_set_t one;
+      CPU_ZERO(&one);
+      CPU_SET(cpu, &one);
+      pthread_setaffinity_np(pthread_self(), sizeof one, &one);
+      // A plain load, no pause instruction: on a virtual machine a pausing loop can make the host
+      // deschedule the CPU (pause-loop exiting), the very halt this avoids.
+      while (!stop_.load(std::memory_order_relaxed)) {
+      }
+    });
+  }
+  spdlog::info("realtime: keeping {} CPU(s) awake (a loop under SCHED_IDLE on each, timing.keep_cpus_awake)",
+               threads_.size());
+}
+
+KeepCpusAwake::~KeepCpusAwake() {
+  stop_ = true;
+  for (std::thread& t : threads_) t.join();
 }
 
 }  // namespace mrlc::component

@@ -670,6 +670,7 @@ void read_timing(Section& s, TimingConfig& c) {
   s.choice("mode", c.mode, {{"lockstep", M::kLockstep}, {"realtime", M::kRealtime}});
   s.number("realtime_rate_Hz", c.realtime_rate_Hz, closed(0.1, 100000.0));
   s.integer("realtime_priority", c.realtime_priority, {0, 99});
+  s.boolean("keep_cpus_awake", c.keep_cpus_awake);
 }
 
 void read_experiment(Section& s, ExperimentConfig& c) {

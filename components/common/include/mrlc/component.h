@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "mrlc/config_loader.h"
@@ -46,6 +47,24 @@ LoadedConfig load_configuration(const Options& options);
 /// afterwards (call it before any DDS entity exists), under SCHED_FIFO at that priority. Refused (no
 /// permission): a warning, and the normal scheduler. Lockstep mode: nothing.
 void use_realtime_scheduling(const TimingConfig& timing);
+
+/// Realtime mode with timing.keep_cpus_awake: one thread per CPU of the process's affinity, pinned to it,
+/// looping under SCHED_IDLE (it runs only when nothing else wants that CPU, and yields to any waking
+/// thread at once) until destroyed. Create it before use_realtime_scheduling: the loops must never inherit
+/// SCHED_FIFO; a thread that cannot switch to SCHED_IDLE ends at once, with a warning. Otherwise: nothing.
+class KeepCpusAwake {
+ public:
+  explicit KeepCpusAwake(const TimingConfig& timing);
+  ~KeepCpusAwake();
+  KeepCpusAwake(const KeepCpusAwake&) = delete;
+  KeepCpusAwake& operator=(const KeepCpusAwake&) = delete;
+  /// The looping threads started (0 when off).
+  std::size_t threads() const { return threads_.size(); }
+
+ private:
+  std::atomic<bool> stop_{false};
+  std::vector<std::thread> threads_;
+};
 
 
 }  // namespace mrlc::component
