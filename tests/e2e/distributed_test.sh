@@ -9,7 +9,8 @@
 #       shutdown   SIGINT to the launcher: every process gone within 2 s, exit 0, files complete
 #       dead       SIGKILL to the servo mid-run: non-zero exit, a clear message, completed trials kept
 #       resume     SIGKILL to the learner, then mrlc_launch --resume: the same result as an uninterrupted run
-#       realtime   the wall-clock mode, too fast to keep up: late commands held, counted and logged
+#       realtime   the wall-clock mode, too fast to keep up: late commands held, counted and logged; then at
+#                  1 kHz with the servo stopped for 200 ms: the gap is held and reported by the DDS deadline QoS
 # Everything it starts is stopped and its temporary directory removed on exit, pass or fail.
 set -euo pipefail
 
@@ -202,11 +203,25 @@ case "$case" in
     [ "$(($(wc -l <"$tmp/run/summary.csv") - 1))" -eq 2 ] || fail "summary.csv does not have 2 trials"
     [ "$(($(wc -l <"$tmp/run/steps.csv") - 1))" -eq 1440 ] || fail "steps.csv does not have 2 x 720 rows"
     grep -q "command late, holding the last one" "$tmp/launch.log" || fail "late commands are not logged"
-    check "the DDS deadline QoS of servo_command reports them too (plant log, plant_timing.yaml)"
-    grep -Eq "trial 1: [0-9]+ commands late \(held\); DDS deadline QoS: [1-9][0-9]* requested-deadline misses" \
-      "$tmp/launch.log" || fail "no DDS deadline misses reported for trial 1"
-    awk '$1 == "dds_deadline_misses:" && $2 + 0 > 0 { found = 1 } END { exit !found }' "$tmp/run/plant_timing.yaml" ||
-      fail "plant_timing.yaml has no dds_deadline_misses > 0"
+    check "a servo stalled for 200 ms at 1 kHz: its commands are held and the DDS deadline QoS reports the gap"
+    # 20 kHz is no use here: Fast DDS times reader deadlines in whole milliseconds (dds::command_deadline),
+    # and at 20 kHz late commands still arrive every 50 us. A stall leaves a real gap.
+    launch_background "$tmp/stall" --trials 3 --set timing.mode=realtime --set timing.realtime_rate_Hz=1000
+    wait_lines "$tmp/stall/summary.csv" 2 60 || fail "trial 0 did not complete"
+    servo_pid=$(pgrep -f -- "mrlc_servo .*--domain $domain --robot-id" | head -1)
+    [ -n "$servo_pid" ] || fail "no servo process found"
+    kill -STOP "$servo_pid"
+    sleep 0.2
+    kill -CONT "$servo_pid"
+    wait "$launcher_pid" || fail "mrlc_launch exited $?"
+    launcher_pid=""
+    late=$(awk -F, 'NR > 1 { n += $NF } END { print n + 0 }' "$tmp/stall/summary.csv")
+    [ "$late" -ge 100 ] || fail "only $late commands counted late for a 200 ms stall at 1 kHz"
+    dds=$(awk '$1 == "dds_deadline_misses:" { print $2 }' "$tmp/stall/plant_timing.yaml")
+    [ "${dds:-0}" -ge 10 ] || fail "the DDS deadline QoS reported ${dds:-no} misses for a 200 ms gap (deadline 2 ms)"
+    grep -Eq "trial [12]: [0-9]+ commands late \(held\); DDS deadline QoS: [1-9][0-9]* requested-deadline misses" \
+      "$tmp/launch.log" || fail "the plant log does not report the DDS misses of the stalled trial"
+    echo "  $late commands held, $dds DDS requested-deadline misses"
     ;;
 
   *) echo "unknown case $case" >&2; exit 2 ;;

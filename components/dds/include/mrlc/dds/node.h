@@ -31,15 +31,21 @@ namespace mrlc::dds {
 /// requests a DDS deadline, and Fast DDS reports missed commands as well (readers without a deadline,
 /// e.g. the logger's, still match). The deadline is 1.5 periods: commands arrive one period apart give or
 /// take jitter, so a deadline of exactly one period is missed about every step (measured: 717 of 720 at
-/// 200 Hz with no command late), while a skipped command leaves a gap of two. The period comes from the
-/// configuration, which is why it is set here and not in the XML profile. Lockstep: no deadline.
+/// 200 Hz with no command late), while a skipped command leaves a gap of two. In whole milliseconds, plus
+/// half of one: after its first miss (there is one between any two trials) Fast DDS 2.9 re-arms a reader's
+/// deadline timer with the time left truncated to whole milliseconds (DataReaderImpl::
+/// deadline_timer_reschedule), which made 1.5 ms at 1 kHz a 1 ms deadline, missed 25-70 times a trial with
+/// no command late. Offered 1.5 periods rounded up to whole ms, plus 0.5 ms, it re-arms at the whole ms
+/// (2 ms at 1 kHz: 2 periods; 31 ms at 48.8 Hz). The period comes from the configuration, which is why it is
+/// set here and not in the XML profile. Lockstep: no deadline.
 template <class Qos>
 std::function<void(Qos&)> command_deadline(const TimingConfig& timing) {
   if (timing.mode != TimingConfig::Mode::kRealtime) return {};
   constexpr double kPeriods = 1.5;
-  const auto period = std::chrono::duration_cast<std::chrono::nanoseconds>(
-      std::chrono::duration<double>(kPeriods / timing.realtime_rate_Hz));
-  return [period](Qos& qos) { qos.deadline().period = detail::to_duration(period); };
+  const auto deadline = std::chrono::ceil<std::chrono::milliseconds>(
+                            std::chrono::duration<double>(kPeriods / timing.realtime_rate_Hz)) +
+                        std::chrono::microseconds(500);
+  return [deadline](Qos& qos) { qos.deadline().period = detail::to_duration(deadline); };
 }
 
 /// How long a sample took from its writer's write() to this reader's callback (its source timestamp
