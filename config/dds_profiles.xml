@@ -12,8 +12,8 @@
                  KEEP_LAST 2048. Keep-last (not keep-all) so that a slow
                  reader (a tool) can never block the control loop; 2048 is
                  more than a trial's N + 1 = 721 samples. The readers are the
-                 servo, the force sensor and the plant (and tools): learner
-                 and logger read the trace topics.
+                 servo and the plant (and tools): force sensor, learner and
+                 logger read the trace topics.
                  No deadline in the profile: the loop runs in simulated
                  lockstep time, and the learner's pause between trials would
                  count as misses (realtime mode sets one in code).
@@ -28,8 +28,8 @@
     control      trial events (TrialControl, TrialSummary): RELIABLE, VOLATILE,
                  KEEP_LAST 32 (bursty, low rate, nothing may be lost).
     trace        a trial's per-step signals in chunks of 128 steps (PlantTrace,
-                 ForceTrace), read by the learner and the logger instead of the
-                 lockstep topics: RELIABLE, VOLATILE, KEEP_LAST 64 (9 trials of
+                 ForceTrace), read by the force sensor (plant_trace), the learner
+                 and the logger instead of the lockstep topics: RELIABLE, VOLATILE, KEEP_LAST 64 (9 trials of
                  720 steps; the learner keeps one trial in flight).
     status       ComponentStatus heartbeats, one topic per component:
                  BEST_EFFORT, KEEP_LAST 1, DEADLINE 1 s (heartbeats every
