@@ -189,6 +189,16 @@ TEST_F(ConfigLoaderTest, LaterFileOverridesOneKeyAndKeepsTheOthers) {
   EXPECT_EQ(loaded.sources, (std::vector<std::string>{kDefaultFile, layer}));
 }
 
+TEST_F(ConfigLoaderTest, RealtimeOverlayChangesTheTimingOnly) {
+  const std::string overlay = std::string(MRLC_SOURCE_DIR) + "/config/timing/realtime-1khz.yaml";
+  Config expected;
+  expected.timing.mode = TimingConfig::Mode::kRealtime;
+  expected.timing.realtime_rate_Hz = 1000.0;
+  expected.timing.realtime_priority = 50;
+  expected.timing.keep_cpus_awake = true;
+  ExpectSameConfig(load_config({kDefaultFile, overlay}, {}).config, expected);
+}
+
 TEST_F(ConfigLoaderTest, LaterSequenceReplacesTheEarlierOneWholesale) {
   const std::string two = Write("two.yaml", "force_noise:\n  - {model: uniform, bound_N: 1}\n  - {model: quantised, step_N: 0.5}\n");
   const std::string none = Write("none.yaml", "force_noise: []\n");
