@@ -11,26 +11,9 @@
 set -u
 set -o pipefail
 
-if [[ $# -ne 2 ]]; then
-  echo "usage: bash $0 <path-to-mrlc_inprocess> <project-source-dir>" >&2
-  exit 2
-fi
-bin=$1
-src=$2
-py=/usr/bin/python3
+source "$(dirname "${BASH_SOURCE[0]}")/frame.sh"
+report_test_frame report_test "$@"
 report="$src/deploy/lib/report/report.py"
-here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
-
-fail() { echo "FAIL: $*" >&2; exit 1; }
-pass() { echo "ok: $*"; }
-
-[[ -x $py ]] || fail "$py is missing: install the Debian packages python3 python3-matplotlib python3-numpy (deploy/test installs them when they are in MRLC_PACKAGES)"
-"$py" -c 'import matplotlib, numpy' 2>/dev/null ||
-  fail "matplotlib is missing for $py: install the Debian packages python3-matplotlib python3-numpy (deploy/test installs them when they are in MRLC_PACKAGES of deploy/lib/setup.sh)"
-
-tmp=$(mktemp -d "${TMPDIR:-/tmp}/mrlc_report_test.XXXXXX") || fail "cannot create a temporary directory"
-trap 'rm -rf -- "$tmp"' EXIT
-trap 'exit 130' INT TERM  # the EXIT trap still cleans up
 
 run="$tmp/run"
 "$bin" --robot "$src/config/seiko_tt3000.yaml" --config "$src/config/scenarios/ideal.yaml" --trials 4 \

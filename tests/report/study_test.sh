@@ -10,24 +10,9 @@
 set -u
 set -o pipefail
 
-if [[ $# -ne 2 ]]; then
-  echo "usage: bash $0 <path-to-mrlc_inprocess> <project-source-dir>" >&2
-  exit 2
-fi
-bin=$1
-src=$2
-py=/usr/bin/python3
+source "$(dirname "${BASH_SOURCE[0]}")/frame.sh"
+report_test_frame study_test "$@"
 study="$src/deploy/lib/report/study.py"
-here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
-
-fail() { echo "FAIL: $*" >&2; exit 1; }
-pass() { echo "ok: $*"; }
-
-"$py" -c 'import matplotlib, numpy' 2>/dev/null ||
-  fail "matplotlib is missing for $py: install python3-matplotlib python3-numpy (deploy/test does)"
-tmp=$(mktemp -d "${TMPDIR:-/tmp}/mrlc_study_test.XXXXXX") || fail "cannot create a temporary directory"
-trap 'rm -rf -- "$tmp"' EXIT
-trap 'exit 130' INT TERM  # the EXIT trap still cleans up
 
 out="$tmp/study"
 "$py" "$study" --bin "$bin" --src "$src" --out "$out" --only eps_d,rho,baselines --scales 0,1 --rho 0.5,2.25 \
