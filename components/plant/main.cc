@@ -15,7 +15,8 @@
 // instead; a command that has not arrived by its step's tick is replaced by the last one (held), counted
 // in PlantState.deadline_misses, flagged in plant_trace and logged; the servo_command topic then carries a
 // DDS deadline of 1.5 periods (dds::command_deadline), and the end of each trial logs Fast DDS's own count of
-// missed deadlines beside ours. With timing.realtime_priority > 0 the plant runs under SCHED_FIFO.
+// missed deadlines beside ours. With timing.realtime_priority > 0 the plant runs under SCHED_FIFO, with
+// timing.keep_cpus_awake it keeps its CPUs from halting (component::KeepCpusAwake).
 // The step period (from one state going out to the next: the whole cost of a lockstep step) and the command
 // latency (from a state going out to its command coming in: two DDS hops and the servo law) go, as median,
 // p99 and max, to <run-dir>/plant_timing.yaml at exit.

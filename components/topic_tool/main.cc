@@ -135,7 +135,7 @@ class Session {
     use_discovery_server_if_set(qos);
     if (o.transport == "udp") {
       // Fast DDS's builtin transports by default: to a writer on the same host, one more reader costs less
-      // over shared memory than over UDP (reader_overhead.sh on joint_state, lockstep: x1.08-x1.10 against
+      // over shared memory than over UDP (reader_overhead.sh on joint_state, lockstep: x1.08-x1.15 against
       // x1.21-x1.22 of the run's wall time). UDPv4 only shares no memory segment with the writers: a
       // shared-memory port left in a bad state by crashed participants cannot hide them (seen with Fast
       // DDS 2.9 after SIGSEGVs: with the builtin transports a new participant discovered no endpoint).
@@ -626,7 +626,9 @@ int main(int argc, char** argv) {
   app.add_option("--profiles", o.profiles,
                  "Fast DDS XML profiles file: its default participant profile (e.g. discovery servers) is used")
       ->check(CLI::ExistingFile);
-  app.add_option("--transport", o.transport, "builtin (Fast DDS's: shared memory and UDPv4) or udp (UDPv4 only: when crashed participants left shared memory broken)")
+  app.add_option("--transport", o.transport,
+                 "builtin (Fast DDS's: shared memory and UDPv4) or udp (UDPv4 only: when crashed participants "
+                 "left shared memory broken)")
       ->check(CLI::IsMember({"udp", "builtin"}));
   app.add_flag("--verbose", o.verbose, "Fast DDS warnings too");
   app.fallthrough();

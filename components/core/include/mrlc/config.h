@@ -148,7 +148,7 @@ struct TimingConfig {
   /// Realtime mode: the plant and the servo keep every CPU they may run on busy with a loop at the lowest
   /// priority (SCHED_IDLE), so a CPU never halts between steps and a waking thread does not wait for it to
   /// come back: the user-space counterpart of booting with idle=poll. On a virtual machine a halted CPU is
-  /// the host's to reschedule (here: 25-201 late commands in 42 trials at 1 kHz without, 2-5 with). Costs
+  /// the host's to reschedule (here: 12-226 late commands in 42 trials at 1 kHz without, 0-5 with). Costs
   /// every otherwise idle cycle of those CPUs while the run lasts; in lockstep it only takes CPU time from
   /// the loop, so lockstep ignores it.
   bool keep_cpus_awake = false;

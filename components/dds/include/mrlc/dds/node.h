@@ -66,8 +66,9 @@ inline constexpr std::chrono::milliseconds kStopFlush{500};
 /// plant writes until the end) three writers waiting kStopFlush for it in turn outlasted the launcher's 2 s.
 template <class... Writers>
 void flush_at_stop(Writers&... writers) {
+  using std::chrono::nanoseconds;
   const auto deadline = std::chrono::steady_clock::now() + kStopFlush;
-  auto left = [&] { return std::max(std::chrono::nanoseconds(0), std::chrono::nanoseconds(deadline - std::chrono::steady_clock::now())); };
+  auto left = [&] { return std::max(nanoseconds(0), nanoseconds(deadline - std::chrono::steady_clock::now())); };
   (writers.wait_for_acknowledgments(left()), ...);
 }
 
