@@ -65,8 +65,7 @@ class ForceSensorNode {
   void on_plant_trace(const msg::PlantTrace& chunk) {
     std::lock_guard<std::mutex> lock(mutex_);
     node_.counters().received++;
-    if (chunk.robot_id() != node_.robot_id()) return node_.reject("plant trace of another robot");
-    if (const char* why = dds::shape_error(chunk, steps_)) return node_.reject(why);
+    if (const char* why = dds::chunk_error(chunk, node_.robot_id(), steps_)) return node_.reject(why);
     const int k = static_cast<int>(chunk.trial()), first = static_cast<int>(chunk.step());
     if (first == 0) {  // a new trial: restart the noise streams
       trial_ = k;

@@ -141,8 +141,7 @@ class LearnerNode {
   void add(const Chunk& chunk, Add&& add_to_assembler) {
     std::lock_guard<std::mutex> lock(mutex_);
     node_.counters().received++;
-    const char* why = chunk.robot_id() != node_.robot_id() ? "chunk of another robot"
-                                                           : dds::shape_error(chunk, config_.task.steps);
+    const char* why = dds::chunk_error(chunk, node_.robot_id(), config_.task.steps);
     if (why == nullptr) {
       const TrialAssembler::Verdict verdict = add_to_assembler();
       if (verdict != TrialAssembler::Verdict::kAccepted) why = describe(verdict);

@@ -371,8 +371,7 @@ class Recorder {
   void on_chunk(Topic topic, const Chunk& chunk, Add&& add) {
     std::lock_guard<std::mutex> lock(mutex_);
     count_received(topic);
-    if (chunk.robot_id() != node_.robot_id()) return reject(topic, chunk, "chunk of another robot");
-    if (const char* why = dds::shape_error(chunk, steps_)) return reject(topic, chunk, why);
+    if (const char* why = dds::chunk_error(chunk, node_.robot_id(), steps_)) return reject(topic, chunk, why);
     Slot* slot = slot_for(topic, chunk);
     if (slot == nullptr) return;
     const TrialAssembler::Verdict verdict = add(*slot);

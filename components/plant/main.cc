@@ -14,7 +14,7 @@
 // Realtime mode (timing.mode: realtime): the steps advance on the wall clock at timing.realtime_rate_Hz
 // instead; a command that has not arrived by its step's tick is replaced by the last one (held), counted
 // in PlantState.deadline_misses, flagged in plant_trace and logged; the servo_command topic then carries a
-// DDS deadline of 1.5 periods (dds::command_deadline), and the end of each trial logs Fast DDS's own count of
+// DDS deadline of about 1.5 periods (dds::command_deadline), and the end of each trial logs Fast DDS's own count of
 // missed deadlines beside ours. With timing.realtime_priority > 0 the plant runs under SCHED_FIFO, with
 // timing.keep_cpus_awake it keeps its CPUs from halting (component::KeepCpusAwake).
 // The step period (from one state going out to the next: the whole cost of a lockstep step) and the command
@@ -55,13 +55,14 @@ class PlantNode {
         x0_(ReferenceTrajectory(config.task).at(0.0).state()),
         realtime_(config.timing.mode == TimingConfig::Mode::kRealtime),
         rate_Hz_(config.timing.realtime_rate_Hz),
+        slow_deliveries_(config.timing, "command"),
         joint_state_writer_(node.writer<msg::JointStatePubSubType>(dds::topics::kJointState)),
         plant_state_writer_(node.writer<msg::PlantStatePubSubType>(dds::topics::kPlantState)),
         trace_writer_(node.writer<msg::PlantTracePubSubType>(dds::topics::kPlantTrace)),
         command_reader_(node.reader<msg::ServoCommandPubSubType>(
             dds::topics::kServoCommand,
             [this](const msg::ServoCommand& c, const auto& info) {
-              if (realtime_) note_slow_delivery(c, dds::delivery_delay_us(info));
+              slow_deliveries_.note(c, info);
               on_command(c);
             },
             dds::command_deadline<dds::fdds::DataReaderQos>(config.timing))),
@@ -105,16 +106,6 @@ class PlantNode {
     spdlog::info("trial {}: reset (surface at {:.4f} m)", trial_, conditions.surface_height);
     dds::start_chunk(trace_, node_.robot_id(), control.trial(), 0);
     publish(0);
-  }
-
-  /// Realtime mode: a command that took more than half a period from the servo's write() to here (the
-  /// servo logs the same for the joint states: together they say which hop a late command lost its time on).
-  void note_slow_delivery(const msg::ServoCommand& command, double delay_us) {
-    if (delay_us <= 0.5e6 / rate_Hz_) return;
-    const std::uint64_t n = ++slow_deliveries_;
-    if (n <= 10 || n % 1000 == 0)
-      spdlog::warn("trial {} step {}: command delivered {:.0f} us after the servo wrote it ({} so far)",
-                   command.trial(), command.step(), delay_us, n);
   }
 
   void on_command(const msg::ServoCommand& command) {
@@ -204,7 +195,7 @@ class PlantNode {
         // The plant itself woke late: keeping the schedule would give the servo less than half a period
         // for the next command (after a long delay, none: a burst of late commands). Start it afresh.
         tick = woke + period;
-        if (++overruns_ <= 10 || overruns_ % 1000 == 0)
+        if (component::worth_logging(++overruns_))
           spdlog::warn("trial {} step {}: the plant woke {:.0f} us after its tick; schedule restarted ({} so far)",
                        trial_, next_command_,
                        std::chrono::duration<double, std::micro>(woke - due).count(), overruns_);
@@ -213,7 +204,7 @@ class PlantNode {
       if (held) {
         ++deadline_misses_;
         node_.counters().deadline_misses++;
-        if (deadline_misses_ <= 10 || deadline_misses_ % 1000 == 0)
+        if (component::worth_logging(deadline_misses_))
           spdlog::warn("trial {} step {}: command late, holding the last one ({} late this trial; woke {:.0f} us "
                        "after the tick, {:.0f} us after x(j) went out)",
                        trial_, next_command_, deadline_misses_,
@@ -284,7 +275,7 @@ class PlantNode {
               "\n# ticks the plant itself woke too late for (schedule restarted, not counted as misses)\n"
               "tick_overruns: " + std::to_string(overruns_) +
               "\n# commands that took more than half a period from the servo's write() to the plant\n"
-              "slow_command_deliveries: " + std::to_string(slow_deliveries_.load()) + "\n";
+              "slow_command_deliveries: " + std::to_string(slow_deliveries_.count()) + "\n";
     return text;
   }
 
@@ -311,7 +302,7 @@ class PlantNode {
   std::uint64_t deadline_misses_total_ = 0;      // every trial, for plant_timing.yaml
   std::uint64_t dds_deadline_misses_total_ = 0;
   std::uint64_t overruns_ = 0;                   // realtime ticks the plant woke too late for
-  std::atomic<std::uint64_t> slow_deliveries_{0};  // realtime: commands that took over half a period to come
+  dds::SlowDeliveries slow_deliveries_;  // realtime: commands that took over half a period to come
   bool new_trial_ = false;
   using Clock = std::chrono::steady_clock;
   Clock::time_point published_at_{};

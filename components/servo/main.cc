@@ -27,8 +27,7 @@ class ServoNode {
  public:
   ServoNode(const Config& config, dds::Node& node)
       : steps_(config.task.steps),
-        slow_delivery_us_(config.timing.mode == TimingConfig::Mode::kRealtime ? 0.5e6 / config.timing.realtime_rate_Hz
-                                                                               : 0.0),
+        slow_deliveries_(config.timing, "joint state"),
         node_(node),
         servo_(config.servo),
         command_writer_(node.writer<msg::ServoCommandPubSubType>(
@@ -36,7 +35,7 @@ class ServoNode {
         joint_state_reader_(node.reader<msg::JointStatePubSubType>(
             dds::topics::kJointState,
             [this](const msg::JointState& s, const auto& info) {
-              if (slow_delivery_us_ > 0) note_slow_delivery(s, dds::delivery_delay_us(info));
+              slow_deliveries_.note(s, info);
               on_joint_state(s);
             })),
         profile_reader_(node.reader<msg::FeedforwardProfilePubSubType>(
@@ -69,18 +68,8 @@ class ServoNode {
     pending_.clear();
   }
 
-  /// Realtime mode: a joint state that took more than half a period from the plant's write() to here
-  /// (where the time of a late command goes: this hop, or the way back, logged by the plant).
-  void note_slow_delivery(const msg::JointState& state, double delay_us) {
-    if (delay_us <= slow_delivery_us_) return;
-    const std::uint64_t n = ++slow_deliveries_;
-    if (n <= 10 || n % 1000 == 0)
-      spdlog::warn("trial {} step {}: joint state delivered {:.0f} us after it was written ({} so far)", state.trial(),
-                   state.step(), delay_us, n);
-  }
-
  public:
-  std::uint64_t slow_deliveries() const { return slow_deliveries_; }
+  std::uint64_t slow_deliveries() const { return slow_deliveries_.count(); }
 
  private:
   void on_joint_state(const msg::JointState& state) {
@@ -110,8 +99,7 @@ class ServoNode {
   }
 
   const int steps_;
-  const double slow_delivery_us_;  // realtime: half a period; 0: not watched
-  std::atomic<std::uint64_t> slow_deliveries_{0};
+  dds::SlowDeliveries slow_deliveries_;
   dds::Node& node_;
   ServoLaw servo_;
   std::vector<Vec6> desired_;

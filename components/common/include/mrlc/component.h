@@ -48,6 +48,10 @@ LoadedConfig load_configuration(const Options& options);
 /// permission): a warning, and the normal scheduler. Lockstep mode: nothing.
 void use_realtime_scheduling(const TimingConfig& timing);
 
+/// Whether the n-th occurrence (from 1) of a repeated warning is logged: the first 10, then every 1000th,
+/// so that a run with many late steps says so without flooding its log.
+inline bool worth_logging(std::uint64_t n) { return n <= 10 || n % 1000 == 0; }
+
 /// Realtime mode with timing.keep_cpus_awake: one thread per CPU of the process's affinity, pinned to it,
 /// looping under SCHED_IDLE (it runs only when nothing else wants that CPU, and yields to any waking
 /// thread at once) until destroyed. Create it before use_realtime_scheduling: the loops must never inherit

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <mrlc_idl/mrlcPubSubTypes.h>
+#include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <atomic>
@@ -56,6 +57,34 @@ inline double delivery_delay_us(const fdds::SampleInfo& info) {
   const auto now = std::chrono::system_clock::now().time_since_epoch();
   return std::chrono::duration<double, std::micro>(now - sent).count();
 }
+
+/// Realtime mode: counts the samples that took more than half a period from their writer's write() to this
+/// reader's callback and logs them (component::worth_logging). The servo watches the joint states and the
+/// plant the commands: together they say which hop a late command lost its time on. Lockstep: nothing.
+class SlowDeliveries {
+ public:
+  /// what: the sample's name in the log, e.g. "joint state".
+  SlowDeliveries(const TimingConfig& timing, const char* what)
+      : threshold_us_(timing.mode == TimingConfig::Mode::kRealtime ? 0.5e6 / timing.realtime_rate_Hz : 0.0),
+        what_(what) {}
+
+  template <class Sample>
+  void note(const Sample& sample, const fdds::SampleInfo& info) {
+    if (threshold_us_ <= 0) return;
+    const double delay_us = delivery_delay_us(info);
+    if (delay_us <= threshold_us_) return;
+    const std::uint64_t n = ++count_;
+    if (component::worth_logging(n))
+      spdlog::warn("trial {} step {}: {} delivered {:.0f} us after it was written ({} so far)", sample.trial(),
+                   sample.step(), what_, delay_us, n);
+  }
+  std::uint64_t count() const { return count_; }
+
+ private:
+  const double threshold_us_;  // half a period; 0: not watched
+  const char* const what_;
+  std::atomic<std::uint64_t> count_{0};
+};
 
 /// At a stop, how long a writer of per-step samples or trace chunks waits for its readers to acknowledge what
 /// it sent: the logger still receives the chunks of the trials the learner has completed.

@@ -45,6 +45,13 @@ Vec3 true_force(const msg::PlantTrace& chunk, int r);
 const char* shape_error(const msg::PlantTrace& chunk, int steps);
 const char* shape_error(const msg::ForceTrace& chunk, int steps);
 
+/// Why a received chunk cannot be used by robot `robot_id` in a trial of `steps` steps (another robot's, or
+/// shape_error), or nullptr.
+template <class Chunk>
+const char* chunk_error(const Chunk& chunk, std::uint32_t robot_id, int steps) {
+  return chunk.robot_id() != robot_id ? "chunk of another robot" : shape_error(chunk, steps);
+}
+
 /// Adds a chunk of the right shape to the trial being assembled: measured and true states, and the
 /// commands with their feedforward if `with_commands`. Nothing is added unless every step is accepted;
 /// the verdict is the first refusal, or kAccepted.
