@@ -4,6 +4,8 @@
 add_library(mrlc_dds STATIC
   src/node.cc
   src/participant.cc
+  src/peers.cc
+  src/security.cc
   src/topics.cc
   src/trace.cc)
 target_include_directories(mrlc_dds PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")

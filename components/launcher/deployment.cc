@@ -84,9 +84,10 @@ class Parser {
     }
     if (!root.IsDefined() || root.IsNull()) fail("roles", "missing key (the file is empty)");
     if (!root.IsMap()) fail("", "the top level must be a map with the key roles, got " + describe(root));
-    YAML::Node roles, discovery, transport;
-    bool have_roles = false, have_discovery = false, have_transport = false;
-    for_each_key(root, "", {"roles", "discovery", "transport"},
+    YAML::Node roles, discovery, transport, network, security;
+    bool have_roles = false, have_discovery = false, have_transport = false, have_network = false,
+         have_security = false;
+    for_each_key(root, "", {"roles", "discovery", "transport", "network", "security"},
                  [&](const std::string& key, const std::string&, const YAML::Node& value) {
                    if (key == "roles") {
                      roles = value;
@@ -94,9 +95,15 @@ class Parser {
                    } else if (key == "discovery") {
                      discovery = value;
                      have_discovery = true;
-                   } else {
+                   } else if (key == "transport") {
                      transport = value;
                      have_transport = true;
+                   } else if (key == "network") {
+                     network = value;
+                     have_network = true;
+                   } else {
+                     security = value;
+                     have_security = true;
                    }
                  });
     if (!have_roles) fail("roles", "missing key");
@@ -127,6 +134,14 @@ class Parser {
       else if (value == "udp") deployment.transport = TransportMode::kUdp;
       else fail("transport", "expected auto, builtin or udp, got " + describe(transport));
     }
+    if (have_network) {
+      const std::string value = string_of(network, "network");
+      if (value == "auto") deployment.network = NetworkMode::kAuto;
+      else if (value == "host") deployment.network = NetworkMode::kHost;
+      else if (value == "lan") deployment.network = NetworkMode::kLan;
+      else fail("network", "expected auto, host or lan, got " + describe(network));
+    }
+    if (have_security) deployment.security = parse_security(security);
     return deployment;
   }
 
@@ -167,6 +182,23 @@ class Parser {
         if (std::find(seen.begin(), seen.end(), key) != seen.end())
           fail(path + "." + key, "only with mode: server (the mode is multicast)");
     }
+    return spec;
+  }
+
+  SecuritySpec parse_security(const YAML::Node& node) {
+    SecuritySpec spec;
+    if (node.IsScalar() && node.Scalar() == "none") {
+      spec.mode = SecurityMode::kNone;
+      return spec;
+    }
+    if (!node.IsMap())
+      fail("security", "expected none or a map {keystore: DIR} (deploy/keys init DIR makes one), got " + describe(node));
+    for_each_key(node, "security", {"keystore"}, [&](const std::string&, const std::string& key_path, const YAML::Node& value) {
+      const fs::path keystore = string_of(value, key_path);
+      spec.keystore = (keystore.is_absolute() ? keystore : directory_ / keystore).lexically_normal();
+    });
+    if (spec.keystore.empty()) fail("security.keystore", "missing key");
+    spec.mode = SecurityMode::kKeystore;
     return spec;
   }
 
@@ -301,6 +333,15 @@ bool parse_server_address(const std::string& text, std::string& address, int& po
   }
   port = std::stoi(port_text);
   return true;
+}
+
+const char* network_mode_name(NetworkMode mode) {
+  switch (mode) {
+    case NetworkMode::kAuto: return "auto";
+    case NetworkMode::kHost: return "host";
+    case NetworkMode::kLan: return "lan";
+  }
+  return "auto";
 }
 
 const char* discovery_mode_name(DiscoveryMode mode) { return mode == DiscoveryMode::kServer ? "server" : "multicast"; }

@@ -21,6 +21,13 @@
 //   transport: auto                # auto (default) | builtin | udp: builtin = UDPv4 and shared memory (the
 //                                  # profile's); udp = UDPv4 only; auto = udp when the roles are on more than
 //                                  # one host (shared memory does not cross hosts or network namespaces)
+//   network: auto                  # auto (default) | host | lan: host = shared memory and the loopback
+//                                  # interface only, so nothing outside this host reaches the run; lan = every
+//                                  # interface; auto = host when every role is local, lan otherwise
+//   security: {keystore: DIR}      # DDS Security with the keystore DIR (deploy/keys init DIR; relative to this
+//                                  # file's directory): every role authenticates with its own identity and may
+//                                  # write only its own topics; or `security: none`. Roles on more than one host
+//                                  # need one of the two: the launcher refuses such a deployment without it.
 #pragma once
 
 #include <filesystem>
@@ -54,6 +61,13 @@ bool parse_host(const std::string& text, Host& host, std::string& reason);
 
 enum class DiscoveryMode { kMulticast, kServer };
 enum class TransportMode { kAuto, kBuiltin, kUdp };
+enum class NetworkMode { kAuto, kHost, kLan };
+enum class SecurityMode { kUnset, kNone, kKeystore };
+
+struct SecuritySpec {
+  SecurityMode mode = SecurityMode::kUnset;
+  std::filesystem::path keystore;  ///< absolute (mode kKeystore)
+};
 
 struct DiscoverySpec {
   DiscoveryMode mode = DiscoveryMode::kMulticast;
@@ -86,11 +100,14 @@ struct Deployment {
   std::vector<RoleSpec> roles;      ///< in file order
   DiscoverySpec discovery;
   TransportMode transport = TransportMode::kAuto;
+  NetworkMode network = NetworkMode::kAuto;
+  SecuritySpec security;
 };
 
 /// "multicast" / "server", "auto" / "builtin" / "udp".
 const char* discovery_mode_name(DiscoveryMode mode);
 const char* transport_mode_name(TransportMode mode);
+const char* network_mode_name(NetworkMode mode);
 
 /// Reads and validates a deployment file.
 Deployment load_deployment(const std::string& file);

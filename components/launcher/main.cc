@@ -14,6 +14,7 @@
 #include <chrono>
 #include <exception>
 #include <filesystem>
+#include <fstream>
 #include <optional>
 #include <string>
 #include <vector>
@@ -42,7 +43,23 @@ struct Options {
   std::string log_level = "info";
   double stop_timeout_s = 2.0;
   std::string discovery_server;
+  std::string keystore;
 };
+
+/// 128 random bits as hex, from the kernel's generator: the token that tells this launch's roles from others.
+std::string random_run_token() {
+  std::ifstream random("/dev/urandom", std::ios::binary);
+  unsigned char bytes[16] = {};
+  if (!random.read(reinterpret_cast<char*>(bytes), sizeof bytes))
+    throw std::runtime_error("cannot read /dev/urandom for the run token");
+  static const char* hex = "0123456789abcdef";
+  std::string token;
+  for (unsigned char b : bytes) {
+    token += hex[b >> 4];
+    token += hex[b & 15];
+  }
+  return token;
+}
 
 constexpr const char* kFooter = R"(Deployment file (YAML), roles started in file order:
   roles:
@@ -64,6 +81,17 @@ Optional top-level keys:
   transport: auto | builtin | udp    builtin: UDPv4 + shared memory; udp: UDPv4 only
                                      (MRLC_DDS_TRANSPORT=udp); auto: udp when the roles are on more
                                      than one host
+  network: auto | host | lan         host: shared memory and loopback only, nothing outside this
+                                     host reaches the run (MRLC_DDS_NETWORK=host); lan: every
+                                     interface; auto: host when every role is local, lan otherwise
+  security: {keystore: DIR} | none   DDS Security with that keystore (deploy/keys init DIR; relative
+                                     to the deployment file): each role authenticates as itself and
+                                     may write only its own topics (MRLC_DDS_KEYSTORE). Required (or
+                                     none, with a warning) when the roles span more than one host.
+
+Every role announces this launch's random token (MRLC_RUN_TOKEN) in discovery and uses a sample only
+when its writer is this launch's process of the role that owns the topic; other writers' samples are
+rejected, counted and logged.
 
 Every role runs as: <command> <args...> --config F... --set k=v... [--set experiment.trials=K]
   --domain D --robot-id R --run-dir DIR --log-level L --role NAME
@@ -149,6 +177,8 @@ int main(int argc, char** argv) {
   app.add_option("--stop-timeout-s", options.stop_timeout_s, "seconds between SIGTERM and SIGKILL when stopping roles")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  app.add_option("--keystore", options.keystore,
+                 "DDS Security with this keystore (deploy/keys init DIR): replaces the deployment's security key");
   app.add_option("--discovery-server", options.discovery_server,
                  "discovery through this Fast DDS Discovery Server (IPv4:PORT): sets the deployment's discovery "
                  "mode server and server (start_server and host as in the file, default: started here)");
@@ -193,7 +223,18 @@ int main(int argc, char** argv) {
                          ? std::string("server ") + deployment.discovery.server +
                                (deployment.discovery.start_server ? " (started on " + deployment.discovery.host + ")" : "")
                          : std::string("multicast");
+    if (!options.keystore.empty()) {
+      deployment.security.mode = SecurityMode::kKeystore;
+      deployment.security.keystore = fs::absolute(options.keystore).lexically_normal();
+    }
     info.transport = transport_mode_name(effective_transport(deployment));
+    info.network = network_mode_name(effective_network(deployment));
+    info.security = deployment.security.mode == SecurityMode::kKeystore
+                        ? "keystore " + deployment.security.keystore.string()
+                        : std::string("none");
+    if (deployment.security.mode == SecurityMode::kNone && spans_hosts(deployment))
+      spdlog::warn("security: none, and the roles span more than one host: any program on that network can read "
+                   "every topic and command the robot (a keystore prevents it: deploy/keys init DIR)");
     info.deployment = fs::absolute(options.deployment).lexically_normal().string();
     run_directory = options.out.empty() ? mrlc::default_run_directory() : fs::path(options.out);
     CommonArguments common;
@@ -205,6 +246,7 @@ int main(int argc, char** argv) {
     common.run_directory = run_directory.string();
     common.log_level = options.log_level;
     common.working_directory = info.working_directory;
+    common.run_token = random_run_token();
     plans = plan_roles(deployment, SearchPaths::current(), common);
   } catch (const DeploymentError& e) {
     spdlog::error("deployment refused: {}", e.what());
@@ -235,8 +277,10 @@ int main(int argc, char** argv) {
     info.started = std::chrono::system_clock::now();
     spdlog::info("run directory {}; deployment {}: {} role{}", run_directory.string(), options.deployment, plans.size(),
                  plans.size() == 1 ? "" : "s");
-    if (info.discovery != "multicast" || info.transport != "builtin")
-      spdlog::info("discovery: {}; transport: {}", info.discovery, info.transport);
+    if (info.discovery != "multicast" || info.transport != "builtin" || info.network != "host" ||
+        info.security != "none")
+      spdlog::info("discovery: {}; transport: {}; network: {}; security: {}", info.discovery, info.transport,
+                   info.network, info.security);
     SupervisorOptions supervisor_options;
     supervisor_options.stop_timeout_s = options.stop_timeout_s;
     supervisor_options.record_path = run_directory / "launch.yaml";

@@ -102,9 +102,59 @@ TransportMode effective_transport(const Deployment& deployment) {
   return hosts.size() > 1 ? TransportMode::kUdp : TransportMode::kBuiltin;
 }
 
+bool spans_hosts(const Deployment& deployment) {
+  std::set<std::string> hosts;
+  for (const auto& role : deployment.roles) hosts.insert(role.host);
+  if (deployment.discovery.mode == DiscoveryMode::kServer && deployment.discovery.start_server)
+    hosts.insert(deployment.discovery.host);
+  return hosts.size() > 1 || (hosts.size() == 1 && *hosts.begin() != "local");
+}
+
+NetworkMode effective_network(const Deployment& deployment) {
+  if (deployment.network != NetworkMode::kAuto) return deployment.network;
+  return spans_hosts(deployment) ? NetworkMode::kLan : NetworkMode::kHost;
+}
+
+void check_network_and_security(const Deployment& deployment, int robot_id) {
+  if (effective_network(deployment) == NetworkMode::kHost && spans_hosts(deployment))
+    throw DeploymentError(deployment.file, "network",
+                          "network host keeps the run on this host's loopback and shared memory, but roles run on "
+                          "other hosts (netns or ssh): say network: lan");
+  const SecuritySpec& security = deployment.security;
+  if (security.mode == SecurityMode::kUnset && spans_hosts(deployment))
+    throw DeploymentError(deployment.file, "security",
+                          "the roles span more than one host, so anything on that network could drive the robot: give "
+                          "a keystore (security: {keystore: DIR}, or mrlc_launch --keystore DIR; deploy/keys init DIR "
+                          "makes one), or say security: none to run unsecured");
+  if (security.mode != SecurityMode::kKeystore) return;
+  if (deployment.discovery.mode == DiscoveryMode::kServer)
+    throw DeploymentError(deployment.file, "security",
+                          "DDS Security with a Discovery Server is not supported yet (the server would need an identity "
+                          "of its own): use multicast discovery with a keystore");
+  std::vector<std::string> files = {"public/identity_ca.cert.pem", "public/permissions_ca.cert.pem",
+                                    "public/governance.p7s"};
+  for (const auto& role : deployment.roles) {
+    Host host;
+    std::string reason;
+    if (!parse_host(role.host, host, reason) || host.kind == Host::Kind::kSsh) continue;  // checked over there
+    for (const char* file : {"cert.pem", "key.pem", "permissions.p7s"})
+      files.push_back("enclaves/robot" + std::to_string(robot_id) + "/" + role.name + "/" + file);
+  }
+  for (const auto& file : files) {
+    std::error_code error;
+    if (!std::filesystem::is_regular_file(security.keystore / file, error))
+      throw DeploymentError(deployment.file, "security.keystore",
+                            "keystore " + security.keystore.string() + " has no " + file +
+                                " (deploy/keys init DIR --deployment FILE --robots N makes every role's files)");
+  }
+}
+
 std::vector<std::string> role_environment(const Deployment& deployment) {
   std::vector<std::string> environment;
   if (effective_transport(deployment) == TransportMode::kUdp) environment.push_back("MRLC_DDS_TRANSPORT=udp");
+  if (effective_network(deployment) == NetworkMode::kHost) environment.push_back("MRLC_DDS_NETWORK=host");
+  if (deployment.security.mode == SecurityMode::kKeystore)
+    environment.push_back("MRLC_DDS_KEYSTORE=" + deployment.security.keystore.string());
   if (deployment.discovery.mode == DiscoveryMode::kServer)
     environment.push_back("MRLC_DDS_DISCOVERY_SERVER=" + deployment.discovery.address + ":" +
                           std::to_string(deployment.discovery.port));
@@ -143,13 +193,15 @@ RolePlan discovery_server_plan(const Deployment& deployment, const SearchPaths& 
 }  // namespace
 
 std::vector<RolePlan> plan_roles(const Deployment& deployment, const SearchPaths& search, const CommonArguments& common) {
+  check_network_and_security(deployment, common.robot_id);
   std::vector<RolePlan> plans;
   const HostPrograms programs = HostPrograms::find(search);
   if (deployment.discovery.mode == DiscoveryMode::kServer && deployment.discovery.start_server) {
     check_host_program(deployment, "discovery.host", deployment.discovery.host, programs);
     plans.push_back(discovery_server_plan(deployment, search, common, programs));
   }
-  const std::vector<std::string> environment = role_environment(deployment);
+  std::vector<std::string> environment = role_environment(deployment);
+  if (!common.run_token.empty()) environment.push_back("MRLC_RUN_TOKEN=" + common.run_token);
   for (const auto& role : deployment.roles) {
     check_host(deployment, role);
     check_host_program(deployment, "roles." + role.name + ".host", role.host, programs);

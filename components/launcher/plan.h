@@ -13,6 +13,9 @@
 // Environment of every role (set by the launcher; for ssh through `env` on the remote side):
 //   MRLC_DDS_TRANSPORT=udp                 UDPv4 only (transport udp, or auto with roles on several hosts)
 //   MRLC_DDS_DISCOVERY_SERVER=IPv4:port    discovery mode server: each participant is a client of that server
+//   MRLC_DDS_NETWORK=host                  network host: shared memory and loopback only
+//   MRLC_DDS_KEYSTORE=DIR                  security: the keystore; each role takes its enclave robot<R>/<role>
+//   MRLC_RUN_TOKEN=<hex>                   this launch's random token, announced by every role (peers.h)
 #pragma once
 
 #include <filesystem>
@@ -34,6 +37,7 @@ struct CommonArguments {
   std::string run_directory;
   std::string log_level = "info";
   std::string working_directory;       ///< where ssh roles cd to first (the launcher's); empty: the remote home
+  std::string run_token;               ///< MRLC_RUN_TOKEN of every role; empty: none
 };
 
 /// The common arguments of one role, in the documented order.
@@ -67,7 +71,18 @@ void check_host(const Deployment& deployment, const RoleSpec& role);
 /// The transport the roles use: transport auto means udp when the roles are on more than one host.
 TransportMode effective_transport(const Deployment& deployment);
 
-/// The environment every role gets (K=V each), from the deployment's discovery and transport.
+/// Whether any role (or the discovery server) runs on a host other than this one.
+bool spans_hosts(const Deployment& deployment);
+
+/// The network the roles use: network auto means host when every role is local, lan otherwise.
+NetworkMode effective_network(const Deployment& deployment);
+
+/// Throws DeploymentError when a deployment spans hosts without saying security (keystore or none), keeps a
+/// multi-host run on network host, combines a keystore with a Discovery Server, or names a keystore that lacks a
+/// local role's files.
+void check_network_and_security(const Deployment& deployment, int robot_id);
+
+/// The environment every role gets (K=V each), from the deployment's discovery, transport, network and security.
 std::vector<std::string> role_environment(const Deployment& deployment);
 
 struct RolePlan {

@@ -80,6 +80,8 @@ std::string format_launch_record(const LaunchInfo& info, const RunState& state, 
   out << YAML::Key << "run_directory" << YAML::Value << info.run_directory;
   if (!info.discovery.empty()) out << YAML::Key << "discovery" << YAML::Value << info.discovery;
   if (!info.transport.empty()) out << YAML::Key << "transport" << YAML::Value << info.transport;
+  if (!info.network.empty()) out << YAML::Key << "network" << YAML::Value << info.network;
+  if (!info.security.empty()) out << YAML::Key << "security" << YAML::Value << info.security;
   out << YAML::Key << "stop_timeout_s" << YAML::Value << info.stop_timeout_s;
   out << YAML::Key << "started" << YAML::Value << iso_utc(info.started);
   emit_optional_time(out, "ended", state.ended.has_value(), state.ended.value_or(WallTime{}));

@@ -51,6 +51,8 @@ struct LaunchInfo {
   std::string run_directory;
   std::string discovery;                ///< "multicast", or "server IPv4:port"
   std::string transport;                ///< "builtin" or "udp"
+  std::string network;                  ///< "host" or "lan"
+  std::string security;                 ///< "none", or "keystore DIR"
   WallTime started{};
   double stop_timeout_s = 2.0;
 };

@@ -64,9 +64,7 @@ class LearnerNode {
               add(chunk, [&] { return dds::add_chunk(chunk, assembler_); });
             })) {
     for (const char* role : {"plant", "servo", "force_sensor", "logger"}) {
-      status_readers_.push_back(node.participant().create_reader<msg::ComponentStatusPubSubType>(
-          dds::status_topic_name(node.robot_id(), role), std::string(dds::topics::kStatus.reader_profile),
-          [this](const msg::ComponentStatus& s, const auto&) {
+      status_readers_.push_back(node.status_reader(role, [this](const msg::ComponentStatus& s, const auto&) {
             std::lock_guard<std::mutex> lock(mutex_);
             peer_state_[s.role().to_string()] = s.state();
             if (s.role().to_string() == "logger") logger_done_ = static_cast<int>(s.trial());

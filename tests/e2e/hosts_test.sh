@@ -49,9 +49,11 @@ for h in a b c; do
   ip -n "$prefix-$h" route add 224.0.0.0/4 dev eth0
 done
 
-# The deployment: roles on the three hosts; discovery given as a YAML line (empty: multicast).
+# The deployment: roles on the three hosts; discovery given as a YAML line (empty: multicast); security as
+# a YAML line (default: none, said explicitly, as a multi-host deployment must).
 write_deployment() {
   { [ -z "${1:-}" ] || echo "$1"
+    echo "${2:-security: none}"
     cat <<EOF
 roles:
   logger:       {command: mrlc_logger,       host: "netns:$prefix-c", finishes_run: true}

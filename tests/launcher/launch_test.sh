@@ -469,17 +469,24 @@ logger: {command: FAKE, args: [+env, +argv], finishes_run: true}
 learner: {command: FAKE, args: [+env, "+sleep:0.3"], host: "netns:mrlc-x", finishes_run: true}
 servo: {command: FAKE, args: [+env, "two words", $sleeper], host: robot@pc2}
 EOF
+    # Roles on several hosts need a keystore, or an explicit security: none (with a warning).
+    run --deployment run.yaml --out run0 --domain 7
+    expect_status 2
+    expect_in err "security: the roles span more than one host"
+    echo "security: none" >>run.yaml
     run --deployment run.yaml --out run --domain 7
     expect_status 0
+    expect_in err "security: none, and the roles span more than one host"
     expect_in ip.calls "netns exec mrlc-x $fake +env +sleep:0.3 --domain 7 --robot-id 0 --run-dir run --log-level info --role learner"
-    expect_line ssh.calls "-o BatchMode=yes -tt -- robot@pc2 cd $tmp && exec env MRLC_DDS_TRANSPORT=udp $fake +env 'two words' +trap-term +sleep:30 --domain 7 --robot-id 0 --run-dir run --log-level info --role servo"
+    grep -qxE -- "-o BatchMode=yes -tt -- robot@pc2 cd $tmp && exec env MRLC_DDS_TRANSPORT=udp MRLC_RUN_TOKEN=[0-9a-f]{32} $fake \\+env 'two words' \\+trap-term \\+sleep:30 --domain 7 --robot-id 0 --run-dir run --log-level info --role servo" ssh.calls ||
+      fail "ssh.calls: $(cat ssh.calls)"
     for role in logger learner servo; do
       [ "$(cat $role.env)" = "MRLC_DDS_TRANSPORT=udp" ] || fail "the $role's environment: $(cat $role.env)"
     done
     expect_record transport udp
     expect_record discovery multicast
     expect_role_record learner host "netns:mrlc-x"
-    expect_role_record learner environment "\\[MRLC_DDS_TRANSPORT=udp\\]"
+    expect_role_record learner environment "\\[MRLC_DDS_TRANSPORT=udp, MRLC_RUN_TOKEN=*\\]"
     expect_role_record servo stopped_by launcher
     [ -f servo.term ] || fail "the ssh role did not get SIGTERM"
     ;;
@@ -502,7 +509,8 @@ EOF
     expect_status 0
     [ "$(head -1 server.calls)" = "-i 0 -l 127.0.0.1 -p 14999" ] || fail "the server's arguments: $(cat server.calls)"
     expect_line server.calls stopped
-    [ "$(cat logger.env)" = "MRLC_DDS_DISCOVERY_SERVER=127.0.0.1:14999" ] || fail "the logger's environment: $(cat logger.env)"
+    [ "$(cat logger.env)" = "MRLC_DDS_DISCOVERY_SERVER=127.0.0.1:14999
+MRLC_DDS_NETWORK=host" ] || fail "the logger's environment: $(cat logger.env)"
     expect_line out "[discovery_server] ### Server is running ###"
     expect_record discovery "server 127.0.0.1:14999 (started on local)"
     expect_record transport builtin
@@ -523,7 +531,8 @@ EOF
     run --deployment run.yaml --out run2 --discovery-server 10.0.0.9:11811
     expect_status 0
     [ -f server.calls ] && fail "a server was started with start_server: false"
-    [ "$(cat logger.env)" = "MRLC_DDS_DISCOVERY_SERVER=10.0.0.9:11811" ] || fail "the logger's environment: $(cat logger.env)"
+    [ "$(cat logger.env)" = "MRLC_DDS_DISCOVERY_SERVER=10.0.0.9:11811
+MRLC_DDS_NETWORK=host" ] || fail "the logger's environment: $(cat logger.env)"
     deployment <<EOF
 logger: {command: FAKE, args: [+env, "+sleep:1"], finishes_run: true}
 EOF

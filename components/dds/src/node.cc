@@ -3,19 +3,40 @@
 #include <mrlc_idl/mrlcTypeObject.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
+
+#include "mrlc/dds/security.h"
 
 namespace mrlc::dds {
 
 namespace {
 
-ParticipantOptions participant_options(const component::Options& options) {
+ParticipantOptions participant_options(const component::Options& options, PeerTable& peers) {
   ParticipantOptions p;
   p.domain_id = static_cast<std::uint32_t>(options.domain);
   p.profiles_file = default_profiles_file();
   p.name = "mrlc_" + options.role;
   p.type_object_registrars = {&registermrlcTypes};
+  p.user_data = peer_user_data({run_token_from_environment(), options.role, options.robot_id});
+  p.listener = &peers;  // discovery callbacks always reach it; no status callbacks
+  if (const std::string keystore = keystore_from_environment(); !keystore.empty()) {
+    if (find_role(options.role) == nullptr)
+      throw DdsError("DDS Security: role '" + options.role + "' has no permissions in the keystore (roles: plant, "
+                     "servo, force_sensor, learner, logger)");
+    p.security = keystore_files(keystore, enclave_name(options.robot_id, options.role));
+    spdlog::info("DDS Security on: identity and permissions of enclave {} from keystore {}",
+                 enclave_name(options.robot_id, options.role), keystore);
+  }
   return p;
+}
+
+PeerAnnouncement self_announcement(const component::Options& options) {
+  const std::string token = run_token_from_environment();
+  if (token.empty())
+    spdlog::warn("no run token ($MRLC_RUN_TOKEN, set by mrlc_launch): samples are taken from any participant "
+                 "that announces the right role");
+  return {token, options.role, options.robot_id};
 }
 
 }  // namespace
@@ -23,7 +44,8 @@ ParticipantOptions participant_options(const component::Options& options) {
 Node::Node(const component::Options& options)
     : options_(options),
       robot_id_(options.robot_id),
-      participant_(participant_options(options)),
+      peers_(self_announcement(options)),
+      participant_(participant_options(options, peers_)),
       status_writer_(participant_.create_writer<msg::ComponentStatusPubSubType>(
           status_topic_name(robot_id_, options.role), std::string(topics::kStatus.writer_profile))) {
   heartbeat_ = std::thread([this] { heartbeat_loop(); });
@@ -47,15 +69,58 @@ void Node::beat() {
   beat_cv_.notify_all();
 }
 
+int Node::peers_matched(const Endpoint& endpoint) const {
+  const std::string_view leaf = topic_leaf(endpoint.topic());
+  int count = 0;
+  for (const auto& guid : endpoint.matched_peers()) {
+    if (!endpoint.is_writer()) {
+      if (peers_.is_peer(guid.guidPrefix, writer_role(leaf).value_or(""))) ++count;
+      continue;
+    }
+    for (const RoleGrants& grants : role_grants()) {
+      const bool reads = std::find(grants.subscribe.begin(), grants.subscribe.end(), leaf) != grants.subscribe.end();
+      if (reads && peers_.is_peer(guid.guidPrefix, grants.role)) {
+        ++count;
+        break;
+      }
+    }
+  }
+  return count;
+}
+
+void Node::reject_intruder(const std::string& topic, const eprosima::fastrtps::rtps::GUID_t& writer) {
+  const std::uint64_t n = ++intruder_samples_;
+  counters_.rejected++;
+  bool first = false;
+  {
+    std::lock_guard<std::mutex> lock(intruder_mutex_);
+    if (std::find(intruders_.begin(), intruders_.end(), writer) == intruders_.end()) {
+      intruders_.push_back(writer);
+      first = true;
+    }
+  }
+  if (first)
+    spdlog::error("intrusion: a writer on {} that is not this run's own, {}: its samples are rejected, never used",
+                  topic, peers_.describe(writer.guidPrefix));
+  else if (component::worth_logging(n))
+    spdlog::warn("{} samples of writers that are not this run's own rejected so far", n);
+}
+
 bool Node::wait_for_peers(const std::vector<std::pair<const Endpoint*, int>>& needs) {
   const auto deadline = std::chrono::steady_clock::now() +
                         std::chrono::milliseconds(static_cast<long>(options_.peer_timeout_s * 1000));
   while (true) {
     std::vector<std::string> missing;
-    for (const auto& [endpoint, count] : needs)
-      if (endpoint->matched_count() < count)
-        missing.push_back(endpoint->description() + " (" + std::to_string(endpoint->matched_count()) + " of " +
-                          std::to_string(count) + " peers)");
+    for (const auto& [endpoint, count] : needs) {
+      const int matched = peers_matched(*endpoint);
+      if (matched < count)
+        missing.push_back(endpoint->description() + " (" + std::to_string(matched) + " of " + std::to_string(count) +
+                          " peers" +
+                          (endpoint->matched_count() > matched
+                               ? ", " + std::to_string(endpoint->matched_count() - matched) + " other participant(s)"
+                               : std::string()) +
+                          ")");
+    }
     if (missing.empty()) break;
     if (component::stop_requested()) return false;
     if (std::chrono::steady_clock::now() > deadline) {

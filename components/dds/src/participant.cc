@@ -120,9 +120,11 @@ struct Core
 
 fdds::DataWriter* create_datawriter(Core& core, const std::string& topic,
                                     const std::string& type_name, const std::string& profile,
+                                    fdds::DataWriterListener* listener,
                                     const std::function<void(fdds::DataWriterQos&)>& tweak)
 {
     fdds::Topic* t = core.topic(topic, type_name);
+    const fdds::StatusMask mask = fdds::StatusMask::publication_matched();
     fdds::DataWriter* w = nullptr;
     if (tweak)
     {
@@ -134,29 +136,34 @@ fdds::DataWriter* create_datawriter(Core& core, const std::string& topic,
                            to_string(rc) + " (profile not in the loaded XML?)");
         }
         tweak(qos);
-        w = core.publisher->create_datawriter(t, qos);
+        w = core.publisher->create_datawriter(t, qos, listener, mask);
     }
     else
     {
-        w = core.publisher->create_datawriter_with_profile(t, profile);
+        w = core.publisher->create_datawriter_with_profile(t, profile, listener, mask);
     }
     if (w == nullptr)
     {
         throw DdsError("create_datawriter_with_profile(topic '" + topic + "', profile '" + profile +
-                       "') failed (unknown profile or inconsistent QoS; see Fast DDS log)");
+                       "') failed (unknown profile, inconsistent QoS, or not allowed by the permissions of "
+                       "this participant's identity; see Fast DDS log)");
     }
     return w;
 }
 
 fdds::DataReader* create_datareader(Core& core, const std::string& topic,
                                     const std::string& type_name, const std::string& profile,
-                                    fdds::DataReaderListener* listener,
+                                    fdds::DataReaderListener* listener, bool data_available,
                                     const std::function<void(fdds::DataReaderQos&)>& tweak)
 {
     fdds::Topic* t = core.topic(topic, type_name);
-    // The listener only needs data_available; other statuses stay pollable.
-    const fdds::StatusMask mask =
-        listener != nullptr ? fdds::StatusMask::data_available() : fdds::StatusMask::none();
+    // The listener keeps the matched writers, and takes the samples when there is a callback; other
+    // statuses stay pollable.
+    fdds::StatusMask mask = fdds::StatusMask::subscription_matched();
+    if (data_available)
+    {
+        mask << fdds::StatusMask::data_available();
+    }
     fdds::DataReader* r = nullptr;
     if (tweak)
     {
@@ -177,7 +184,8 @@ fdds::DataReader* create_datareader(Core& core, const std::string& topic,
     if (r == nullptr)
     {
         throw DdsError("create_datareader_with_profile(topic '" + topic + "', profile '" + profile +
-                       "') failed (unknown profile or inconsistent QoS; see Fast DDS log)");
+                       "') failed (unknown profile, inconsistent QoS, or not allowed by the permissions of "
+                       "this participant's identity; see Fast DDS log)");
     }
     return r;
 }
@@ -303,22 +311,59 @@ Participant::Participant(const ParticipantOptions& options)
         discovery.discoveryProtocol = eprosima::fastrtps::rtps::DiscoveryProtocol_t::CLIENT;
         discovery.m_DiscoveryServers = servers;
     }
+    Network network = options.network;
+    if (const char* env = std::getenv("MRLC_DDS_NETWORK"); env != nullptr && *env != '\0')
+    {
+        const std::string value = env;
+        if (value == "host")
+        {
+            network = Network::Host;
+        }
+        else if (value != "any")
+        {
+            throw DdsError("MRLC_DDS_NETWORK='" + value + "': expected host or any");
+        }
+    }
+    // Host: the UDP transport only on the loopback interface (its unicast sockets bind 127.0.0.1, and it
+    // announces no other address), so nothing outside this host can reach the participant.
+    auto udp = [network] {
+        auto descriptor = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+        if (network == Network::Host)
+        {
+            descriptor->interfaceWhiteList.emplace_back("127.0.0.1");
+        }
+        return descriptor;
+    };
+    auto shm = [] { return std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>(); };
+    if (transport == Transport::Profile && network == Network::Host)
+    {
+        transport = Transport::Builtin;
+    }
     switch (transport)
     {
         case Transport::Profile:
             break;
+        case Transport::Builtin:
+            qos.transport().use_builtin_transports = false;
+            qos.transport().user_transports = {shm(), udp()};
+            break;
         case Transport::UdpOnly:
             qos.transport().use_builtin_transports = false;
-            qos.transport().user_transports.clear();
-            qos.transport().user_transports.push_back(
-                std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
+            qos.transport().user_transports = {udp()};
             break;
         case Transport::ShmOnly:
             qos.transport().use_builtin_transports = false;
-            qos.transport().user_transports.clear();
-            qos.transport().user_transports.push_back(
-                std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
+            qos.transport().user_transports = {shm()};
             break;
+    }
+    if (options.security)
+    {
+        apply_security(*options.security, qos);
+    }
+    if (!options.user_data.empty())
+    {
+        qos.user_data().setValue(
+            std::vector<eprosima::fastrtps::rtps::octet>(options.user_data.begin(), options.user_data.end()));
     }
 
     core_->domain_id = options.domain_id;
@@ -328,7 +373,11 @@ Participant::Participant(const ParticipantOptions& options)
     if (core_->participant == nullptr)
     {
         throw DdsError("create_participant(domain " + std::to_string(options.domain_id) +
-                       ", profile '" + options.participant_profile + "') failed");
+                       ", profile '" + options.participant_profile + "') failed" +
+                       (options.security ? std::string(" (DDS Security: the reason is in the Fast DDS log above: an "
+                                                       "identity, permissions or governance file refused, e.g. "
+                                                       "expired or not signed by the keystore's CA)")
+                                         : std::string()));
     }
 
     core_->publisher = core_->participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);

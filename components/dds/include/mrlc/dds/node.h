@@ -24,6 +24,8 @@
 #include "mrlc/component.h"
 #include "mrlc/config.h"
 #include "mrlc/dds/participant.h"
+#include "mrlc/dds/peers.h"
+#include "mrlc/dds/roles.h"
 #include "mrlc/dds/topics.h"
 
 namespace mrlc::dds {
@@ -124,15 +126,25 @@ class Node {
     return participant_.create_writer<PubSubT>(topic_name(robot_id_, spec), std::string(spec.writer_profile),
                                                std::move(tweak));
   }
+  /// A reader whose callback sees only the samples of the topic's own writer: this run's process of the
+  /// role that owns the topic (roles.h, peers.h). Any other writer's samples are rejected and counted.
   template <class PubSubT>
   Reader<PubSubT> reader(const TopicSpec& spec,
                          std::function<void(const typename PubSubT::type&, const fdds::SampleInfo&)> on_sample,
                          std::function<void(fdds::DataReaderQos&)> tweak = {}) {
-    return participant_.create_reader<PubSubT>(topic_name(robot_id_, spec), std::string(spec.reader_profile),
-                                               std::move(on_sample), std::move(tweak));
+    return peer_reader<PubSubT>(topic_name(robot_id_, spec), spec.leaf, std::string(spec.reader_profile),
+                                std::move(on_sample), std::move(tweak));
+  }
+  /// The heartbeat reader of `role` (mrlc/robot<R>/status/<role>), with the same check.
+  Reader<msg::ComponentStatusPubSubType> status_reader(
+      const std::string& role, std::function<void(const msg::ComponentStatus&, const fdds::SampleInfo&)> on_sample) {
+    return peer_reader<msg::ComponentStatusPubSubType>(status_topic_name(robot_id_, role), "status/" + role,
+                                                      std::string(topics::kStatus.reader_profile),
+                                                      std::move(on_sample), {});
   }
 
-  /// Waits until each endpoint has at least its count of matched peers; throws DdsError naming the missing
+  /// Waits until each endpoint has at least its count of matched peers (this run's processes of the roles
+  /// that write or read the topic, peers.h: a stranger does not count); throws DdsError naming the missing
   /// ones after the peer timeout, or returns false if a stop was requested meanwhile. Then reports READY.
   bool wait_for_peers(const std::vector<std::pair<const Endpoint*, int>>& needs);
   void set_state(msg::ComponentState state) { state_ = state; }
@@ -145,8 +157,36 @@ class Node {
   Counters& counters() { return counters_; }
   std::uint32_t robot_id() const { return robot_id_; }
   const component::Options& options() const { return options_; }
+  /// Samples rejected because their writer is not the topic's own (peers.h), all topics.
+  std::uint64_t intruder_samples() const { return intruder_samples_; }
 
  private:
+  template <class PubSubT>
+  Reader<PubSubT> peer_reader(const std::string& topic, std::string_view leaf, const std::string& profile,
+                              std::function<void(const typename PubSubT::type&, const fdds::SampleInfo&)> on_sample,
+                              std::function<void(fdds::DataReaderQos&)> tweak) {
+    const std::string owner(writer_role(leaf).value_or(""));
+    // One writer per topic: the GUID last admitted is compared first, so the table is consulted once.
+    auto admitted = std::make_shared<eprosima::fastrtps::rtps::GUID_t>();
+    return participant_.create_reader<PubSubT>(
+        topic, profile,
+        [this, topic, owner, admitted, cb = std::move(on_sample)](const typename PubSubT::type& sample,
+                                                                  const fdds::SampleInfo& info) {
+          const eprosima::fastrtps::rtps::GUID_t writer = info.sample_identity.writer_guid();
+          if (writer != *admitted) {
+            if (!peers_.is_peer(writer.guidPrefix, owner, kDiscoveryGrace)) return reject_intruder(topic, writer);
+            *admitted = writer;
+          }
+          cb(sample, info);
+        },
+        std::move(tweak));
+  }
+  /// Counts and logs a sample whose writer is not the topic's own.
+  void reject_intruder(const std::string& topic, const eprosima::fastrtps::rtps::GUID_t& writer);
+  /// How many of the endpoint's matched remote endpoints are this run's peers of the right role.
+  int peers_matched(const Endpoint& endpoint) const;
+  static constexpr std::chrono::milliseconds kDiscoveryGrace{200};
+
   void heartbeat_loop();
   std::mutex beat_mutex_;
   std::condition_variable beat_cv_;
@@ -154,12 +194,16 @@ class Node {
 
   component::Options options_;
   std::uint32_t robot_id_;
+  PeerTable peers_;  // before participant_: it is the participant's listener, so it must outlive it
   Participant participant_;
   Counters counters_;
   std::atomic<msg::ComponentState> state_{msg::COMPONENT_STARTING};
   Writer<msg::ComponentStatusPubSubType> status_writer_;
   std::atomic<bool> stopping_{false};
   std::thread heartbeat_;
+  std::mutex intruder_mutex_;
+  std::vector<eprosima::fastrtps::rtps::GUID_t> intruders_;  // writers already logged
+  std::atomic<std::uint64_t> intruder_samples_{0};
 };
 
 }  // namespace mrlc::dds

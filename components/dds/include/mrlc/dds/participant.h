@@ -47,6 +47,11 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/common/Guid.h>
+#include <fastdds/rtps/common/InstanceHandle.h>
+#include <optional>
+
+#include "mrlc/dds/security.h"
 
 namespace mrlc::dds {
 
@@ -63,8 +68,16 @@ public:
 enum class Transport
 {
     Profile,   ///< whatever the XML participant profile says (default: UDPv4 + SHM)
+    Builtin,   ///< UDPv4 + shared memory, set in code (so that Network applies to the UDP part)
     UdpOnly,   ///< UDPv4 only (no shared memory segments in /dev/shm)
     ShmOnly,   ///< shared memory only (same host)
+};
+
+/// Which network interfaces the participant's UDP transport uses.
+enum class Network
+{
+    Any,    ///< every interface (Fast DDS's default): reachable from other hosts
+    Host,   ///< loopback (127.0.0.1) and shared memory only: nothing outside this host reaches it
 };
 
 struct ParticipantOptions
@@ -79,6 +92,12 @@ struct ParticipantOptions
     /// empty keeps the profile's <name>.
     std::string name;
     Transport transport = Transport::Profile;
+    /// Any unless $MRLC_DDS_NETWORK=host (set by mrlc_launch for a one-host deployment) says Host.
+    Network network = Network::Any;
+    /// DDS Security: authenticate with these files, encrypt as the governance says (security.h).
+    std::optional<SecurityFiles> security;
+    /// The participant's USER_DATA QoS, seen by every remote participant in discovery (peers.h).
+    std::string user_data;
     /// register<idl>Types() of every IDL whose types this participant uses
     /// (declared in the generated <idl>TypeObject.h), e.g. {&registermrlcTypes}.
     /// Each runs once per process, before the DomainParticipant exists:
@@ -112,6 +131,47 @@ public:
     virtual int matched_count() const = 0;
     /// "writer 'mrlc/robot0/joint_state'" -- used in error messages.
     virtual std::string description() const = 0;
+    /// The GUIDs of the remote endpoints matched now (their participant is the GUID's prefix).
+    virtual std::vector<eprosima::fastrtps::rtps::GUID_t> matched_peers() const = 0;
+    virtual const std::string& topic() const = 0;
+    virtual bool is_writer() const = 0;
+};
+
+/// The endpoints matched with one of ours, kept from the matched-status callbacks (Fast DDS 2.9 does
+/// not implement get_matched_publications / get_matched_subscriptions).
+class MatchedSet
+{
+public:
+    void update(const eprosima::fastrtps::rtps::InstanceHandle_t& handle, int change)
+    {
+        eprosima::fastrtps::rtps::GUID_t guid;
+        eprosima::fastrtps::rtps::iHandle2GUID(guid, handle);
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (change > 0)
+        {
+            guids_.push_back(guid);
+        }
+        else if (change < 0)
+        {
+            for (auto it = guids_.begin(); it != guids_.end(); ++it)
+            {
+                if (*it == guid)
+                {
+                    guids_.erase(it);
+                    break;
+                }
+            }
+        }
+    }
+    std::vector<eprosima::fastrtps::rtps::GUID_t> snapshot() const
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        return guids_;
+    }
+
+private:
+    mutable std::mutex mutex_;
+    std::vector<eprosima::fastrtps::rtps::GUID_t> guids_;
 };
 
 template <class PubSubT> class Writer;
@@ -187,10 +247,11 @@ namespace detail {
 /// Non-template helpers implemented in participant.cc.
 fdds::DataWriter* create_datawriter(Core& core, const std::string& topic,
                                     const std::string& type_name, const std::string& profile,
+                                    fdds::DataWriterListener* listener,
                                     const std::function<void(fdds::DataWriterQos&)>& tweak);
 fdds::DataReader* create_datareader(Core& core, const std::string& topic,
                                     const std::string& type_name, const std::string& profile,
-                                    fdds::DataReaderListener* listener,
+                                    fdds::DataReaderListener* listener, bool data_available,
                                     const std::function<void(fdds::DataReaderQos&)>& tweak);
 void delete_datawriter(Core& core, fdds::DataWriter* writer) noexcept;
 void delete_datareader(Core& core, fdds::DataReader* reader) noexcept;
@@ -217,8 +278,20 @@ class Writer final : public Endpoint
 public:
     using Sample = typename PubSubT::type;
 
-    Writer(std::shared_ptr<detail::Core> core, fdds::DataWriter* writer, std::string topic)
-        : core_(std::move(core)), writer_(writer), topic_(std::move(topic))
+    /// Keeps the matched readers.
+    class Listener final : public fdds::DataWriterListener
+    {
+    public:
+        void on_publication_matched(fdds::DataWriter*, const fdds::PublicationMatchedStatus& status) override
+        {
+            matched.update(status.last_subscription_handle, status.current_count_change);
+        }
+        MatchedSet matched;
+    };
+
+    Writer(std::shared_ptr<detail::Core> core, fdds::DataWriter* writer, std::string topic,
+           std::unique_ptr<Listener> listener)
+        : core_(std::move(core)), listener_(std::move(listener)), writer_(writer), topic_(std::move(topic))
     {
     }
     ~Writer() override { reset(); }
@@ -232,6 +305,7 @@ public:
         {
             reset();
             core_ = std::move(other.core_);
+            listener_ = std::move(other.listener_);
             writer_ = std::exchange(other.writer_, nullptr);
             topic_ = std::move(other.topic_);
         }
@@ -265,7 +339,12 @@ public:
     }
 
     std::string description() const override { return "writer '" + topic_ + "'"; }
-    const std::string& topic() const { return topic_; }
+    bool is_writer() const override { return true; }
+    std::vector<eprosima::fastrtps::rtps::GUID_t> matched_peers() const override
+    {
+        return listener_ ? listener_->matched.snapshot() : std::vector<eprosima::fastrtps::rtps::GUID_t>{};
+    }
+    const std::string& topic() const override { return topic_; }
     fdds::DataWriter* native() const { return writer_; }
 
 private:
@@ -276,10 +355,12 @@ private:
             detail::delete_datawriter(*core_, writer_);
         }
         writer_ = nullptr;
+        listener_.reset();
         core_.reset();
     }
 
     std::shared_ptr<detail::Core> core_;
+    std::unique_ptr<Listener> listener_;
     fdds::DataWriter* writer_ = nullptr;
     std::string topic_;
 };
@@ -292,11 +373,19 @@ public:
     using Sample = typename PubSubT::type;
     using Callback = std::function<void(const Sample&, const fdds::SampleInfo&)>;
 
-    /// Listener taking every sample and handing valid ones to the callback.
+    /// Listener keeping the matched writers and, with a callback, taking every sample and handing valid
+    /// ones to it.
     class Listener final : public fdds::DataReaderListener
     {
     public:
         explicit Listener(Callback cb) : cb_(std::move(cb)) {}
+
+        void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus& status) override
+        {
+            matched.update(status.last_publication_handle, status.current_count_change);
+        }
+        MatchedSet matched;
+        bool has_callback() const { return static_cast<bool>(cb_); }
 
         void on_data_available(fdds::DataReader* reader) override
         {
@@ -382,7 +471,12 @@ public:
     }
 
     std::string description() const override { return "reader '" + topic_ + "'"; }
-    const std::string& topic() const { return topic_; }
+    bool is_writer() const override { return false; }
+    std::vector<eprosima::fastrtps::rtps::GUID_t> matched_peers() const override
+    {
+        return listener_ ? listener_->matched.snapshot() : std::vector<eprosima::fastrtps::rtps::GUID_t>{};
+    }
+    const std::string& topic() const override { return topic_; }
     fdds::DataReader* native() const { return reader_; }
 
 private:
@@ -423,8 +517,9 @@ Writer<PubSubT> Participant::create_writer(const std::string& topic, const std::
 {
     register_type<PubSubT>();
     const std::string type_name = PubSubT().getName();
-    fdds::DataWriter* w = detail::create_datawriter(*core_, topic, type_name, profile, tweak);
-    return Writer<PubSubT>(core_, w, topic);
+    auto listener = std::make_unique<typename Writer<PubSubT>::Listener>();
+    fdds::DataWriter* w = detail::create_datawriter(*core_, topic, type_name, profile, listener.get(), tweak);
+    return Writer<PubSubT>(core_, w, topic, std::move(listener));
 }
 
 template <class PubSubT>
@@ -435,13 +530,9 @@ Reader<PubSubT> Participant::create_reader(
 {
     register_type<PubSubT>();
     const std::string type_name = PubSubT().getName();
-    std::unique_ptr<typename Reader<PubSubT>::Listener> listener;
-    if (on_sample)
-    {
-        listener = std::make_unique<typename Reader<PubSubT>::Listener>(std::move(on_sample));
-    }
+    auto listener = std::make_unique<typename Reader<PubSubT>::Listener>(std::move(on_sample));
     fdds::DataReader* r =
-        detail::create_datareader(*core_, topic, type_name, profile, listener.get(), tweak);
+        detail::create_datareader(*core_, topic, type_name, profile, listener.get(), listener->has_callback(), tweak);
     return Reader<PubSubT>(core_, r, topic, std::move(listener));
 }
 

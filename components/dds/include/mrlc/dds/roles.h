@@ -1,0 +1,73 @@
+// roles.h -- who writes and who reads each MRLC topic: the role table of the README, as data.
+//
+// One table serves three purposes, so they cannot drift apart:
+//   - the DDS Security permissions document of each role (mrlc_keys, deploy/keys): a role may publish
+//     exactly its `publish` topics and subscribe to exactly its `subscribe` topics, per robot;
+//   - the peer check of an unsecured run (peers.h): a sample is used only when its writer is the
+//     deployment's own process of the role that owns the topic;
+//   - the README's table.
+// Leaves are relative to mrlc/robot<R>/ (topics.h). No Fast DDS here: plain data.
+#pragma once
+
+#include <array>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace mrlc::dds {
+
+struct RoleGrants {
+  std::string_view role;
+  std::vector<std::string_view> publish;    ///< topic leaves this role writes (its status heartbeat included)
+  std::vector<std::string_view> subscribe;  ///< topic leaves this role reads
+};
+
+/// The five roles of a deployment and the observer identity of tools (mrlc_topic, recorders): the observer
+/// reads every topic of every robot and writes none.
+inline const std::vector<RoleGrants>& role_grants() {
+  static const std::vector<RoleGrants> table = {
+      {"plant",
+       {"joint_state", "plant_state", "plant_trace", "status/plant"},
+       {"servo_command", "trial_control"}},
+      {"servo", {"servo_command", "status/servo"}, {"joint_state", "feedforward"}},
+      {"force_sensor", {"force", "force_trace", "status/force_sensor"}, {"plant_trace"}},
+      {"learner",
+       {"feedforward", "trial_control", "trial_summary", "status/learner"},
+       {"plant_trace", "force_trace", "status/plant", "status/servo", "status/force_sensor", "status/logger"}},
+      {"logger",
+       {"status/logger"},
+       {"plant_trace", "force_trace", "feedforward", "trial_control", "trial_summary"}},
+  };
+  return table;
+}
+
+inline constexpr std::string_view kObserverRole = "observer";
+
+/// The grants of `role`, or nullptr when it is none of the five.
+inline const RoleGrants* find_role(std::string_view role) {
+  for (const RoleGrants& grants : role_grants())
+    if (grants.role == role) return &grants;
+  return nullptr;
+}
+
+/// The one role that writes the topic leaf, e.g. "servo_command" -> "servo"; nullopt for an unknown leaf.
+inline std::optional<std::string_view> writer_role(std::string_view leaf) {
+  for (const RoleGrants& grants : role_grants())
+    for (std::string_view published : grants.publish)
+      if (published == leaf) return grants.role;
+  return std::nullopt;
+}
+
+/// "mrlc/robot<R>/<leaf>" -> <leaf>; empty when the name is not an MRLC topic.
+inline std::string_view topic_leaf(std::string_view topic) {
+  constexpr std::string_view kPrefix = "mrlc/robot";
+  if (topic.substr(0, kPrefix.size()) != kPrefix) return {};
+  const auto slash = topic.find('/', kPrefix.size());
+  if (slash == std::string_view::npos || slash == kPrefix.size()) return {};
+  for (std::size_t i = kPrefix.size(); i < slash; ++i)
+    if (topic[i] < '0' || topic[i] > '9') return {};
+  return topic.substr(slash + 1);
+}
+
+}  // namespace mrlc::dds
