@@ -13,6 +13,7 @@ MRLC_PACKAGES=(
   iproute2 nftables   # ip netns, packet loss: tests/e2e/discovery_test.sh, hosts_test.sh
   cyclonedds-dev cyclonedds-tools   # Cyclone DDS and its idlc: tests/interop (another vendor reads the samples)
   tshark   # tests/interop: the RTPS traffic named by topic (installed noninteractively: no debconf question)
+  openssl   # deploy/keys: the keys, certificates and signed documents of a secured deployment
 )
 
 mrlc_log() { printf '[deploy] %s\n' "$*" >&2; }
@@ -40,8 +41,11 @@ mrlc_install_packages() {
   fi
 }
 
-# Configures (once) and builds (incrementally) the project in $MRLC_BUILD, Release by default.
+# Configures (once) and builds (incrementally) the project in $MRLC_BUILD, Release by default: everything, or
+# only the given targets (mrlc_build mrlc_keys).
 mrlc_build() {
+  local targets=()
+  (($#)) && targets=(--target "$@")
   mrlc_install_packages "${MRLC_PACKAGES[@]}"
   if [ ! -f "$MRLC_BUILD/build.ninja" ]; then
     mrlc_log "configuring $MRLC_BUILD (${MRLC_BUILD_TYPE:-Release})"
@@ -50,7 +54,7 @@ mrlc_build() {
   fi
   mrlc_log "building (incremental)"
   local status=0
-  cmake --build "$MRLC_BUILD" -- -j"$(nproc)" >"$MRLC_BUILD/build.log" 2>&1 || status=$?
+  cmake --build "$MRLC_BUILD" "${targets[@]}" -- -j"$(nproc)" >"$MRLC_BUILD/build.log" 2>&1 || status=$?
   grep -v '^\[[0-9/]*\] \(Building\|Linking\|Generating\)\|^ninja: no work to do' "$MRLC_BUILD/build.log" >&2 || true
   [ "$status" -eq 0 ] || mrlc_die "build failed (full log: $MRLC_BUILD/build.log)"
 }
