@@ -32,6 +32,7 @@ add_test(NAME cli.inprocess
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/inprocess_cli_test.sh $<TARGET_FILE:mrlc_inprocess> ${PROJECT_SOURCE_DIR})
 add_subdirectory(launcher)
 add_subdirectory(dds)
+add_subdirectory(security)
 
 # End to end: the five real processes over Fast DDS, each case on its own private domain, one at a time
 # (five processes each on a 2-core machine).
@@ -63,6 +64,16 @@ endforeach()
 add_test(NAME e2e.robots
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/robots_test.sh $<TARGET_FILE_DIR:mrlc_launch> ${PROJECT_SOURCE_DIR} 180)
 set_tests_properties(e2e.robots PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
+# A stranger forging samples on every lockstep topic of an unsecured run never drives it (domains 176-178).
+add_subdirectory(intruder)
+set(mrlc_e2e_domain 176)
+foreach(case before during announce)
+  add_test(NAME e2e.intrusion.${case}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/intrusion_test.sh $<TARGET_FILE_DIR:mrlc_launch>
+                   ${PROJECT_SOURCE_DIR} ${case} ${mrlc_e2e_domain})
+  set_tests_properties(e2e.intrusion.${case} PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
+  math(EXPR mrlc_e2e_domain "${mrlc_e2e_domain} + 1")
+endforeach()
 add_subdirectory(report)
 add_subdirectory(topic_tool)
 add_subdirectory(interop)

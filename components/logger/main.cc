@@ -38,6 +38,7 @@
 #include <fstream>
 #include <iterator>
 #include <memory>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -165,6 +166,8 @@ struct Report {
   int trials_written = 0;
   std::vector<IncompleteTrial> incomplete;
   std::uint64_t feedforward_mismatches = 0;  ///< steps where the servo's m_k(j) differs from the published m_k
+  std::uint64_t intruder_samples = 0;  ///< this logger's samples from writers not of this run (dds/peers.h)
+  std::map<std::string, std::uint64_t> rejected_by_role;  ///< the other roles' heartbeats: samples rejected
 };
 
 /// metadata.yaml: written at the start, rewritten at the end.
@@ -192,6 +195,11 @@ class Metadata {
       text += std::string("  ") + kTopicNames[t] + ": {received: " + std::to_string(report.counts[t].received) +
               ", rejected: " + std::to_string(report.counts[t].rejected) + "}\n";
     text += "feedforward_mismatches: " + std::to_string(report.feedforward_mismatches) + "\n";
+    text += "intruder_samples: " + std::to_string(report.intruder_samples) +
+            "  # samples of writers that are not this run's own, rejected by the logger\n";
+    text += "rejected_by_role:  # every sample a role rejected (intruders' included), as of its last heartbeat\n";
+    for (const auto& [role, count] : report.rejected_by_role)
+      text += "  " + role + ": " + std::to_string(count) + "\n";
     if (report.incomplete.empty()) {
       text += "incomplete_trials: []\n";
     } else {
@@ -310,6 +318,12 @@ class Recorder {
             dds::topics::kTrialSummary, [this](const msg::TrialSummary& s, const auto&) { on_summary(s); })),
         control_reader_(node.reader<msg::TrialControlPubSubType>(
             dds::topics::kTrialControl, [this](const msg::TrialControl& c, const auto&) { on_control(c); })) {
+    for (const char* role : {"plant", "servo", "force_sensor", "learner"}) {
+      status_readers_.push_back(node.status_reader(role, [this, role](const msg::ComponentStatus& st, const auto&) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        report_.rejected_by_role[role] = st.samples_rejected();
+      }));
+    }
     next_ = first_trial;  // no sample arrives yet: the learner starts only once this logger reports READY
     const ReferenceTrajectory trajectory(config.task);
     desired_.reserve(static_cast<std::size_t>(steps_) + 1);
@@ -351,6 +365,7 @@ class Recorder {
       write_pending_at_stop(lock);
     }
     const double wall = std::chrono::duration<double>(Clock::now() - start).count();
+    report_.intruder_samples = node_.intruder_samples();
     log_summary(wall);
     if (next_ < trials_) {  // interrupted: whatever was complete is written
       report_.status = "stopped at trial " + std::to_string(next_);
@@ -680,6 +695,7 @@ class Recorder {
   dds::Reader<msg::FeedforwardProfilePubSubType> feedforward_reader_;
   dds::Reader<msg::TrialSummaryPubSubType> summary_reader_;
   dds::Reader<msg::TrialControlPubSubType> control_reader_;
+  std::vector<dds::Reader<msg::ComponentStatusPubSubType>> status_readers_;
 };
 
 }  // namespace

@@ -56,12 +56,12 @@ std::string describe_prefix(const rtps::GuidPrefix_t& prefix) {
   os << prefix;
   const auto* v = prefix.value;
   if (v[0] == rtps::c_VendorId_eProsima[0] && v[1] == rtps::c_VendorId_eProsima[1]) {
-    // Fast DDS 2.x: bytes 2-3 a host id, 4-7 the process id (little endian), 8-11 the participant's number.
-    const std::uint32_t pid = static_cast<std::uint32_t>(v[4]) | static_cast<std::uint32_t>(v[5]) << 8 |
-                              static_cast<std::uint32_t>(v[6]) << 16 | static_cast<std::uint32_t>(v[7]) << 24;
+    // Fast DDS 2.9: bytes 2-3 a host id, 4-5 the low 16 bits of the process id (little endian), 6-7 random,
+    // 8-11 the participant's number in its process (checked against the pids of processes started here).
+    const unsigned pid_low = static_cast<unsigned>(v[4]) | static_cast<unsigned>(v[5]) << 8;
     char host[8];
     std::snprintf(host, sizeof host, "%02x%02x", v[2], v[3]);
-    os << " (Fast DDS, process " << pid << ", host id " << host << ")";
+    os << " (Fast DDS, process id " << pid_low << " (mod 65536), host id " << host << ")";
   } else {
     char vendor[8];
     std::snprintf(vendor, sizeof vendor, "%02x.%02x", v[0], v[1]);

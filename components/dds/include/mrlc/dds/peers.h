@@ -43,7 +43,7 @@ std::optional<PeerAnnouncement> parse_peer_user_data(std::string_view text);
 /// $MRLC_RUN_TOKEN, or "" when unset.
 std::string run_token_from_environment();
 
-/// "01.0f.a2.7c.40.12.00.00.01.00.00.00 (process 4672, host id a27c)" for Fast DDS's prefixes.
+/// "01.0f.a2.7c.40.12.9e.51.00.00.00.00 (Fast DDS, process id 4672 (mod 65536), host id a27c)".
 std::string describe_prefix(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix);
 
 /// The remote participants discovered, fed by Fast DDS's discovery callbacks (install as the participant's

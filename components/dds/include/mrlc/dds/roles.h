@@ -37,7 +37,8 @@ inline const std::vector<RoleGrants>& role_grants() {
        {"plant_trace", "force_trace", "status/plant", "status/servo", "status/force_sensor", "status/logger"}},
       {"logger",
        {"status/logger"},
-       {"plant_trace", "force_trace", "feedforward", "trial_control", "trial_summary"}},
+       {"plant_trace", "force_trace", "feedforward", "trial_control", "trial_summary", "status/plant",
+        "status/servo", "status/force_sensor", "status/learner"}},
   };
   return table;
 }

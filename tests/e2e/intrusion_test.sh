@@ -1,0 +1,112 @@
+#!/usr/bin/env bash
+# Without DDS Security, the loop still trusts only its own peers: a stranger on the domain that writes forged
+# samples on every lockstep topic (servo_command, joint_state, the traces, trial_control, feedforward,
+# trial_summary, a READY heartbeat) never drives the run. tests/intruder/intruder.cc is the stranger.
+#
+#   intrusion_test.sh BIN_DIR SOURCE_DIR CASE DOMAIN
+#
+# CASE: before    the stranger starts before the launch (present while the roles match), 10 trials
+#       during    it starts once trial 2 is recorded, 10 trials
+#       announce  it announces itself as the servo, with a run token of its own, before the launch
+# Each case: the run exits 0; steps.csv and summary.csv equal the in-process run's (nothing forged was used);
+# the stranger wrote thousands of samples; the plant and the logger logged the intrusion with the writer's
+# GUID; metadata.yaml counts the rejected samples. Everything it starts is stopped by pid, and its scratch
+# directory removed, on exit, pass or fail.
+set -euo pipefail
+
+bin=$1 src=$2 case=$3 domain=$4
+tmp=$(mktemp -d)
+launcher_pid="" intruder_pid=""
+
+stop_pid() {
+  local pid=$1 i
+  [ -n "$pid" ] && kill -0 "$pid" 2>/dev/null || return 0
+  kill -TERM "$pid" 2>/dev/null || true
+  for i in $(seq 30); do kill -0 "$pid" 2>/dev/null || return 0; sleep 0.1; done
+  kill -KILL "$pid" 2>/dev/null || true
+}
+cleanup() {
+  stop_pid "$intruder_pid"
+  stop_pid "$launcher_pid"  # its roles end with it (PR_SET_PDEATHSIG)
+  rm -rf "$tmp"
+}
+trap cleanup EXIT
+fail() {
+  echo "FAIL [$case]: $*" >&2
+  for f in "$tmp"/*.log "$tmp"/*.out; do [ -f "$f" ] && { echo "--- $f (last 30 lines)" >&2; tail -30 "$f" >&2; }; done
+  exit 1
+}
+check() { echo "check [$case]: $*"; }
+
+robot="$src/config/seiko_tt3000.yaml"
+trials=10
+all_topics=(--forge servo_command --forge joint_state --forge plant_trace --forge force_trace --forge feedforward
+            --forge trial_control --forge trial_summary --forge status_learner)
+
+"$bin/mrlc_inprocess" --robot "$robot" --trials "$trials" --out "$tmp/reference" >"$tmp/inprocess.log" 2>&1 ||
+  fail "the in-process reference run failed"
+
+start_intruder() {
+  "$bin/mrlc_intruder" --domain "$domain" "${all_topics[@]}" --duration 60 "$@" >"$tmp/intruder.out" 2>"$tmp/intruder.log" &
+  intruder_pid=$!
+}
+
+case "$case" in
+  before) start_intruder; sleep 1 ;;
+  announce) start_intruder --announce servo; sleep 1 ;;
+  during) ;;
+  *) echo "intrusion_test.sh: unknown case '$case'" >&2; exit 2 ;;
+esac
+
+"$bin/mrlc_launch" --deployment "$src/deploy/local.yaml" --config "$robot" --domain "$domain" --trials "$trials" --out "$tmp/run" >"$tmp/launch.log" 2>&1 &
+launcher_pid=$!
+if [ "$case" = during ]; then
+  for _ in $(seq 300); do
+    [ "$( { [ -f "$tmp/run/summary.csv" ] && wc -l <"$tmp/run/summary.csv"; } || echo 0)" -ge 3 ] && break
+    kill -0 "$launcher_pid" 2>/dev/null || break
+    sleep 0.1
+  done
+  start_intruder
+fi
+status=0
+timeout 120 tail --pid="$launcher_pid" -f /dev/null || fail "the run did not end within 120 s"
+wait "$launcher_pid" || status=$?
+launcher_pid=""
+kill -INT "$intruder_pid" 2>/dev/null || true
+stop_pid "$intruder_pid"
+wait "$intruder_pid" 2>/dev/null || true
+intruder_pid=""
+
+check "the run completed (exit 0) with the stranger on the domain"
+[ "$status" -eq 0 ] || fail "mrlc_launch exited $status"
+check "steps.csv and summary.csv equal the in-process run's: nothing forged was used"
+cmp "$tmp/reference/steps.csv" "$tmp/run/steps.csv" || fail "steps.csv differs from the in-process run"
+cols=$(head -1 "$tmp/reference/summary.csv" | awk -F, '{print NF}')
+cmp <(cut -d, -f1-"$cols" "$tmp/reference/summary.csv") <(cut -d, -f1-"$cols" "$tmp/run/summary.csv") ||
+  fail "summary.csv differs from the in-process run"
+
+check "the stranger wrote forged samples on every topic, all through the run"
+for leaf in servo_command joint_state plant_trace force_trace feedforward trial_control trial_summary status/learner; do
+  n=$(awk -v t="mrlc/robot0/$leaf" '$1 == "forged" && $2 == t { print $3 }' "$tmp/intruder.out")
+  [ -n "$n" ] && [ "$n" -ge 100 ] || fail "the stranger forged ${n:-no} samples on $leaf"
+done
+check "the plant and the logger logged the intrusion, with the writer's GUID"
+grep -q "^\[plant\] .*intrusion: a writer on mrlc/robot0/servo_command that is not this run's own.*GUID prefix 01\.0f\." \
+  "$tmp/launch.log" || fail "the plant did not log the forged servo commands"
+grep -q "^\[plant\] .*intrusion: a writer on mrlc/robot0/trial_control" "$tmp/launch.log" ||
+  fail "the plant did not log the forged trial control"
+grep -q "^\[servo\] .*intrusion: a writer on mrlc/robot0/joint_state" "$tmp/launch.log" ||
+  fail "the servo did not log the forged joint states"
+grep -q "^\[learner\] .*intrusion: a writer on mrlc/robot0/plant_trace" "$tmp/launch.log" ||
+  fail "the learner did not log the forged plant trace"
+grep -q "^\[logger\] .*intrusion: a writer on mrlc/robot0/trial_summary" "$tmp/launch.log" ||
+  fail "the logger did not log the forged summaries"
+check "metadata.yaml counts the rejected samples"
+meta="$tmp/run/metadata.yaml"
+n=$(awk '$1 == "intruder_samples:" { print $2 }' "$meta")
+[ -n "$n" ] && [ "$n" -gt 0 ] || fail "metadata.yaml: intruder_samples is '${n:-missing}'"
+for role in plant servo learner force_sensor; do
+  n=$(awk -v r="$role:" '$1 == r { print $2 }' "$meta")
+  [ -n "$n" ] && [ "$n" -gt 0 ] || fail "metadata.yaml: rejected_by_role.$role is '${n:-missing}'"
+done
+echo "PASS [$case]: $(grep -c 'intrusion:' "$tmp/launch.log") intrusions logged, $(awk '$1 == "intruder_samples:" { print $2 }' "$meta") samples rejected by the logger"
