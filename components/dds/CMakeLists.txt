@@ -5,11 +5,15 @@ add_library(mrlc_dds STATIC
   src/node.cc
   src/participant.cc
   src/peers.cc
-  src/security.cc
   src/topics.cc
   src/trace.cc)
+# DDS Security files of a keystore as participant properties; Fast DDS only, so mrlc_topic links it too.
+add_library(mrlc_dds_security STATIC src/security.cc)
+target_include_directories(mrlc_dds_security PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")
+target_link_libraries(mrlc_dds_security PUBLIC fastrtps PRIVATE mrlc_warnings)
+
 target_include_directories(mrlc_dds PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")
-target_link_libraries(mrlc_dds PUBLIC mrlc_idl mrlc_component mrlc_core fastrtps fastcdr PRIVATE mrlc_warnings)
+target_link_libraries(mrlc_dds PUBLIC mrlc_dds_security mrlc_idl mrlc_component mrlc_core fastrtps fastcdr PRIVATE mrlc_warnings)
 target_compile_definitions(mrlc_dds PRIVATE MRLC_DDS_PROFILES_DEFAULT="${MRLC_DDS_PROFILES}")
 
 add_subdirectory(bench)

@@ -47,14 +47,15 @@ class ForceSensorNode {
   /// The common main of every force-sensor executable.
   static int run(const component::Options& options, int steps, NoiseModel noise) {
     try {
-      dds::Node node(options);
-      ForceSensorNode sensor(std::move(noise), steps, node);
-      if (!sensor.wait_for_peers()) return 0;
-      component::wait_until_stopped();
-      dds::flush_at_stop(sensor.trace_writer_, sensor.force_writer_);
-      spdlog::info("stopped: {} forces published, {} rejected", node.counters().published.load(),
-                   node.counters().rejected.load());
-      return 0;
+      return dds::run_with_pairing_retries(options, [&](dds::Node& node) {
+        ForceSensorNode sensor(NoiseModel(noise), steps, node);  // a copy: a new attempt starts afresh
+        if (!sensor.wait_for_peers()) return 0;
+        component::wait_until_stopped();
+        dds::flush_at_stop(sensor.trace_writer_, sensor.force_writer_);
+        spdlog::info("stopped: {} forces published, {} rejected", node.counters().published.load(),
+                     node.counters().rejected.load());
+        return 0;
+      });
     } catch (const std::exception& e) {
       spdlog::error("{}", e.what());
       return 1;

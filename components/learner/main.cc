@@ -285,9 +285,10 @@ int main(int argc, char** argv) {
       argc, argv, "learner", "MRLC learner: the learning law (11)/(51)-(52) between trials, and the trial supervisor.");
   const mrlc::LoadedConfig loaded = mrlc::component::load_configuration(options);
   try {
-    mrlc::dds::Node node(options);
-    mrlc::LearnerNode learner(loaded.config, node);
-    return learner.run();
+    return mrlc::dds::run_with_pairing_retries(options, [&](mrlc::dds::Node& node) {
+      mrlc::LearnerNode learner(loaded.config, node);
+      return learner.run();
+    });
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return 1;

@@ -740,13 +740,12 @@ int main(int argc, char** argv) {
     metadata.emplace(dir / "metadata.yaml", options, loaded, mrlc::executable_path(argv[0]));
     metadata->write_start();
     mrlc::RunFiles files(dir, resuming);
-    mrlc::dds::Node node(options);
     spdlog::info("recording robot {} into {}", options.robot_id, dir.string());
-    int status = 0;
-    {
+    const int status = mrlc::dds::run_with_pairing_retries(options, [&](mrlc::dds::Node& node) {
+      report = mrlc::Report{};  // a new attempt starts afresh
       mrlc::Recorder recorder(loaded.config, node, files, report, resuming ? saved.next_trial : 0);
-      status = recorder.run();
-    }  // readers gone: the report is no longer touched
+      return recorder.run();
+    });  // readers gone: the report is no longer touched
     metadata->write_end(report);
     return status;
   } catch (const std::exception& e) {

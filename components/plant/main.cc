@@ -328,20 +328,22 @@ int main(int argc, char** argv) {
   try {
     const mrlc::component::KeepCpusAwake awake(loaded.config.timing);  // before SCHED_FIFO: never inherits it
     mrlc::component::use_realtime_scheduling(loaded.config.timing);
-    mrlc::dds::Node node(options);
-    mrlc::PlantNode plant(loaded.config, node);
-    if (!plant.wait_for_peers()) return 0;
-    if (loaded.config.timing.mode == mrlc::TimingConfig::Mode::kRealtime) {
-      spdlog::info("realtime: {} steps per second of wall clock", loaded.config.timing.realtime_rate_Hz);
-      plant.run_realtime();
-    } else {
-      mrlc::component::wait_until_stopped();
-    }
-    mrlc::write_text_file(std::filesystem::path(options.run_dir) / "plant_timing.yaml", plant.timing_report());
-    plant.flush();
-    spdlog::info("stopped: {} samples published, {} commands received, {} rejected",
-                 node.counters().published.load(), node.counters().received.load(), node.counters().rejected.load());
-    return 0;
+    return mrlc::dds::run_with_pairing_retries(options, [&](mrlc::dds::Node& node) {
+      mrlc::PlantNode plant(loaded.config, node);
+      if (!plant.wait_for_peers()) return 0;
+      if (loaded.config.timing.mode == mrlc::TimingConfig::Mode::kRealtime) {
+        spdlog::info("realtime: {} steps per second of wall clock", loaded.config.timing.realtime_rate_Hz);
+        plant.run_realtime();
+      } else {
+        mrlc::component::wait_until_stopped();
+      }
+      mrlc::write_text_file(std::filesystem::path(options.run_dir) / "plant_timing.yaml", plant.timing_report());
+      plant.flush();
+      spdlog::info("stopped: {} samples published, {} commands received, {} rejected",
+                   node.counters().published.load(), node.counters().received.load(),
+                   node.counters().rejected.load());
+      return 0;
+    });
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return 1;

@@ -123,15 +123,16 @@ int main(int argc, char** argv) {
   try {
     const mrlc::component::KeepCpusAwake awake(loaded.config.timing);  // before SCHED_FIFO: never inherits it
     mrlc::component::use_realtime_scheduling(loaded.config.timing);
-    mrlc::dds::Node node(options);
-    mrlc::ServoNode servo(loaded.config, node);
-    if (!servo.wait_for_peers()) return 0;
-    mrlc::component::wait_until_stopped();
-    servo.flush();
-    spdlog::info("stopped: {} commands, {} joint states received ({} delivered slowly), {} rejected",
-                 node.counters().published.load(), node.counters().received.load(), servo.slow_deliveries(),
-                 node.counters().rejected.load());
-    return 0;
+    return mrlc::dds::run_with_pairing_retries(options, [&](mrlc::dds::Node& node) {
+      mrlc::ServoNode servo(loaded.config, node);
+      if (!servo.wait_for_peers()) return 0;
+      mrlc::component::wait_until_stopped();
+      servo.flush();
+      spdlog::info("stopped: {} commands, {} joint states received ({} delivered slowly), {} rejected",
+                   node.counters().published.load(), node.counters().received.load(), servo.slow_deliveries(),
+                   node.counters().rejected.load());
+      return 0;
+    });
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return 1;

@@ -10,4 +10,4 @@ target_include_directories(mrlc_topic_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mrlc_topic_dds PUBLIC mrlc_topic_format fastrtps fastcdr PRIVATE mrlc_warnings)
 
 add_executable(mrlc_topic main.cc)
-target_link_libraries(mrlc_topic PRIVATE mrlc_topic_dds mrlc_stop CLI11::CLI11 mrlc_warnings)
+target_link_libraries(mrlc_topic PRIVATE mrlc_topic_dds mrlc_dds_security mrlc_stop CLI11::CLI11 mrlc_warnings)

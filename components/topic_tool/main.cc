@@ -41,6 +41,8 @@
 #include <fastrtps/types/DynamicDataFactory.h>
 #include <fastrtps/types/DynamicPubSubType.h>
 
+#include "mrlc/dds/roles.h"
+#include "mrlc/dds/security.h"
 #include "mrlc/stop.h"
 #include "discovery.h"
 #include "dynamic_value.h"
@@ -86,6 +88,7 @@ struct Options {
   int domain = 0;
   std::string profiles;  // Fast DDS XML; its default participant profile replaces Fast DDS's defaults
   std::string transport = "builtin";
+  std::string keystore;  // DDS Security: join as the keystore's observer (reads every topic, writes none)
   double discovery_s = 2.0;
   bool verbose = false;
   std::string topic;
@@ -143,10 +146,22 @@ class Session {
       qos.transport().user_transports.clear();
       qos.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
     }
+    if (!o.keystore.empty()) {
+      try {
+        mrlc::dds::apply_security(mrlc::dds::keystore_files(o.keystore, std::string(mrlc::dds::kObserverRole)), qos);
+      } catch (const std::exception& e) {
+        fail(2, e.what());
+      }
+    }
     const int domain = o.domain;
     participant_ = factory->create_participant(
         static_cast<fdds::DomainId_t>(domain), qos, &listener, fdds::StatusMask::none());
-    if (participant_ == nullptr) fail(kExitNotFound, "cannot join DDS domain " + std::to_string(domain));
+    if (participant_ == nullptr)
+      fail(kExitNotFound, "cannot join DDS domain " + std::to_string(domain) +
+                              (o.keystore.empty() ? std::string()
+                                                  : " with the observer identity of " + o.keystore +
+                                                        " (refused by DDS Security: expired or not signed by its CA? "
+                                                        "--verbose shows Fast DDS's reason)"));
     std::ostringstream prefix;
     prefix << participant_->guid().guidPrefix;
     listener.set_own_prefix(prefix.str());
@@ -215,6 +230,11 @@ bool has_writer(const DiscoverySnapshot& snapshot, const std::string& topic) {
 }
 
 /// The topic's endpoints; exits 1 naming the topics seen when there are none.
+/// What an empty domain may mean.
+constexpr const char* kSecuredHint =
+    "A domain secured with DDS Security shows nothing to a participant without an identity: give the "
+    "deployment's keystore, --keystore DIR, to join as its observer.";
+
 std::vector<EndpointInfo> require_topic(const DiscoverySnapshot& snapshot, const Options& o) {
   std::vector<EndpointInfo> endpoints = snapshot.endpoints_of(o.topic);
   if (!endpoints.empty()) return endpoints;
@@ -225,8 +245,8 @@ std::vector<EndpointInfo> require_topic(const DiscoverySnapshot& snapshot, const
   message << "no topic '" << o.topic << "' on domain " << o.domain << " after " << seconds << " s of discovery";
   const std::vector<std::string> topics = snapshot.topics();
   if (topics.empty()) {
-    message << " (no topic at all: is anything running on this domain?";
-    if (o.transport == "builtin") message << " If its participants crashed before, try --transport udp";
+    message << " (no topic at all: is anything running on this domain? " << kSecuredHint;
+    if (o.transport == "builtin") message << " If its participants crashed before, try --transport udp.";
     message << ")";
   } else {
     message << "; topics seen:";
@@ -287,6 +307,8 @@ int run_list(const Options& o) {
   DiscoveryListener listener;
   Session session(o, listener);
   const DiscoverySnapshot snapshot = discover(listener, o.discovery_s, [](const DiscoverySnapshot&) { return false; });
+  if (snapshot.topics().empty() && o.keystore.empty())
+    std::cerr << "mrlc_topic: no topic on domain " << o.domain << ". " << kSecuredHint << '\n';
   for (const std::string& topic : snapshot.topics()) {
     const std::vector<EndpointInfo> endpoints = snapshot.endpoints_of(topic);
     const std::size_t writers = static_cast<std::size_t>(
@@ -630,6 +652,10 @@ int main(int argc, char** argv) {
                  "builtin (Fast DDS's: shared memory and UDPv4) or udp (UDPv4 only: when crashed participants "
                  "left shared memory broken)")
       ->check(CLI::IsMember({"udp", "builtin"}));
+  app.add_option("--keystore", o.keystore,
+                 "DDS Security: join a secured domain as the keystore's observer (enclaves/observer: reads every "
+                 "topic, writes none)")
+      ->check(CLI::ExistingDirectory);
   app.add_flag("--verbose", o.verbose, "Fast DDS warnings too");
   app.fallthrough();
 

@@ -45,6 +45,7 @@ Node::Node(const component::Options& options)
     : options_(options),
       robot_id_(options.robot_id),
       peers_(self_announcement(options)),
+      secured_(!keystore_from_environment().empty()),
       participant_(participant_options(options, peers_)),
       status_writer_(participant_.create_writer<msg::ComponentStatusPubSubType>(
           status_topic_name(robot_id_, options.role), std::string(topics::kStatus.writer_profile))) {
@@ -107,12 +108,16 @@ void Node::reject_intruder(const std::string& topic, const eprosima::fastrtps::r
 }
 
 bool Node::wait_for_peers(const std::vector<std::pair<const Endpoint*, int>>& needs) {
-  const auto deadline = std::chrono::steady_clock::now() +
-                        std::chrono::milliseconds(static_cast<long>(options_.peer_timeout_s * 1000));
+  using Clock = std::chrono::steady_clock;
+  const auto deadline = Clock::now() + std::chrono::milliseconds(static_cast<long>(options_.peer_timeout_s * 1000));
+  int matched_before = -1;
+  auto progress_at = Clock::now();
   while (true) {
     std::vector<std::string> missing;
+    int matched_total = 0;
     for (const auto& [endpoint, count] : needs) {
       const int matched = peers_matched(*endpoint);
+      matched_total += matched;
       if (matched < count)
         missing.push_back(endpoint->description() + " (" + std::to_string(matched) + " of " + std::to_string(count) +
                           " peers" +
@@ -123,11 +128,19 @@ bool Node::wait_for_peers(const std::vector<std::pair<const Endpoint*, int>>& ne
     }
     if (missing.empty()) break;
     if (component::stop_requested()) return false;
-    if (std::chrono::steady_clock::now() > deadline) {
-      std::string list;
-      for (const auto& m : missing) list += (list.empty() ? "" : ", ") + m;
-      throw DdsError("peers missing after " + std::to_string(options_.peer_timeout_s) + " s: " + list);
+    std::string list;
+    for (const auto& m : missing) list += (list.empty() ? "" : ", ") + m;
+    const auto now = Clock::now();
+    if (matched_total != matched_before) {
+      matched_before = matched_total;
+      progress_at = now;
+    } else if (secured_ && now - progress_at > kSecurePairingStall) {
+      throw PairingStalled("DDS Security: no new peer matched for " + std::to_string(kSecurePairingStall.count()) +
+                           " s while some are missing (" + list +
+                           "): Fast DDS 2.9.1 left the secure pairing unfinished");
     }
+    if (now > deadline)
+      throw DdsError("peers missing after " + std::to_string(options_.peer_timeout_s) + " s: " + list);
     component::wait_for_stop(std::chrono::milliseconds(10));
   }
   state_ = msg::COMPONENT_READY;

@@ -74,7 +74,8 @@ bool PeerTable::is_peer(const rtps::GuidPrefix_t& prefix, std::string_view role,
                         std::chrono::milliseconds grace) const {
   std::unique_lock<std::mutex> lock(mutex_);
   auto it = remotes_.find(prefix);
-  if (it == remotes_.end() && grace.count() > 0) {
+  // Waits once per unknown participant: a stranger's flood must not stall the reader's thread.
+  if (it == remotes_.end() && grace.count() > 0 && waited_.insert(prefix).second) {
     changed_.wait_for(lock, grace, [&] { return remotes_.count(prefix) != 0; });
     it = remotes_.find(prefix);
   }
@@ -105,6 +106,8 @@ std::string PeerTable::describe(const rtps::GuidPrefix_t& prefix) const {
 void PeerTable::on_participant_discovery(eprosima::fastdds::dds::DomainParticipant*,
                                          rtps::ParticipantDiscoveryInfo&& info) {
   const rtps::GuidPrefix_t prefix = info.info.m_guid.guidPrefix;
+  spdlog::debug("discovery: participant '{}' {} status {}", info.info.m_participantName.to_string(),
+                describe_prefix(prefix), static_cast<int>(info.status));
   std::lock_guard<std::mutex> lock(mutex_);
   switch (info.status) {
     case rtps::ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT:

@@ -5,7 +5,8 @@
 
 #include <cstdlib>
 
-#include "mrlc/dds/participant.h"
+#include <stdexcept>
+
 #include "mrlc/dds/roles.h"
 
 namespace mrlc::dds {
@@ -27,12 +28,12 @@ SecurityFiles keystore_files(const fs::path& keystore, const std::string& enclav
                                &files.private_key, &files.permissions}) {
     std::error_code ec;
     if (!fs::is_regular_file(*file, ec))
-      throw DdsError("keystore '" + keystore.string() + "': no " + file->lexically_relative(root).string() +
+      throw std::runtime_error("keystore '" + keystore.string() + "': no " + file->lexically_relative(root).string() +
                      " for enclave '" + enclave + "' (deploy/keys init DIR makes a keystore for a deployment)");
   }
   struct stat st {};
   if (::stat(files.private_key.c_str(), &st) != 0 || (st.st_mode & (S_IRWXG | S_IRWXO)) != 0)
-    throw DdsError("keystore '" + keystore.string() + "': " + files.private_key.lexically_relative(root).string() +
+    throw std::runtime_error("keystore '" + keystore.string() + "': " + files.private_key.lexically_relative(root).string() +
                    " may be read by others: chmod 600 it (a private key is for its own role only)");
   return files;
 }

@@ -103,6 +103,18 @@ void flush_at_stop(Writers&... writers) {
   (writers.wait_for_acknowledgments(left()), ...);
 }
 
+/// Thrown by Node::wait_for_peers when, with DDS Security, the matching made no progress for
+/// kSecurePairingStall while peers were missing: Fast DDS 2.9.1 sometimes leaves the secure endpoint
+/// discovery between two participants that start together unfinished for good (measured: 3 of 15 launches
+/// of the five roles, every endpoint of one pair of roles unmatched after 20 s; with UDP only, 2 of 15;
+/// starting the roles 0.4 s apart, 1 of 15). A new participant pairs afresh: run_with_pairing_retries.
+class PairingStalled : public DdsError {
+ public:
+  using DdsError::DdsError;
+};
+inline constexpr std::chrono::seconds kSecurePairingStall{5};
+inline constexpr int kPairingAttempts = 4;
+
 /// Counters a component reports in its heartbeat; the per-step path only increments them.
 struct Counters {
   std::atomic<std::uint64_t> published{0};
@@ -195,6 +207,7 @@ class Node {
   component::Options options_;
   std::uint32_t robot_id_;
   PeerTable peers_;  // before participant_: it is the participant's listener, so it must outlive it
+  bool secured_ = false;  // DDS Security on (a keystore)
   Participant participant_;
   Counters counters_;
   std::atomic<msg::ComponentState> state_{msg::COMPONENT_STARTING};
@@ -205,5 +218,21 @@ class Node {
   std::vector<eprosima::fastrtps::rtps::GUID_t> intruders_;  // writers already logged
   std::atomic<std::uint64_t> intruder_samples_{0};
 };
+
+/// Runs body(node) on a new Node for `options` and returns its result; when the pairing stalled
+/// (PairingStalled, DDS Security only), again on a new Node, kPairingAttempts times in all. body builds the
+/// role on the node, waits for its peers and runs it: it must not have done anything else before its wait.
+template <class Body>
+int run_with_pairing_retries(const component::Options& options, Body&& body) {
+  for (int attempt = 1;; ++attempt) {
+    try {
+      Node node(options);
+      return body(node);
+    } catch (const PairingStalled& e) {
+      if (attempt >= kPairingAttempts) throw;
+      spdlog::warn("{}; again with a new participant (attempt {} of {})", e.what(), attempt + 1, kPairingAttempts);
+    }
+  }
+}
 
 }  // namespace mrlc::dds

@@ -23,6 +23,7 @@
 #include <map>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <string>
 #include <string_view>
 
@@ -54,8 +55,8 @@ class PeerTable : public eprosima::fastdds::dds::DomainParticipantListener {
   explicit PeerTable(PeerAnnouncement self) : self_(std::move(self)) {}
 
   /// Whether the participant of `prefix` is this run's own process of `role`. A prefix not yet seen waits up
-  /// to `grace` for its discovery callback (Fast DDS announces a participant to its listener just after it
-  /// matched its builtin endpoints, so a sample can in principle arrive first).
+  /// to `grace` for its discovery callback, once (Fast DDS announces a participant to its listener just after
+  /// it matched its builtin endpoints, so a sample can in principle arrive first).
   bool is_peer(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix, std::string_view role,
                std::chrono::milliseconds grace = std::chrono::milliseconds(0)) const;
   /// "participant 'mrlc_servo' announcing role servo robot 0 of another run at 127.0.0.1, GUID ..." for logs.
@@ -78,6 +79,7 @@ class PeerTable : public eprosima::fastdds::dds::DomainParticipantListener {
   mutable std::mutex mutex_;
   mutable std::condition_variable changed_;
   std::map<eprosima::fastrtps::rtps::GuidPrefix_t, Remote> remotes_;
+  mutable std::set<eprosima::fastrtps::rtps::GuidPrefix_t> waited_;  // unknown prefixes already waited for
 };
 
 }  // namespace mrlc::dds

@@ -12,6 +12,7 @@
 //   private/                         the two CA keys; never copied to a host that runs roles
 // A participant uses the builtin plugins PKI-DH (authentication), Access-Permissions and AES-GCM-GMAC
 // (cryptography). The files are handed to Fast DDS as file:// URIs (a bare path is refused by 2.9.1).
+// A library of its own (mrlc_dds_security: Fast DDS only, no MRLC types), for mrlc_topic too.
 #pragma once
 
 #include <cstdint>
@@ -32,7 +33,7 @@ struct SecurityFiles {
 /// "robot<R>/<role>", or "observer" for the observer role.
 std::string enclave_name(std::uint32_t robot_id, std::string_view role);
 
-/// The files of `enclave` in `keystore`. Throws DdsError naming the first missing file, or a private key
+/// The files of `enclave` in `keystore`. Throws std::runtime_error naming the first missing file, or a private key
 /// that others may read (it must be mode 0600 or stricter), with the command that makes a keystore.
 SecurityFiles keystore_files(const std::filesystem::path& keystore, const std::string& enclave);
 
