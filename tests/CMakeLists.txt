@@ -74,6 +74,20 @@ foreach(case before during announce)
   set_tests_properties(e2e.intrusion.${case} PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
   math(EXPR mrlc_e2e_domain "${mrlc_e2e_domain} + 1")
 endforeach()
+# The stranger of another vendor: the Cyclone DDS forger (tests/interop/cyclone_forger.c).
+add_test(NAME e2e.intrusion.cyclone
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/intrusion_test.sh $<TARGET_FILE_DIR:mrlc_launch>
+                 ${PROJECT_SOURCE_DIR} cyclone 179 $<TARGET_FILE:mrlc_cyclone_forger>)
+set_tests_properties(e2e.intrusion.cyclone PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
+# DDS Security end to end: a keystore, the secured run, strangers, other identities, a capture (160-163).
+set(mrlc_e2e_domain 160)
+foreach(case equals strangers roles capture)
+  add_test(NAME e2e.secured.${case}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/secured_test.sh $<TARGET_FILE_DIR:mrlc_launch>
+                   ${PROJECT_SOURCE_DIR} ${case} ${mrlc_e2e_domain})
+  set_tests_properties(e2e.secured.${case} PROPERTIES RUN_SERIAL TRUE TIMEOUT 400 SKIP_RETURN_CODE 77)
+  math(EXPR mrlc_e2e_domain "${mrlc_e2e_domain} + 1")
+endforeach()
 add_subdirectory(report)
 add_subdirectory(topic_tool)
 add_subdirectory(interop)

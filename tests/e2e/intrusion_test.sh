@@ -1,20 +1,23 @@
 #!/usr/bin/env bash
 # Without DDS Security, the loop still trusts only its own peers: a stranger on the domain that writes forged
 # samples on every lockstep topic (servo_command, joint_state, the traces, trial_control, feedforward,
-# trial_summary, a READY heartbeat) never drives the run. tests/intruder/intruder.cc is the stranger.
+# trial_summary, a READY heartbeat) never drives the run. tests/intruder/intruder.cc is the stranger; case
+# cyclone uses one of another vendor's DDS, tests/interop/cyclone_forger.c (FORGER, default
+# BIN_DIR/mrlc_cyclone_forger).
 #
-#   intrusion_test.sh BIN_DIR SOURCE_DIR CASE DOMAIN
+#   intrusion_test.sh BIN_DIR SOURCE_DIR CASE DOMAIN [FORGER]
 #
 # CASE: before    the stranger starts before the launch (present while the roles match), 10 trials
-#       during    it starts once trial 2 is recorded, 10 trials
+#       during    it starts once trial 2 is recorded, 40 trials (so that it has matched well before the end)
 #       announce  it announces itself as the servo, with a run token of its own, before the launch
+#       cyclone   the Cyclone DDS forger (servo_command only, no USER_DATA) starts before the launch, 10 trials
 # Each case: the run exits 0; steps.csv and summary.csv equal the in-process run's (nothing forged was used);
-# the stranger wrote thousands of samples; the plant and the logger logged the intrusion with the writer's
-# GUID; metadata.yaml counts the rejected samples. Everything it starts is stopped by pid, and its scratch
-# directory removed, on exit, pass or fail.
+# the stranger wrote thousands of samples; the roles that read the forged topics logged the intrusion with
+# the writer's GUID (cyclone: the plant, with Cyclone's vendor id 01.10); metadata.yaml counts the rejected
+# samples. Everything it starts is stopped by pid, and its scratch directory removed, on exit, pass or fail.
 set -euo pipefail
 
-bin=$1 src=$2 case=$3 domain=$4
+bin=$1 src=$2 case=$3 domain=$4 forger=${5:-$1/mrlc_cyclone_forger}
 tmp=$(mktemp -d)
 launcher_pid="" intruder_pid=""
 
@@ -40,6 +43,7 @@ check() { echo "check [$case]: $*"; }
 
 robot="$src/config/seiko_tt3000.yaml"
 trials=10
+[ "$case" = during ] && trials=40
 all_topics=(--forge servo_command --forge joint_state --forge plant_trace --forge force_trace --forge feedforward
             --forge trial_control --forge trial_summary --forge status_learner)
 
@@ -51,9 +55,17 @@ start_intruder() {
   intruder_pid=$!
 }
 
+# Cyclone's default configuration (every interface, multicast discovery) finds the Fast DDS participants of
+# a one-host run, which bind UDP to 127.0.0.1: no CYCLONEDDS_URI needed.
+start_cyclone_forger() {
+  "$forger" -d "$domain" -t 60 >"$tmp/intruder.out" 2>"$tmp/intruder.log" &
+  intruder_pid=$!
+}
+
 case "$case" in
   before) start_intruder; sleep 1 ;;
   announce) start_intruder --announce servo; sleep 1 ;;
+  cyclone) start_cyclone_forger; sleep 1 ;;
   during) ;;
   *) echo "intrusion_test.sh: unknown case '$case'" >&2; exit 2 ;;
 esac
@@ -74,7 +86,8 @@ wait "$launcher_pid" || status=$?
 launcher_pid=""
 kill -INT "$intruder_pid" 2>/dev/null || true
 stop_pid "$intruder_pid"
-wait "$intruder_pid" 2>/dev/null || true
+intruder_status=0
+wait "$intruder_pid" 2>/dev/null || intruder_status=$?
 intruder_pid=""
 
 check "the run completed (exit 0) with the stranger on the domain"
@@ -84,6 +97,24 @@ cmp "$tmp/reference/steps.csv" "$tmp/run/steps.csv" || fail "steps.csv differs f
 cols=$(head -1 "$tmp/reference/summary.csv" | awk -F, '{print NF}')
 cmp <(cut -d, -f1-"$cols" "$tmp/reference/summary.csv") <(cut -d, -f1-"$cols" "$tmp/run/summary.csv") ||
   fail "summary.csv differs from the in-process run"
+
+meta="$tmp/run/metadata.yaml"
+if [ "$case" = cyclone ]; then
+  check "the Cyclone forger exited 0, wrote forged servo commands and read the run's joint states"
+  [ "$intruder_status" -eq 0 ] || fail "mrlc_cyclone_forger exited $intruder_status"
+  n=$(awk '$1 == "forged" && $2 == "servo_command" { print $3 }' "$tmp/intruder.out")
+  [ -n "$n" ] && [ "$n" -ge 100 ] || fail "the Cyclone forger forged ${n:-no} servo commands"
+  r=$(awk '$1 == "received" { print $2 }' "$tmp/intruder.out")
+  [ -n "$r" ] && [ "$r" -gt 0 ] || fail "the Cyclone forger received ${r:-no} joint states"
+  check "the plant logged the intrusion, with the Cyclone writer's GUID (vendor id 01.10)"
+  grep -q "^\[plant\] .*intrusion: a writer on mrlc/robot0/servo_command that is not this run's own.*GUID prefix 01\.10\..*(vendor id 01\.10)" \
+    "$tmp/launch.log" || fail "the plant did not log the forged servo commands of the Cyclone writer"
+  check "metadata.yaml counts the samples the plant rejected"
+  p=$(awk '/^rejected_by_role:/ { r = 1; next } /^[^ ]/ { r = 0 } r && $1 == "plant:" { print $2 }' "$meta")
+  [ -n "$p" ] && [ "$p" -gt 0 ] || fail "metadata.yaml: rejected_by_role.plant is '${p:-missing}'"
+  echo "PASS [$case]: forged $n servo commands, received $r joint states, $p samples rejected by the plant"
+  exit 0
+fi
 
 check "the stranger wrote forged samples on every topic, all through the run"
 for leaf in servo_command joint_state plant_trace force_trace feedforward trial_control trial_summary status/learner; do
@@ -102,7 +133,6 @@ grep -q "^\[learner\] .*intrusion: a writer on mrlc/robot0/plant_trace" "$tmp/la
 grep -q "^\[logger\] .*intrusion: a writer on mrlc/robot0/trial_summary" "$tmp/launch.log" ||
   fail "the logger did not log the forged summaries"
 check "metadata.yaml counts the rejected samples"
-meta="$tmp/run/metadata.yaml"
 n=$(awk '$1 == "intruder_samples:" { print $2 }' "$meta")
 [ -n "$n" ] && [ "$n" -gt 0 ] || fail "metadata.yaml: intruder_samples is '${n:-missing}'"
 for role in plant servo learner force_sensor; do

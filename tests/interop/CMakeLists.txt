@@ -27,6 +27,14 @@ target_link_libraries(mrlc_cyclone_subscriber PRIVATE mrlc_cyclone_idl CycloneDD
 set_source_files_properties(cyclone_subscriber.c PROPERTIES
   COMPILE_OPTIONS "-Wall;-Wextra;-Wpedantic;-Wshadow;-Wconversion;-Wformat=2;-Werror")
 
+# A stranger with another vendor's DDS: follows joint_state, forges servo_command (tests/e2e/intrusion_test.sh
+# cyclone).
+add_executable(mrlc_cyclone_forger cyclone_forger.c)
+set_target_properties(mrlc_cyclone_forger PROPERTIES C_STANDARD 11 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+target_link_libraries(mrlc_cyclone_forger PRIVATE mrlc_cyclone_idl CycloneDDS::ddsc)
+set_source_files_properties(cyclone_forger.c PROPERTIES
+  COMPILE_OPTIONS "-Wall;-Wextra;-Wpedantic;-Wshadow;-Wconversion;-Wformat=2;-Werror")
+
 # The five real processes over Fast DDS on private domains (196-199, apart from the other tests'), one test
 # at a time: cyclone, the Cyclone subscriber beside them; tshark, a capture of their RTPS traffic (skipped,
 # exit 77, when tshark is missing or cannot capture).

@@ -43,7 +43,8 @@ namespace mdds = mrlc::dds;
 namespace msg = mrlc::msg;
 
 std::atomic<std::uint32_t> g_trial{0}, g_step{0};
-std::atomic<std::uint64_t> g_received{0};
+std::atomic<std::uint64_t> g_received{0};  // samples of other participants (not its own forgeries)
+eprosima::fastrtps::rtps::GuidPrefix_t g_own_prefix;
 volatile std::sig_atomic_t g_stop = 0;  // SIGINT or SIGTERM: stop forging, print the counts
 
 /// One forging writer: a sample maker and the writer.
@@ -76,7 +77,8 @@ std::unique_ptr<Forger> make_forger(mdds::Participant& participant, const std::s
 template <class PubSubT>
 mdds::Reader<PubSubT> listen(mdds::Participant& participant, const std::string& topic, const char* profile,
                             std::function<void(const typename PubSubT::type&)> seen = {}) {
-  return participant.create_reader<PubSubT>(topic, profile, [seen](const typename PubSubT::type& s, const auto&) {
+  return participant.create_reader<PubSubT>(topic, profile, [seen](const typename PubSubT::type& s, const auto& info) {
+    if (info.sample_identity.writer_guid().guidPrefix == g_own_prefix) return;
     ++g_received;
     if (seen) seen(s);
   });
@@ -125,6 +127,7 @@ int main(int argc, char** argv) {
     std::cout << "participant refused" << std::endl;
     return 1;
   }
+  g_own_prefix = participant->native()->guid().guidPrefix;
   auto name = [robot](const char* leaf) { return mdds::topic_name(robot, std::string_view(leaf)); };
 
   // What it can read of the run (every topic of the robot); joint_state tells where the run is.
