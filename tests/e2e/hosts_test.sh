@@ -13,6 +13,11 @@
 #       loss       5 trials with multicast discovery, then again while every host drops 10% of the DDS UDP
 #                  packets it receives (nftables numgen): the same result both times; prints both wall times
 #                  and the packets dropped (measured, not asserted)
+#       secured    5 trials with DDS Security (a keystore from deploy/keys, `security: {keystore: DIR}` in the
+#                  deployment), multicast discovery: the same result as in-process
+#       isolation  the default one-host deployment in this namespace, and a stranger in another one (host x,
+#                  10.188.0.2, on a veth link to this one, 10.188.0.1) reading every topic: it receives nothing;
+#                  with `network: lan` the same stranger receives the run (so the link does carry DDS)
 # The roles use UDP only (transport auto: the roles are on several hosts; shared memory does not cross
 # namespaces). Needs root; fails with a clear message without. The namespaces, links and every process in
 # them are removed on exit, pass or fail.
@@ -143,6 +148,47 @@ case "$case" in
     echo "packets dropped: $lost"
     [ "$lost" -gt 0 ] || fail "no packet was dropped"
     echo "wall time without loss: $wall_clean s, with 10% loss: $wall s"
+    ;;
+
+  secured)
+    check "the three hosts with DDS Security: every role authenticated with its own identity, encrypted"
+    MRLC_KEYS="$bin/mrlc_keys" "$src/deploy/keys" init "$tmp/keys" >"$tmp/keys.log" 2>&1 || fail "deploy/keys init failed"
+    write_deployment "" "security: {keystore: $tmp/keys}"
+    run_and_compare "$tmp/run"
+    grep -q "^security: .*keystore $tmp/keys" "$tmp/run/launch.yaml" || fail "launch.yaml does not record the keystore"
+    ;;
+
+  isolation)
+    netns_add "$prefix-x"
+    ip link add "vx$$" type veth peer name eth0 netns "$prefix-x"
+    netns_links+=("vx$$")
+    ip addr add 10.188.0.1/24 dev "vx$$"
+    ip link set "vx$$" up
+    ip -n "$prefix-x" addr add 10.188.0.2/24 dev eth0
+    ip -n "$prefix-x" link set eth0 up
+    ip -n "$prefix-x" route add 224.0.0.0/4 dev eth0
+    for network in host lan; do
+      { echo "network: $network"; grep -v '^ *#' "$src/deploy/local.yaml"; } >"$tmp/local-$network.yaml"
+      ip netns exec "$prefix-x" "$bin/mrlc_intruder" --domain "$domain" --udp --duration 120 \
+        >"$tmp/stranger-$network.out" 2>"$tmp/stranger-$network.log" &
+      stranger=$!
+      sleep 1
+      status=0
+      timeout -k 5 200 "$bin/mrlc_launch" --deployment "$tmp/local-$network.yaml" --config "$robot" --config "$ideal" \
+        --domain "$domain" --out "$tmp/run-$network" --trials 30 >"$tmp/launch.log" 2>&1 || status=$?
+      kill -INT "$stranger" 2>/dev/null || true
+      wait "$stranger" || true
+      [ "$status" -eq 0 ] || fail "mrlc_launch exited $status (network $network)"
+      received=$(awk '$1 == "received" { print $2 }' "$tmp/stranger-$network.out")
+      echo "network $network: the stranger on the veth link received ${received:-nothing} samples"
+      if [ "$network" = host ]; then
+        check "network host (the default): a stranger on another interface receives nothing"
+        [ "$received" = 0 ] || fail "the stranger received $received samples of a network-host run"
+      else
+        check "network lan: the same stranger receives the run (the link carries DDS)"
+        [ -n "$received" ] && [ "$received" -gt 1000 ] || fail "the stranger received ${received:-no} samples of a lan run"
+      fi
+    done
     ;;
 
   *) echo "unknown case $case" >&2; exit 2 ;;

@@ -32,8 +32,11 @@ netns_add() {
   netns_created+=("$1")
   ip -n "$1" link set lo up
 }
+netns_links=()  # links of the root namespace a test added (removed by netns_cleanup)
 netns_cleanup() {
-  local ns pid
+  local ns pid link
+  for link in "${netns_links[@]}"; do ip link del "$link" 2>/dev/null || true; done
+  netns_links=()
   for ns in "${netns_created[@]}"; do
     # Whatever still runs in it (the launcher's roles die with it; this is for a failed test).
     for pid in $(ip netns pids "$ns" 2>/dev/null); do kill -KILL "$pid" 2>/dev/null || true; done
