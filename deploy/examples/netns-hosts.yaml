@@ -8,6 +8,11 @@
 # `ip netns exec NAME <command>`. The roles are on several hosts, so transport auto means UDPv4 only
 # (shared memory does not cross namespaces). Multicast discovery; for a Discovery Server instead, e.g.
 #   discovery: {mode: server, server: 10.187.0.3:11811, host: "netns:mrlc-c"}
+#
+# The roles span several hosts, so the deployment must say how it is secured. With the keystore below (made
+# once with `deploy/keys init keys --deployment deploy/examples/netns-hosts.yaml`, in the checkout's top
+# directory), every role authenticates and encrypts; `security: none` would run unsecured, with a warning.
+security: {keystore: ../../keys}
 roles:
   logger:       {command: mrlc_logger,       host: "netns:mrlc-c", finishes_run: true}
   learner:      {command: mrlc_learner,      host: "netns:mrlc-c", finishes_run: true}

@@ -14,10 +14,18 @@
 #   otherwise use the Discovery Server below (its port open to the clients).
 # Each remote role runs as `ssh -o BatchMode=yes -tt -- DEST "cd DIR && exec env MRLC_DDS_...=... CMD ARGS"`:
 # with -tt it gets SIGHUP when the launcher stops it (ssh ends) or dies; its stderr arrives on stdout.
-discovery:
-  mode: server
-  server: 192.168.10.1:11811   # this machine's address on the robot network
-  host: local
+#
+# Security: the roles cross a network, so they authenticate and encrypt with the keystore `keys` (relative to
+# this file: deploy/keys init keys --deployment deploy/examples/ssh-hosts.yaml, in the checkout's top
+# directory). The keystore must be at the same absolute path on every machine: copy public/ and the
+# enclaves of the roles that run there (robot-pc: enclaves/robot0/plant and force_sensor; servo-pc:
+# enclaves/robot0/servo), e.g. `rsync -a --chmod=go-rwx keys/public keys/enclaves robot@robot-pc:$PWD/keys/`
+# (then remove the other roles' enclaves there); never private/, which holds the CA keys.
+# With a keystore, discovery is multicast: DDS Security with the Discovery Server is not supported yet. An
+# unsecured deployment over a network without multicast can use it instead:
+#   security: none
+#   discovery: {mode: server, server: 192.168.10.1:11811, host: local}   # this machine's address
+security: {keystore: ../../keys}
 roles:
   logger:       {command: mrlc_logger,       finishes_run: true}
   learner:      {command: mrlc_learner,      finishes_run: true}

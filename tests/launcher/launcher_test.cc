@@ -98,10 +98,73 @@ TEST(LaunchDeployment, TheExampleDeploymentsForDiscoveryAndHostsAreValid) {
   EXPECT_EQ(netns.roles.size(), 5u);
   EXPECT_EQ(netns.roles[4].host, "netns:mrlc-a");
   EXPECT_EQ(effective_transport(netns), TransportMode::kUdp);
+  EXPECT_EQ(netns.security.mode, SecurityMode::kKeystore);
+  EXPECT_EQ(netns.security.keystore, fs::path(MRLC_SOURCE_DIR) / "keys");
   const Deployment ssh = load_deployment(examples + "ssh-hosts.yaml");
   EXPECT_EQ(ssh.roles[3].host, "robot@servo-pc");
   EXPECT_EQ(role_environment(ssh),
-            (std::vector<std::string>{"MRLC_DDS_TRANSPORT=udp", "MRLC_DDS_DISCOVERY_SERVER=192.168.10.1:11811"}));
+            (std::vector<std::string>{"MRLC_DDS_TRANSPORT=udp",
+                                      "MRLC_DDS_KEYSTORE=" + (fs::path(MRLC_SOURCE_DIR) / "keys").string()}));
+}
+
+TEST(LaunchDeployment, NetworkAndSecurityKeys) {
+  const Deployment local = parse("roles:\n  a: {command: x}\n");
+  EXPECT_FALSE(spans_hosts(local));
+  EXPECT_EQ(effective_network(local), NetworkMode::kHost);
+  EXPECT_EQ(role_environment(local), (std::vector<std::string>{"MRLC_DDS_NETWORK=host"}));
+  const Deployment lan = parse("network: lan\nroles:\n  a: {command: x}\n");
+  EXPECT_EQ(effective_network(lan), NetworkMode::kLan);
+  EXPECT_TRUE(role_environment(lan).empty());
+  const Deployment keyed = parse("security: {keystore: keys}\nroles:\n  a: {command: x}\n");
+  EXPECT_EQ(keyed.security.mode, SecurityMode::kKeystore);
+  EXPECT_EQ(keyed.security.keystore, fs::path("/deploy/keys"));  // relative to the deployment's directory
+  EXPECT_EQ(role_environment(keyed),
+            (std::vector<std::string>{"MRLC_DDS_NETWORK=host", "MRLC_DDS_KEYSTORE=/deploy/keys"}));
+  EXPECT_EQ(parse("security: none\nroles:\n  a: {command: x}\n").security.mode, SecurityMode::kNone);
+  EXPECT_NE(parse_error("security: sign\nroles:\n  a: {command: x}\n").find("test.yaml: security: expected none or a map"),
+            std::string::npos);
+  EXPECT_NE(parse_error("network: wan\nroles:\n  a: {command: x}\n").find("test.yaml: network: expected auto, host or lan"),
+            std::string::npos);
+  EXPECT_NE(parse_error("security: {keystore: k, key: x}\nroles:\n  a: {command: x}\n").find("security.key: unknown key"),
+            std::string::npos);
+}
+
+/// The what() of the DeploymentError that check_network_and_security throws, or "".
+std::string security_refusal(const std::string& text) {
+  try {
+    check_network_and_security(parse(text), 0);
+  } catch (const DeploymentError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(LaunchDeployment, SeveralHostsNeedASecurityKeyAndTheLan) {
+  const std::string hosts = "roles:\n  a: {command: x}\n  b: {command: y, host: 'netns:n1'}\n";
+  EXPECT_TRUE(spans_hosts(parse(hosts)));
+  EXPECT_EQ(effective_network(parse(hosts)), NetworkMode::kLan);
+  EXPECT_NE(security_refusal(hosts).find("security: the roles span more than one host"), std::string::npos);
+  EXPECT_EQ(security_refusal("security: none\n" + hosts), "");
+  EXPECT_NE(security_refusal("security: none\nnetwork: host\n" + hosts).find("network: network host keeps the run"),
+            std::string::npos);
+  // A keystore that lacks a local role's files is refused, naming the file; one made for the roles passes.
+  const fs::path keys = fs::temp_directory_path() / ("mrlc-keys-test-" + std::to_string(::getpid()));
+  fs::remove_all(keys);
+  const std::string keyed = "security: {keystore: '" + keys.string() + "'}\n" + hosts;
+  EXPECT_NE(security_refusal(keyed).find("has no public/identity_ca.cert.pem"), std::string::npos);
+  for (const char* file : {"public/identity_ca.cert.pem", "public/permissions_ca.cert.pem", "public/governance.p7s",
+                           "enclaves/robot0/a/cert.pem", "enclaves/robot0/a/key.pem", "enclaves/robot0/a/permissions.p7s",
+                           "enclaves/robot0/b/cert.pem", "enclaves/robot0/b/key.pem"}) {
+    fs::create_directories((keys / file).parent_path());
+    std::ofstream(keys / file) << "x";
+  }
+  EXPECT_NE(security_refusal(keyed).find("has no enclaves/robot0/b/permissions.p7s"), std::string::npos);
+  std::ofstream(keys / "enclaves/robot0/b/permissions.p7s") << "x";
+  EXPECT_EQ(security_refusal(keyed), "");
+  EXPECT_NE(security_refusal("discovery: {mode: server, server: '127.0.0.1:1'}\n" + keyed)
+                .find("DDS Security with a Discovery Server is not supported"),
+            std::string::npos);
+  fs::remove_all(keys);
 }
 
 TEST(LaunchDeployment, OptionalKeysTakeTheirDefaultsAndOrderIsKept) {
@@ -131,7 +194,7 @@ TEST(LaunchDeployment, RefusesUnknownKeysWithTheirKeyPath) {
             "test.yaml: roles.servo.colour: unknown key; the keys here are command, args, host, finishes_run, required");
   EXPECT_EQ(parse_error("roles:\n  servo: {comand: a}\n"), "test.yaml: roles.servo.comand: unknown key; did you mean command?");
   EXPECT_EQ(parse_error("roles:\n  servo: {command: a}\nhosts: []\n"),
-            "test.yaml: hosts: unknown key; the keys here are roles, discovery, transport");
+            "test.yaml: hosts: unknown key; the keys here are roles, discovery, transport, network, security");
   EXPECT_EQ(parse_error("roles:\n  servo: {command: a}\ndiscovry: {}\n"), "test.yaml: discovry: unknown key; did you mean discovery?");
 }
 
