@@ -4,7 +4,8 @@
 //   mrlc_inprocess --check [--robot F] [--config F]... [--set k=v]...                    analysis only
 //
 // Exit status: 0 success (or convergence predicted, with --check), 1 failure at run time (or convergence
-// not predicted, with --check), 2 bad command line or configuration (nothing was run).
+// not predicted, with --check, numerical instability included), 2 a refused command line, configuration
+// or run directory (checked before anything runs: nothing was run).
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 
@@ -12,7 +13,9 @@
 #include <cstdio>
 #include <exception>
 #include <filesystem>
+#include <new>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -37,22 +40,40 @@ struct Options {
   std::string log_level = "info";
 };
 
+/// The convergence analysis before trial 0, which holds two dense matrices of at least (3N)^2 doubles.
+mrlc::ConvergenceAnalysis analyse_before_trials(const mrlc::Config& config) {
+  try {
+    return mrlc::check_before_trials(config);
+  } catch (const std::bad_alloc&) {
+    const double lifted = 3.0 * config.task.steps;
+    throw std::runtime_error("out of memory in the convergence analysis: its lifted map of a " +
+                             std::to_string(config.task.steps) + "-step trial (task.steps) needs at least " +
+                             std::to_string(static_cast<long long>(2.0 * lifted * lifted * sizeof(double) / 1e6)) + " MB");
+  }
+}
+
 int run_check(const mrlc::LoadedConfig& loaded) {
   spdlog::info("analysing a nominal trial 0 (no noise or disturbance, feedforward m_0)");
-  const mrlc::ConvergenceAnalysis analysis = mrlc::check_before_trials(loaded.config);
+  const mrlc::ConvergenceAnalysis analysis = analyse_before_trials(loaded.config);
   std::fputs(mrlc::format_analysis(analysis).c_str(), stdout);
   return analysis.converges ? 0 : 1;
 }
 
-int run_trials(const mrlc::LoadedConfig& loaded, const Options& options) {
+/// Creates the run directory and writes config.yaml into it, before anything runs: a directory that cannot
+/// be created or written, or already holds a run, is refused like a configuration (exit 2).
+std::filesystem::path prepare_run_directory(const mrlc::LoadedConfig& loaded, const Options& options) {
   namespace fs = std::filesystem;
-  const mrlc::Config& config = loaded.config;
   const fs::path dir = options.out.empty() ? mrlc::default_run_directory() : fs::path(options.out);
   mrlc::create_run_directory(dir);
   mrlc::write_text_file(dir / "config.yaml", loaded.effective_yaml);
+  return dir;
+}
+
+int run_trials(const mrlc::LoadedConfig& loaded, const Options& options, const std::filesystem::path& dir) {
+  const mrlc::Config& config = loaded.config;
   spdlog::info("run directory {}", dir.string());
 
-  const auto before = mrlc::check_before_trials(config);
+  const auto before = analyse_before_trials(config);
   mrlc::write_text_file(dir / "analysis.txt", mrlc::format_analysis(before));
   spdlog::info("before trial 0: {}", before.verdict);
   if (!before.converges) spdlog::warn("running anyway; the analysis does not predict convergence");
@@ -126,9 +147,27 @@ int main(int argc, char** argv) {
   } catch (const mrlc::ConfigError& e) {
     spdlog::error("configuration refused: {}", e.what());
     return 2;
+  } catch (const std::bad_alloc&) {
+    spdlog::error("configuration refused: out of memory while loading it");
+    return 2;
+  } catch (const std::exception& e) {
+    spdlog::error("configuration refused: {}", e.what());
+    return 2;
+  }
+  std::filesystem::path dir;
+  if (!options.check) {
+    try {
+      dir = prepare_run_directory(loaded, options);
+    } catch (const std::exception& e) {
+      spdlog::error("run directory refused: {}", e.what());
+      return 2;
+    }
   }
   try {
-    return options.check ? run_check(loaded) : run_trials(loaded, options);
+    return options.check ? run_check(loaded) : run_trials(loaded, options, dir);
+  } catch (const std::bad_alloc&) {
+    spdlog::error("out of memory");
+    return 1;
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return 1;

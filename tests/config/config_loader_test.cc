@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <filesystem>
@@ -11,6 +13,9 @@
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include "mrlc/analysis.h"
+#include "mrlc/experiment.h"
 
 namespace mrlc {
 namespace {
@@ -356,7 +361,7 @@ TEST_F(ConfigLoaderTest, OutOfRangeIsRefusedWithTheValueAndTheRange) {
 
 TEST_F(ConfigLoaderTest, BoundariesOfRangesAreWhereDocumented) {
   // Accepted: the closed ends.
-  EXPECT_NO_THROW(load_config({kDefaultFile}, {"learning.forgetting_factor_psi=0", "surface.exponent=3", "task.steps=100000",
+  EXPECT_NO_THROW(load_config({kDefaultFile}, {"learning.forgetting_factor_psi=0", "surface.exponent=3", "task.steps=8192",
                                                "measurement.pulses_per_rev=[0, 1, 1]", "force_noise=[{model: outlier, probability: 1, magnitude_N: 0}]"}));
   struct Case {
     std::string set, key_path, reason;
@@ -365,16 +370,16 @@ TEST_F(ConfigLoaderTest, BoundariesOfRangesAreWhereDocumented) {
       {"learning.rho=0", "learning.rho", "must be in (0, 10) (got 0)"},
       {"learning.rho=10", "learning.rho", "must be in (0, 10) (got 10)"},
       {"surface.exponent=0.99", "surface.exponent", "must be in [1, 3] (got 0.99)"},
-      {"task.sample_rate_Hz=0", "task.sample_rate_Hz", "must be > 0 (got 0)"},
-      {"task.steps=1", "task.steps", "must be in [2, 100000] (got 1)"},
-      {"task.steps=100001", "task.steps", "must be in [2, 100000] (got 100001)"},
-      {"task.control_period_samples=0", "task.control_period_samples", "must be >= 1 (got 0)"},
-      {"plant.substeps=10001", "plant.substeps", "must be in [1, 10000] (got 10001)"},
-      {"plant.link_mass_kg=[6, 0, 2]", "plant.link_mass_kg", "entry 2 must be > 0 (got 0)"},
-      {"plant.viscous_friction=[1, 1, -1]", "plant.viscous_friction", "entry 3 must be >= 0 (got -1)"},
-      {"measurement.pulses_per_rev=[0, 0, 800]", "measurement.pulses_per_rev", "entry 2 must be >= 1 (got 0)"},
-      {"analysis.growth_limit=1", "analysis.growth_limit", "must be > 1 (got 1)"},
-      {"experiment.trials=1000001", "experiment.trials", "must be in [1, 1000000] (got 1000001)"},
+      {"task.sample_rate_Hz=0", "task.sample_rate_Hz", "must be in [1, 100000] (got 0)"},
+      {"task.steps=1", "task.steps", "must be in [2, 8192] (got 1)"},
+      {"task.steps=8193", "task.steps", "must be in [2, 8192] (got 8193)"},
+      {"task.control_period_samples=0", "task.control_period_samples", "must be in [1, 1000] (got 0)"},
+      {"plant.substeps=1001", "plant.substeps", "must be in [1, 1000] (got 1001)"},
+      {"plant.link_mass_kg=[6, 0, 2]", "plant.link_mass_kg", "entry 2 must be in (0, 1000] (got 0)"},
+      {"plant.viscous_friction=[1, 1, -1]", "plant.viscous_friction", "entry 3 must be in [0, 1e+06] (got -1)"},
+      {"measurement.pulses_per_rev=[0, 0, 800]", "measurement.pulses_per_rev", "entry 2 must be in [1, 1e+07] (got 0)"},
+      {"analysis.growth_limit=1", "analysis.growth_limit", "must be in (1, 1e+12] (got 1)"},
+      {"experiment.trials=10001", "experiment.trials", "must be in [1, 10000] (got 10001)"},
       {"force_noise=[{model: outlier, probability: 1.5, magnitude_N: 1}]", "force_noise[0].probability",
        "must be in [0, 1] (got 1.5)"},
       {"plant.joint_upper=[0.1, 2.9, 0.3]", "plant.joint_upper", "entry 3 must be > joint_lower"},
@@ -537,6 +542,250 @@ TEST_F(ConfigLoaderTest, ErrorTextJoinsSourceKeyPathAndReason) {
   EXPECT_EQ(with_key.reason(), "must be >= 1 (got 0)");
   const ConfigError without_key("a.yaml:3:4", "", "YAML syntax error: x");
   EXPECT_EQ(std::string(without_key.what()), "a.yaml:3:4: YAML syntax error: x");
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Issue 11: what configuration fuzzing found.
+
+TEST_F(ConfigLoaderTest, AnAliasIsRefusedNamingTheFileAndTheLine) {
+  // Accepted before: counterbalance_N took the 9.81 of the anchor.
+  const std::string layer = Write("alias.yaml", "plant:\n  gravity_mps2: &g 9.81\n  counterbalance_N: *g\n");
+  const ConfigError e = Refused({kDefaultFile, layer});
+  EXPECT_EQ(e.source(), layer + ":2:17") << e.what();
+  EXPECT_TRUE(Contains(e.reason(), "aliases are not allowed")) << e.what();
+
+  const ConfigError set = Refused({kDefaultFile}, {"servo.kp=[&k 1, *k, *k]"});
+  EXPECT_EQ(set.source(), "--set");
+  EXPECT_EQ(set.key_path(), "servo.kp");
+  EXPECT_TRUE(Contains(set.reason(), "aliases are not allowed")) << set.what();
+}
+
+TEST_F(ConfigLoaderTest, AnAliasBombIsRefusedBeforeItGrows) {
+  // "Billion laughs": nine levels of nine aliases each, 9^9 = 387 million strings once expanded.
+  std::string text = "a: &a [lol, lol, lol, lol, lol, lol, lol, lol, lol]\n";
+  for (char level = 'b'; level <= 'i'; ++level) {
+    const char previous = static_cast<char>(level - 1);
+    text += std::string(1, level) + ": &" + level + " [";
+    for (int i = 0; i < 9; ++i) text += std::string(i == 0 ? "" : ", ") + "*" + previous;
+    text += "]\n";
+  }
+  const std::string bomb = Write("bomb.yaml", text);
+  const auto start = std::chrono::steady_clock::now();
+  for (const std::vector<std::string>& files : {std::vector<std::string>{bomb}, std::vector<std::string>{kDefaultFile, bomb}}) {
+    const ConfigError e = Refused(files);
+    EXPECT_EQ(e.source(), bomb + ":1:4") << e.what();
+    EXPECT_TRUE(Contains(e.reason(), "aliases are not allowed")) << e.what();
+  }
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 1.0);
+}
+
+TEST_F(ConfigLoaderTest, DocumentsBeyondTheBoundsAreRefusedBeforeTheTreeIsBuilt) {
+  const ConfigError deep = Refused({kDefaultFile, Write("deep.yaml", "task: " + std::string(100000, '[') + std::string(100000, ']') + "\n")});
+  EXPECT_TRUE(Contains(deep.reason(), "nested more than 32 deep")) << deep.what();
+  EXPECT_TRUE(Contains(deep.source(), "deep.yaml:1:")) << deep.what();
+
+  std::string many = "force_noise: [";
+  for (int i = 0; i < 20000; ++i) many += "0, ";
+  const ConfigError nodes = Refused({kDefaultFile, Write("many.yaml", many + "0]\n")});
+  EXPECT_TRUE(Contains(nodes.reason(), "more than 10000 YAML nodes")) << nodes.what();
+
+  const std::string big = Write("big.yaml", "# " + std::string((1 << 20) + 10, 'x') + "\n");
+  const ConfigError size = Refused({kDefaultFile, big});
+  EXPECT_EQ(size.source(), big);
+  EXPECT_TRUE(Contains(size.reason(), "larger than 1024 KiB")) << size.what();
+
+  // Only so many force-noise stages.
+  std::string stages = "force_noise=[";
+  for (int i = 0; i < 17; ++i) stages += std::string(i == 0 ? "" : ", ") + "{model: gaussian, sigma_N: 0.1}";
+  const ConfigError chain = Refused({kDefaultFile}, {stages + "]"});
+  EXPECT_EQ(chain.key_path(), "force_noise");
+  EXPECT_TRUE(Contains(chain.reason(), "at most 16 stages (got 17)")) << chain.what();
+}
+
+TEST_F(ConfigLoaderTest, EveryNumberHasABoundedRange) {
+  struct Case {
+    std::string set, key_path, reason;
+  };
+  const std::vector<Case> cases = {
+      {"task.sample_rate_Hz=100001", "task.sample_rate_Hz", "must be in [1, 100000]"},
+      {"task.control_period_samples=1001", "task.control_period_samples", "must be in [1, 1000]"},
+      {"task.steps=9000", "task.steps", "must be in [2, 8192]"},
+      {"task.steps=99999999999999999999", "task.steps", "must be in [2, 8192] (got 99999999999999999999)"},
+      {"task.z1_start_m=11", "task.z1_start_m", "must be in [-10, 10]"},
+      {"task.z1_depth_m=21", "task.z1_depth_m", "must be in [-20, 20]"},
+      {"task.z1_segment_samples=10000001", "task.z1_segment_samples", "must be in [1, 10000000]"},
+      {"task.theta_start=[0, 7, 1.885]", "task.theta_start", "entry 2 must be in [-6.28319, 6.28319]"},
+      {"task.theta_start=[1e300, 2.017, 1.885]", "task.theta_start", "entry 1 must be in [-10, 10]"},
+      {"task.theta_travel=[0, 13, 0]", "task.theta_travel", "entry 2 must be in [-12.5664, 12.5664]"},
+      {"task.theta_segment_samples=2147483647", "task.theta_segment_samples", "must be in [1, 10000000]"},
+      {"reference_model.mass_Mm=[1e7, 40, 40]", "reference_model.mass_Mm", "entry 1 must be in [0.001, 1e+06]"},
+      {"reference_model.damping_Cm=[200, 200, 1e9]", "reference_model.damping_Cm", "entry 3 must be in [0, 1e+08]"},
+      {"reference_model.stiffness_Km=[1e11, 1000, 1000]", "reference_model.stiffness_Km", "entry 1 must be in [0, 1e+10]"},
+      {"plant.link_mass_kg=[1e300, 4, 2]", "plant.link_mass_kg", "entry 1 must be in (0, 1000]"},
+      {"plant.link2_length_m=1e300", "plant.link2_length_m", "must be in (0, 10]"},
+      {"plant.link3_length_m=0", "plant.link3_length_m", "must be in (0, 10]"},
+      {"plant.rotor_inertia=[3, 0.4, 1e5]", "plant.rotor_inertia", "entry 3 must be in (0, 10000]"},
+      {"plant.viscous_friction=[1e7, 2, 1]", "plant.viscous_friction", "entry 1 must be in [0, 1e+06]"},
+      {"plant.gravity_mps2=101", "plant.gravity_mps2", "must be in [0, 100]"},
+      {"plant.counterbalance_N=2e6", "plant.counterbalance_N", "must be in [0, 1e+06]"},
+      {"plant.drive_gain=[1, 1e-7, 1]", "plant.drive_gain", "entry 2 must be in [1e-06, 1e+06]"},
+      {"plant.effort_limit=[1e8, 80, 40]", "plant.effort_limit", "entry 1 must be in (0, 1e+07]"},
+      {"plant.joint_lower=[-11, 0, 0.3]", "plant.joint_lower", "entry 1 must be in [-10, 10]"},
+      {"plant.joint_upper=[0.1, 7, 2.6]", "plant.joint_upper", "entry 2 must be in [-6.28319, 6.28319]"},
+      {"plant.limit_stiffness=[1e11, 1e4, 1e4]", "plant.limit_stiffness", "entry 1 must be in [0, 1e+10]"},
+      {"plant.limit_damping=[1e9, 50, 50]", "plant.limit_damping", "entry 1 must be in [0, 1e+08]"},
+      {"plant.substeps=10000", "plant.substeps", "must be in [1, 1000]"},
+      {"surface.height_m=-11", "surface.height_m", "must be in [-10, 10]"},
+      {"surface.height_variation_m=2", "surface.height_variation_m", "must be in [0, 1]"},
+      {"surface.stiffness=1e11", "surface.stiffness", "must be in [0, 1e+10]"},
+      {"surface.damping=1e11", "surface.damping", "must be in [0, 1e+10]"},
+      {"servo.kp=[1e7, 30, 7]", "servo.kp", "entry 1 must be in [0, 1e+06]"},
+      {"servo.kv=[60, 6, 1e7]", "servo.kv", "entry 3 must be in [0, 1e+06]"},
+      {"learning.L1=[1e7, 0, 0]", "learning.L1", "entry 1 must be in [0, 1e+06]"},
+      {"learning.L2=[366, -1, 6.8]", "learning.L2", "entry 2 must be in [0, 1e+06]"},
+      {"learning.bias_m0=[0, -2e6, 0]", "learning.bias_m0", "entry 2 must be in [-1e+06, 1e+06]"},
+      {"measurement.joint1_m_per_pulse=1e-10", "measurement.joint1_m_per_pulse", "must be in [1e-09, 0.01]"},
+      {"measurement.pulses_per_rev=[0, 1e8, 800]", "measurement.pulses_per_rev", "entry 2 must be in [1, 1e+07]"},
+      {"measurement.quadrature=2048", "measurement.quadrature", "must be in [1, 1024]"},
+      {"measurement.gear_ratio=[1, 50, 1e5]", "measurement.gear_ratio", "entry 3 must be in [0.001, 10000]"},
+      {"force_noise=[{model: uniform, bound_N: 1e5}]", "force_noise[0].bound_N", "must be in [0, 10000]"},
+      {"force_noise=[{model: gaussian, sigma_N: 1e5}]", "force_noise[0].sigma_N", "must be in [0, 10000]"},
+      {"force_noise=[{model: quantised, step_N: 1e5}]", "force_noise[0].step_N", "must be in [0, 10000]"},
+      {"force_noise=[{model: bias_drift, bias_N: -2e4, drift_N_per_sqrt_s: 0}]", "force_noise[0].bias_N", "must be in [-10000, 10000]"},
+      {"force_noise=[{model: bias_drift, bias_N: 0, drift_N_per_sqrt_s: 1e5}]", "force_noise[0].drift_N_per_sqrt_s", "must be in [0, 10000]"},
+      {"force_noise=[{model: outlier, probability: 0.1, magnitude_N: 1e6}]", "force_noise[0].magnitude_N", "must be in [0, 100000]"},
+      {"disturbance.fluctuation_bound=[1e5, 0, 0]", "disturbance.fluctuation_bound", "entry 1 must be in [0, 10000]"},
+      {"disturbance.initial_position_error=[0, 2, 0]", "disturbance.initial_position_error", "entry 2 must be in [0, 1]"},
+      {"disturbance.initial_velocity_error=[0, 0, 11]", "disturbance.initial_velocity_error", "entry 3 must be in [0, 10]"},
+      {"analysis.horizon_trials=2147483647", "analysis.horizon_trials", "must be in [1, 1000]"},
+      {"analysis.growth_limit=1e13", "analysis.growth_limit", "must be in (1, 1e+12]"},
+      {"timing.realtime_rate_Hz=1e6", "timing.realtime_rate_Hz", "must be in [0.1, 100000]"},
+      {"timing.realtime_priority=100", "timing.realtime_priority", "must be in [0, 99]"},
+      {"experiment.trials=2147483648", "experiment.trials", "must be in [1, 10000]"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.set);
+    const ConfigError e = Refused({kDefaultFile}, {c.set});
+    EXPECT_EQ(e.source(), "--set");
+    EXPECT_EQ(e.key_path(), c.key_path);
+    EXPECT_TRUE(Contains(e.reason(), c.reason)) << e.what();
+  }
+}
+
+TEST_F(ConfigLoaderTest, TheUpperBoundsThemselvesAreAccepted) {
+  EXPECT_EQ(load_config({kDefaultFile}, {"task.steps=8192"}).config.task.steps, 8192);
+  const LoadedConfig loaded = load_config({kDefaultFile}, {"plant.substeps=1000", "analysis.horizon_trials=1000", "experiment.trials=10000"});
+  EXPECT_EQ(loaded.config.plant.substeps, 1000);
+  EXPECT_EQ(loaded.config.analysis.horizon_trials, 1000);
+  EXPECT_EQ(loaded.config.experiment.trials, 10000);
+}
+
+TEST_F(ConfigLoaderTest, EveryShippedAndStudiedConfigurationIsAccepted) {
+  const std::string config_dir = std::string(MRLC_SOURCE_DIR) + "/config/";
+  for (const std::string overlay : {"scenarios/ideal.yaml", "scenarios/paper.yaml", "scenarios/stiff-surface.yaml",
+                                    "baselines/pd-only.yaml", "baselines/trajectory-ilc.yaml", "timing/realtime-1khz.yaml"}) {
+    SCOPED_TRACE(overlay);
+    EXPECT_NO_THROW(load_config({kDefaultFile, config_dir + overlay}, {}));
+  }
+  // deploy/study's sweeps, and the values the tests set.
+  const std::vector<std::vector<std::string>> sets = {
+      {"learning.gain=inertia_scaled", "learning.rho=0.25"},
+      {"learning.gain=inertia_scaled", "learning.rho=2.25"},
+      {"force_noise=[{model: uniform, bound_N: 0.4}]", "learning.forgetting_factor_psi=0.1"},
+      {"disturbance.fluctuation_bound=[0.8, 0.04, 0.04]", "disturbance.initial_position_error=[4e-4, 2e-3, 2e-3]"},
+      {"surface.stiffness=1e7"},
+      {"timing.mode=realtime", "timing.realtime_rate_Hz=20000"},
+  };
+  for (const auto& set : sets) {
+    SCOPED_TRACE(set.front());
+    EXPECT_NO_THROW(load_config({kDefaultFile, config_dir + "scenarios/ideal.yaml"}, set));
+  }
+}
+
+TEST_F(ConfigLoaderTest, AStartPoseOutsideTheJointLimitsIsRefused) {
+  struct Case {
+    std::vector<std::string> set;
+    std::string key_path, reason;
+  };
+  const std::vector<Case> cases = {
+      {{"task.z1_start_m=0.2"}, "task.z1_start_m", "the start pose must lie within the joint limits: z1 = 0.2 is outside the joint limits [-0.2, 0.1]"},
+      {{"task.theta_start=[0, 3.0, 1.885]"}, "task.theta_start", "entry 2: the start pose must lie within the joint limits: 3 is outside"},
+      {{"task.theta_start=[0, 2.017, 0.2]"}, "task.theta_start", "entry 3: the start pose must lie within the joint limits: 0.2 is outside"},
+      // The limits moved, not the start: the start is still what is named.
+      {{"plant.joint_upper=[0.1, 2.0, 2.6]"}, "task.theta_start", "entry 2: the start pose must lie within the joint limits"},
+      // The starts the re-initialisation error may draw, and the far ends of the reference.
+      {{"disturbance.initial_position_error=[0.15, 0, 0]"}, "disturbance.initial_position_error", "entry 1: the start pose +- this"},
+      {{"task.z1_depth_m=0.3"}, "task.z1_depth_m", "the reference reaches z1_start_m - z1_depth_m = -0.3"},
+      {{"task.theta_travel=[0, 1, 0]"}, "task.theta_travel", "entry 2: the reference reaches theta_start + theta_travel = 3.017"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.set.front());
+    const ConfigError e = Refused({kDefaultFile}, c.set);
+    EXPECT_EQ(e.key_path(), c.key_path) << e.what();
+    EXPECT_TRUE(Contains(e.reason(), c.reason)) << e.what();
+  }
+  // The source is the file that gave the start pose.
+  const ConfigError from_file = Refused({kDefaultFile}, {"plant.joint_upper=[0.1, 2.0, 2.6]"});
+  EXPECT_EQ(from_file.source(), kDefaultFile);
+  // On the limits is within them.
+  EXPECT_NO_THROW(load_config({kDefaultFile}, {"task.theta_start=[0, 2.3, 1.885]", "task.theta_travel=[0, 0.6, -0.5]",
+                                               "task.z1_start_m=0.1", "task.z1_depth_m=0.3"}));
+}
+
+TEST_F(ConfigLoaderTest, FrictionTheExplicitIntegrationCannotFollowIsRefused) {
+  // Joint 3: M_33 = m3 a3^2 + rotor = 0.28 kg m^2; h = (5 / 244 s) / 20 substeps: h b / M = 36.6 > 2.785.
+  const ConfigError e = Refused({kDefaultFile}, {"plant.viscous_friction=[1e4, 1e4, 1e4]"});
+  EXPECT_EQ(e.key_path(), "plant.viscous_friction");
+  EXPECT_TRUE(Contains(e.reason(), "entry 2 is too large for the explicit integration")) << e.what();
+  EXPECT_TRUE(Contains(e.reason(), "RK4 diverges")) << e.what();
+
+  // b3 = 700: 2.56, inside; 1000: 3.66, outside until the step is short enough (27 substeps: 2.71).
+  EXPECT_NO_THROW(load_config({kDefaultFile}, {"plant.viscous_friction=[20, 2, 700]"}));
+  const ConfigError b3 = Refused({kDefaultFile}, {"plant.viscous_friction=[20, 2, 1000]", "plant.limit_damping=[1e3, 50, 0]"});
+  EXPECT_EQ(b3.key_path(), "plant.viscous_friction");
+  EXPECT_TRUE(Contains(b3.reason(), "entry 3 is too large")) << b3.what();
+  EXPECT_TRUE(Contains(b3.reason(), "raise plant.substeps to 27")) << b3.what();
+  EXPECT_NO_THROW(load_config({kDefaultFile}, {"plant.viscous_friction=[20, 2, 1000]", "plant.limit_damping=[1e3, 50, 0]", "plant.substeps=27"}));
+
+  // The end stops: their damping adds to the friction inside; their spring is bounded the same way.
+  const ConfigError damping = Refused({kDefaultFile}, {"plant.limit_damping=[1e3, 50, 1000]"});
+  EXPECT_EQ(damping.key_path(), "plant.limit_damping");
+  const ConfigError spring = Refused({kDefaultFile}, {"plant.limit_stiffness=[1e6, 1e4, 1e9]"});
+  EXPECT_EQ(spring.key_path(), "plant.limit_stiffness");
+  EXPECT_TRUE(Contains(spring.reason(), "entry 3 is too large")) << spring.what();
+}
+
+// --check (analysis.h) meets a configuration the loader cannot see through: a plant whose integration
+// diverges. Built in code, past the loader.
+TEST(CheckBeforeTrials, ADivergingSimulationIsReportedAsNumericallyUnstable) {
+  Config config;
+  config.plant.viscous_friction = Vec3(1e4, 1e4, 1e4);
+  const ConvergenceAnalysis analysis = check_before_trials(config);
+  EXPECT_FALSE(analysis.converges);
+  EXPECT_EQ(analysis.verdict.rfind("numerically unstable: ", 0), 0u) << analysis.verdict;
+  EXPECT_TRUE(Contains(analysis.verdict, "not finite from step")) << analysis.verdict;
+  EXPECT_TRUE(std::isnan(analysis.p_bar));
+  EXPECT_FALSE(Contains(analysis.verdict, "convergence predicted")) << analysis.verdict;
+}
+
+TEST(CheckBeforeTrials, ANonFiniteValueAnywhereInTheTrialIsNamedWithItsStep) {
+  const Config config;
+  Experiment experiment(nominal(config));
+  TrialRecord record;
+  experiment.run_trial(0, experiment.learning_law().initial_profile(), record);
+  ASSERT_TRUE(analyse_convergence(experiment, record, config.analysis).converges);  // the default, intact
+
+  TrialRecord state = record;
+  state.true_state[100][4] = std::numeric_limits<double>::quiet_NaN();
+  const ConvergenceAnalysis a = analyse_convergence(experiment, state, config.analysis);
+  EXPECT_FALSE(a.converges);
+  EXPECT_TRUE(Contains(a.verdict, "the simulated state x(j) of the analysed trial is not finite from step 100 of 720")) << a.verdict;
+
+  TrialRecord error = record;
+  error.impedance_error[300][5] = std::numeric_limits<double>::infinity();
+  const ConvergenceAnalysis b = analyse_convergence(experiment, error, config.analysis);
+  EXPECT_FALSE(b.converges);
+  EXPECT_TRUE(Contains(b.verdict, "impedance error w_hat(j) of the analysed trial is not finite from step 300")) << b.verdict;
 }
 
 }  // namespace

@@ -3,7 +3,9 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
+#include <string>
 
 namespace mrlc {
 
@@ -48,15 +50,57 @@ StepJacobians linearise_step(const Experiment& experiment, const Vec6& x, const 
   return J;
 }
 
+/// The first step j at which a value of the trial is not finite, with what it was; -1 if none.
+int first_non_finite_step(const TrialRecord& record, std::string& what) {
+  const auto bad = [](const auto& series, std::size_t j) { return j < series.size() && !series[j].allFinite(); };
+  for (std::size_t j = 0; j < record.true_state.size(); ++j) {
+    const std::pair<bool, const char*> checks[] = {
+        {bad(record.true_state, j), "the simulated state x(j)"},       {bad(record.measured, j), "the measured state"},
+        {bad(record.force_true, j), "the contact force"},               {bad(record.force_measured, j), "the measured force"},
+        {bad(record.command, j), "the command u(j)"},                   {bad(record.feedforward, j), "the feedforward m(j)"},
+        {bad(record.impedance_error, j), "the impedance error w_hat(j)"}, {bad(record.desired, j), "the reference x_d(j)"}};
+    for (const auto& check : checks) {
+      if (check.first) {
+        what = check.second;
+        return static_cast<int>(j);
+      }
+    }
+  }
+  return -1;
+}
+
+/// The analysis of a configuration whose numbers are not finite where: no figure of it means anything,
+/// so they are all NaN, and the verdict says where it arose.
+ConvergenceAnalysis numerically_unstable(const std::string& where) {
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  ConvergenceAnalysis result;
+  result.p_bar = result.lifted_inf_norm = result.lifted_spectral_radius = kNaN;
+  result.peak_growth = result.horizon_ratio = kNaN;
+  result.converges = false;
+  result.verdict = "numerically unstable: " + where + "; no convergence can be predicted from it";
+  return result;
+}
+
 }  // namespace
 
 ConvergenceAnalysis analyse_convergence(const Experiment& experiment, const TrialRecord& record,
                                         const AnalysisConfig& config) {
+  // A verdict computed from non-finite numbers would mean nothing (a NaN fails every comparison, so it could
+  // even read "convergence predicted"): wherever one arises, in the trial, the linearisation, the lifted map
+  // or the figures drawn from it, the configuration is reported as numerically unstable instead.
+  std::string what;
+  if (const int j = first_non_finite_step(record, what); j >= 0) {
+    std::ostringstream where;
+    where << what << " of the analysed trial is not finite from step " << j << " of " << record.steps()
+          << " (the integration of the plant diverged or overflowed; see plant.substeps and the stiffness, friction and gains)";
+    return numerically_unstable(where.str());
+  }
   ConvergenceAnalysis result;
   const LearningLaw& learning = experiment.learning_law();
   const ReferenceModel& model = experiment.reference_model();
   const int N = record.steps();
   result.p_bar = learning.p_bar(record.measured);
+  if (!std::isfinite(result.p_bar)) return numerically_unstable("p_bar of (16) is not finite along the trial");
 
   // Rows of w that the learning law reads: the velocity rows when L1 = 0 (the impedance form (51)).
   bool uses_position_rows = false;
@@ -76,6 +120,10 @@ ConvergenceAnalysis analyse_convergence(const Experiment& experiment, const Tria
     jacobians[s] = linearise_step(experiment, record.true_state[s], record.desired[s], record.feedforward[s],
                                   record.surface_height);
     if (law == LearningConfig::Law::kModelReference) output_map[s] = model.G_m - model.H_m * jacobians[s].F;
+    if (!jacobians[s].A.allFinite() || !jacobians[s].B.allFinite() || !output_map[s].allFinite()) {
+      return numerically_unstable("the linearisation of the closed loop at step " + std::to_string(j) + " of " +
+                                  std::to_string(N) + " is not finite");
+    }
   }
 
   // P (rN x 3N), block lower-triangular: column block l is the response of w to a unit m(l).
@@ -100,11 +148,16 @@ ConvergenceAnalysis analyse_convergence(const Experiment& experiment, const Tria
     T.block(r * j, r * j, r * (N - j), r).noalias() = P.block(r * j, kJoints * j, r * (N - j), kJoints) * Lj;
   }
   T.diagonal().array() += 1.0 - psi;
+  // Products of the step Jacobians over the trial can overflow although each one is finite.
+  if (law != LearningConfig::Law::kNone && !P.allFinite())
+    return numerically_unstable("the lifted map P (response of w to m, products of the step Jacobians) is not finite");
+  if (!T.allFinite()) return numerically_unstable("the lifted trial-to-trial map T is not finite");
 
   result.lifted_inf_norm = T.cwiseAbs().rowwise().sum().maxCoeff();
   // The eigenvalues of T's diagonal block (1 - psi) I_r + P_jj L_j are those of the input-space block
   // (1 - psi) I_3 + L_j P_jj plus, when r = 6, three equal to 1 - psi: the rows of w that m(j) cannot move
   // within one step, which stay as they are rather than grow. Learning converges with the input block.
+  if (!std::isfinite(result.lifted_inf_norm)) return numerically_unstable("||T||_inf is not finite");
   for (int j = 0; j < N; ++j) {
     const auto s = static_cast<std::size_t>(j);
     Mat3 block = (1.0 - psi) * Mat3::Identity();
@@ -112,6 +165,8 @@ ConvergenceAnalysis analyse_convergence(const Experiment& experiment, const Tria
       block += learning.gain()(record.measured[s]).rightCols(r) * P.block(r * j, kJoints * j, r, kJoints);
     result.lifted_spectral_radius =
         std::max(result.lifted_spectral_radius, block.eigenvalues().cwiseAbs().maxCoeff());
+    if (!std::isfinite(result.lifted_spectral_radius))
+      return numerically_unstable("the eigenvalues of the diagonal block of T at step " + std::to_string(j) + " are not finite");
   }
 
   // Iterate the observed error under T; measure each joint's velocity row (w_hat_2 of (52)) on its own,
@@ -127,11 +182,19 @@ ConvergenceAnalysis analyse_convergence(const Experiment& experiment, const Tria
     for (int j = 0; j < N; ++j) sup = sup.cwiseMax(v.segment<kJoints>(r * j + r - kJoints).cwiseAbs());
     return sup;
   };
+  if (!w.allFinite()) return numerically_unstable("the observed error w of the analysed trial is not finite");
   result.predicted_sup.push_back(joint_sup(w));
   Eigen::VectorXd next(r * N);
+  // A map that grows fast enough overflows within the horizon: the error then grows beyond any limit, and
+  // the iteration stops there (its NaNs would otherwise compare as no growth at all).
+  int overflow_trial = -1;
   for (int k = 1; k <= config.horizon_trials; ++k) {
     next.noalias() = T * w;
     w.swap(next);
+    if (!w.allFinite()) {
+      overflow_trial = k;
+      break;
+    }
     result.predicted_sup.push_back(joint_sup(w));
   }
   const Vec3& w0 = result.predicted_sup.front();
@@ -148,6 +211,11 @@ ConvergenceAnalysis analyse_convergence(const Experiment& experiment, const Tria
     }
   }
 
+  if (overflow_trial > 0) {
+    result.peak_growth = result.horizon_ratio = std::numeric_limits<double>::infinity();
+    result.peak_trial = overflow_trial;
+  }
+
   std::ostringstream verdict;
   if (law == LearningConfig::Law::kNone) {
     verdict << "no learning (learning.law: none): every trial repeats trial 0";
@@ -155,6 +223,9 @@ ConvergenceAnalysis analyse_convergence(const Experiment& experiment, const Tria
     verdict << "condition (16) violated: p_bar = " << result.p_bar << " >= 1";
   } else if (!(result.lifted_spectral_radius < 1.0)) {
     verdict << "lifted map unstable: spectral radius " << result.lifted_spectral_radius << " >= 1";
+  } else if (overflow_trial > 0) {
+    verdict << "transient growth: the predicted error overflows (beyond 1e308) by trial " << overflow_trial
+            << " (limit " << config.growth_limit << "x)";
   } else if (!(result.peak_growth <= config.growth_limit)) {
     verdict << "transient growth: the error of joint " << result.peak_joint << " is predicted to grow "
             << result.peak_growth << "x by trial " << result.peak_trial << " (limit " << config.growth_limit << "x)";

@@ -10,6 +10,7 @@
 #include "mrlc/config_loader.h"
 #include "mrlc/closest_match.h"
 
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -31,6 +32,7 @@
 #include <vector>
 
 #include "mrlc/reference_model.h"
+#include "mrlc/scara.h"
 
 namespace mrlc {
 
@@ -211,19 +213,90 @@ void emit(YAML::Emitter& out, const Node& node) {
 
 // ---------------------------------------------------------------------------------------------------------
 // Parsing the sources.
+//
+// YAML::Load builds the whole tree of a document before anything can look at it, and our own tree then
+// expands every alias into a copy: ten lines of nested anchors and aliases ("billion laughs") would grow
+// into billions of nodes. So each text is first read through yaml-cpp's event parser, which builds
+// nothing, and refused at the first anchor or alias (a configuration has no use for them) or when it
+// exceeds the bounds below; only a text that passed is loaded. The bounds are far above any real
+// configuration (config/seiko_tt3000.yaml: 8 KB, ~130 nodes, depth 3).
+
+constexpr std::size_t kMaxFileBytes = 1 << 20;  ///< 1 MiB per configuration file.
+constexpr std::size_t kMaxNodes = 10000;        ///< scalars, sequences and maps per document.
+constexpr int kMaxDepth = 32;                   ///< nesting of sequences and maps.
+
+/// "file:line:column" of a file; an override ("--set", key_path given) is one short line: its source alone.
+std::string mark_text(const std::string& source, const std::string& key_path, const YAML::Mark& mark) {
+  if (!key_path.empty() || mark.is_null()) return source;
+  return source + ":" + std::to_string(mark.line + 1) + ":" + std::to_string(mark.column + 1);
+}
+
+/// Counts the events of one document and throws ConfigError at an anchor, an alias, or a bound exceeded.
+class BoundedScan : public YAML::EventHandler {
+ public:
+  BoundedScan(std::string source, std::string key_path) : source_(std::move(source)), key_path_(std::move(key_path)) {}
+
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& mark, YAML::anchor_t anchor) override { node(mark, anchor); }
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t) override {
+    refuse(mark, "YAML aliases (*name) are not allowed in a configuration; write the value out");
+  }
+  void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor, const std::string&) override {
+    node(mark, anchor);
+  }
+  void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor, YAML::EmitterStyle::value) override {
+    open(mark, anchor);
+  }
+  void OnSequenceEnd() override { --depth_; }
+  void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor, YAML::EmitterStyle::value) override {
+    open(mark, anchor);
+  }
+  void OnMapEnd() override { --depth_; }
+  void OnAnchor(const YAML::Mark& mark, const std::string& name) override {
+    refuse(mark, "YAML anchors (&" + name + ") and aliases are not allowed in a configuration; write the value out");
+  }
+
+ private:
+  void node(const YAML::Mark& mark, YAML::anchor_t anchor) {
+    if (anchor != YAML::NullAnchor) refuse(mark, "YAML anchors and aliases are not allowed in a configuration; write the value out");
+    if (++nodes_ > kMaxNodes) refuse(mark, "more than " + std::to_string(kMaxNodes) + " YAML nodes; a configuration has a few hundred");
+  }
+  void open(const YAML::Mark& mark, YAML::anchor_t anchor) {
+    node(mark, anchor);
+    if (++depth_ > kMaxDepth) refuse(mark, "sequences and maps nested more than " + std::to_string(kMaxDepth) + " deep");
+  }
+  [[noreturn]] void refuse(const YAML::Mark& mark, const std::string& reason) const {
+    throw ConfigError(mark_text(source_, key_path_, mark), key_path_, reason);
+  }
+
+  std::string source_, key_path_;
+  std::size_t nodes_ = 0;
+  int depth_ = 0;
+};
+
+/// The documents of text, after the bounded scan. source names the text in messages ("file" or "--set");
+/// key_path is the key an override sets ("" for a file).
+std::vector<YAML::Node> load_bounded(const std::string& text, const std::string& source, const std::string& key_path) {
+  const std::string what = key_path.empty() ? "YAML syntax error: " : "YAML syntax error in the value: ";
+  try {
+    std::istringstream in(text);
+    YAML::Parser parser(in);
+    for (int documents = 0;; ++documents) {
+      BoundedScan scan(source, key_path);
+      if (!parser.HandleNextDocument(scan)) break;
+      if (documents >= 1) throw ConfigError(source, key_path, "expected one YAML document, found more");
+    }
+    return YAML::LoadAll(text);
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError(mark_text(source, key_path, e.mark), key_path, what + e.msg);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(source, key_path, "cannot parse YAML: " + e.msg);
+  }
+}
 
 Node parse_document(const std::string& text, const std::string& file) {
-  std::vector<YAML::Node> documents;
-  try {
-    documents = YAML::LoadAll(text);
-  } catch (const YAML::ParserException& e) {
-    const std::string where = e.mark.is_null() ? file
-                                               : file + ":" + std::to_string(e.mark.line + 1) + ":" +
-                                                     std::to_string(e.mark.column + 1);
-    throw ConfigError(where, "", "YAML syntax error: " + e.msg);
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(file, "", "cannot parse YAML: " + e.msg);
-  }
+  const std::vector<YAML::Node> documents = load_bounded(text, file, "");
   if (documents.size() > 1) throw ConfigError(file, "", "expected one YAML document, found " + std::to_string(documents.size()));
   if (documents.empty() || documents.front().IsNull()) return empty_map(file);
   Node root = from_yaml(documents.front(), file, "");
@@ -237,10 +310,15 @@ Node parse_file(const std::string& file) {
   if (std::filesystem::is_directory(file, error)) throw ConfigError(file, "", "is a directory, not a configuration file");
   std::ifstream in(file, std::ios::binary);
   if (!in) throw ConfigError(file, "", "cannot open the configuration file for reading");
-  std::ostringstream text;
-  text << in.rdbuf();
+  // At most one byte more than allowed, so that neither a huge file nor an endless one (a FIFO,
+  // /dev/zero) is read whole.
+  std::string text(kMaxFileBytes + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
   if (in.bad()) throw ConfigError(file, "", "cannot read the configuration file");
-  return parse_document(text.str(), file);
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  if (text.size() > kMaxFileBytes)
+    throw ConfigError(file, "", "larger than " + std::to_string(kMaxFileBytes / 1024) + " KiB; a configuration is a few KiB");
+  return parse_document(text, file);
 }
 
 /// A known key path that an unknown one was probably meant to be: a sibling with a similar name or, when
@@ -283,13 +361,13 @@ Node parse_override(const std::string& text, const std::vector<std::string>& sch
     throw ConfigError(kOverrideSource, path, suggestion.empty() ? "unknown key" : "unknown key; did you mean " + suggestion + "?");
   }
 
-  YAML::Node value;
-  try {
-    value = YAML::Load(text.substr(equals + 1));
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(kOverrideSource, path, "YAML syntax error in the value: " + e.msg);
-  }
-  Node node = from_yaml(value, kOverrideSource, path);
+  const std::string value_text = text.substr(equals + 1);
+  if (value_text.size() > kMaxFileBytes)
+    throw ConfigError(kOverrideSource, path, "the value is longer than " + std::to_string(kMaxFileBytes / 1024) + " KiB");
+  const std::vector<YAML::Node> documents = load_bounded(value_text, kOverrideSource, path);
+  if (documents.size() > 1) throw ConfigError(kOverrideSource, path, "expected one YAML value, found " + std::to_string(documents.size()));
+  Node node = documents.empty() ? Node{} : from_yaml(documents.front(), kOverrideSource, path);
+  node.source = kOverrideSource;
   for (auto key = keys.rbegin(); key != keys.rend(); ++key) {
     Node parent = empty_map(kOverrideSource);
     parent.entries.emplace_back(*key, std::move(node));
@@ -322,12 +400,10 @@ struct Range {
   }
 };
 
-const Range kFinite{};
-Range at_least(double lo) { return Range{lo, std::numeric_limits<double>::infinity(), true, true}; }
-Range above(double lo) { return Range{lo, std::numeric_limits<double>::infinity(), false, true}; }
 Range closed(double lo, double hi) { return Range{lo, hi, true, true}; }
 Range open(double lo, double hi) { return Range{lo, hi, false, false}; }
 Range closed_open(double lo, double hi) { return Range{lo, hi, true, false}; }
+Range left_open(double lo, double hi) { return Range{lo, hi, false, true}; }
 
 struct IntRange {
   long long lo;
@@ -412,11 +488,14 @@ class Section {
     if (node == nullptr) return false;
     std::string digits;
     long long value = 0;
-    if (node->kind != Node::Kind::kScalar || !node->plain || !integer_syntax(node->scalar, true, digits) ||
-        std::from_chars(digits.data(), digits.data() + digits.size(), value).ec != std::errc()) {
+    if (node->kind != Node::Kind::kScalar || !node->plain || !integer_syntax(node->scalar, true, digits))
       fail(*node, key, "expected an integer, got " + describe(*node));
-    }
-    if (value < range.lo || value > range.hi) fail(*node, key, "must be " + range.text() + " (got " + node->scalar + ")");
+    const auto parsed = std::from_chars(digits.data(), digits.data() + digits.size(), value);
+    // Digits beyond long long are out of any range; anything else from_chars refuses is not an integer.
+    if (parsed.ec != std::errc() && parsed.ec != std::errc::result_out_of_range)
+      fail(*node, key, "expected an integer, got " + describe(*node));
+    if (parsed.ec == std::errc::result_out_of_range || value < range.lo || value > range.hi)
+      fail(*node, key, "must be " + range.text() + " (got " + node->scalar + ")");
     out = static_cast<int>(value);
     return true;
   }
@@ -549,39 +628,69 @@ class Section {
 
 // ---------------------------------------------------------------------------------------------------------
 // The schema: one function per struct of config.h, in its order.
+//
+// Every number has a range. Beyond what the mathematics needs (a mass > 0, psi < 1), the ranges keep every
+// run finite and bounded in time (trial length, substeps, trials, horizon), every physical parameter within
+// what a robot arm on a bench can be, and the arithmetic of the simulation far from overflow. They are
+// generous on purpose, with room around every configuration shipped or studied (deploy/study): they refuse
+// what cannot be meant (a 1e300 kg link, 2^31 trials), not what is merely unusual. What a range cannot see
+// (a learning loop that diverges, a stiff contact) is for --check to report.
+
+constexpr double kPi = 3.14159265358979323846;
+/// A joint 1 (z1, prismatic) position: a vertical axis of metres [m].
+const Range kPrismatic = closed(-10.0, 10.0);
+/// A joint 2, 3 (revolute) position: at most a turn either way [rad].
+const Range kRevolute = closed(-2.0 * kPi, 2.0 * kPi);
+/// A difference of two positions of those ranges (a travel, a depth) [m, rad].
+const Range kPrismaticTravel = closed(-20.0, 20.0);
+const Range kRevoluteTravel = closed(-4.0 * kPi, 4.0 * kPi);
+/// Servo and learning gains, command offsets [u per unit of the error; u]: the defaults are 1 to 400.
+const Range kGain = closed(0.0, 1.0e6);
+/// Forces of the sensor-noise models [N]: a force sensor's range is hundreds of N.
+const Range kNoiseForce = closed(0.0, 1.0e4);
+/// idl/mrlc.idl MAX_TRIAL_STEPS: a trial's feedforward and traces must fit the DDS types.
+constexpr int kMaxTrialSteps = 8192;
+/// Blend durations [samples of f_s]: up to 11 h at 244 Hz; a longer blend does not move within a trial.
+constexpr int kMaxSegmentSamples = 10000000;
+/// Force-noise stages: each acts on every sample; five models make a handful of stages meaningful.
+constexpr std::size_t kMaxForceNoiseStages = 16;
 
 void read_task(Section& s, TaskConfig& c) {
-  s.number("sample_rate_Hz", c.sample_rate_Hz, above(0.0));
-  s.integer("control_period_samples", c.control_period_samples, {1});
-  s.integer("steps", c.steps, {2, 100000});
-  s.number("z1_start_m", c.z1_start_m, kFinite);
-  s.number("z1_depth_m", c.z1_depth_m, kFinite);
-  s.integer("z1_segment_samples", c.z1_segment_samples, {1});
-  s.vec3("theta_start", c.theta_start, kFinite);
-  s.vec3("theta_travel", c.theta_travel, kFinite);
-  s.integer("theta_segment_samples", c.theta_segment_samples, {1});
+  s.number("sample_rate_Hz", c.sample_rate_Hz, closed(1.0, 1.0e5));  // encoders and force sensors: Hz to tens of kHz
+  s.integer("control_period_samples", c.control_period_samples, {1, 1000});
+  // N: also the lifted analysis of --check, whose matrices grow as N^2 (8192: ~10 GB).
+  s.integer("steps", c.steps, {2, kMaxTrialSteps});
+  s.number("z1_start_m", c.z1_start_m, kPrismatic);  // and within the joint limits, checked below
+  s.number("z1_depth_m", c.z1_depth_m, kPrismaticTravel);
+  s.integer("z1_segment_samples", c.z1_segment_samples, {1, kMaxSegmentSamples});
+  s.vec3("theta_start", c.theta_start, {kPrismatic, kRevolute, kRevolute});  // entry 1 unused (z1_start_m)
+  s.vec3("theta_travel", c.theta_travel, {kPrismaticTravel, kRevoluteTravel, kRevoluteTravel});  // entry 1 unused
+  s.integer("theta_segment_samples", c.theta_segment_samples, {1, kMaxSegmentSamples});
 }
 
 void read_reference_model(Section& s, ReferenceModelConfig& c) {
   using D = ReferenceModelConfig::Discretisation;
-  s.vec3("mass_Mm", c.mass_Mm, above(0.0));
-  s.vec3("damping_Cm", c.damping_Cm, at_least(0.0));
-  s.vec3("stiffness_Km", c.stiffness_Km, at_least(0.0));
+  // A target impedance a robot can be asked for (defaults 40-50, 200, 800-1000); the loader refuses an
+  // unstable discretisation below.
+  s.vec3("mass_Mm", c.mass_Mm, closed(1.0e-3, 1.0e6));
+  s.vec3("damping_Cm", c.damping_Cm, closed(0.0, 1.0e8));
+  s.vec3("stiffness_Km", c.stiffness_Km, closed(0.0, 1.0e10));
   s.choice("discretisation", c.discretisation, {{"euler", D::kEuler}, {"zoh", D::kZeroOrderHold}});
 }
 
 void read_plant(Section& s, PlantConfig& c) {
-  s.vec3("link_mass_kg", c.link_mass_kg, above(0.0));
-  s.number("link2_length_m", c.link2_length_m, above(0.0));
-  s.number("link3_length_m", c.link3_length_m, above(0.0));
-  s.vec3("rotor_inertia", c.rotor_inertia, above(0.0));
-  s.vec3("viscous_friction", c.viscous_friction, at_least(0.0));
-  s.number("gravity_mps2", c.gravity_mps2, at_least(0.0));
-  s.number("counterbalance_N", c.counterbalance_N, at_least(0.0));
-  s.vec3("drive_gain", c.drive_gain, above(0.0));
-  s.vec3("effort_limit", c.effort_limit, above(0.0));
-  const bool lower = s.vec3("joint_lower", c.joint_lower, kFinite);
-  const bool upper = s.vec3("joint_upper", c.joint_upper, kFinite);
+  s.vec3("link_mass_kg", c.link_mass_kg, left_open(0.0, 1000.0));  // an arm's links: kilograms to hundreds
+  s.number("link2_length_m", c.link2_length_m, left_open(0.0, 10.0));
+  s.number("link3_length_m", c.link3_length_m, left_open(0.0, 10.0));
+  s.vec3("rotor_inertia", c.rotor_inertia, left_open(0.0, 1.0e4));
+  // Also bounded by the explicit integration (check_integration_step below).
+  s.vec3("viscous_friction", c.viscous_friction, closed(0.0, 1.0e6));
+  s.number("gravity_mps2", c.gravity_mps2, closed(0.0, 100.0));  // 0 (horizontal) to 10 g
+  s.number("counterbalance_N", c.counterbalance_N, closed(0.0, 1.0e6));  // up to ~3 links x 1000 kg x 10 g
+  s.vec3("drive_gain", c.drive_gain, closed(1.0e-6, 1.0e6));  // the inertia-scaled gain divides by it
+  s.vec3("effort_limit", c.effort_limit, left_open(0.0, 1.0e7));
+  const bool lower = s.vec3("joint_lower", c.joint_lower, {kPrismatic, kRevolute, kRevolute});
+  const bool upper = s.vec3("joint_upper", c.joint_upper, {kPrismatic, kRevolute, kRevolute});
   if (lower && upper) {
     for (int i = 0; i < kJoints; ++i) {
       if (!(c.joint_lower[i] < c.joint_upper[i])) {
@@ -590,23 +699,25 @@ void read_plant(Section& s, PlantConfig& c) {
       }
     }
   }
-  s.vec3("limit_stiffness", c.limit_stiffness, at_least(0.0));
-  s.vec3("limit_damping", c.limit_damping, at_least(0.0));
-  s.integer("substeps", c.substeps, {1, 10000});
+  s.vec3("limit_stiffness", c.limit_stiffness, closed(0.0, 1.0e10));  // and the integration, below
+  s.vec3("limit_damping", c.limit_damping, closed(0.0, 1.0e8));       // and the integration, below
+  // RK4 steps per Delta: the cost of every trial (and of --check, ~20 trials) is linear in it; 1000 is
+  // ~4 s of CPU for --check of the default task, and a step of 20 us, far finer than any stiffness here needs.
+  s.integer("substeps", c.substeps, {1, 1000});
 }
 
 void read_surface(Section& s, SurfaceConfig& c) {
   s.boolean("enabled", c.enabled);
-  s.number("height_m", c.height_m, kFinite);
-  s.number("height_variation_m", c.height_variation_m, at_least(0.0));
-  s.number("stiffness", c.stiffness, at_least(0.0));
+  s.number("height_m", c.height_m, kPrismatic);
+  s.number("height_variation_m", c.height_variation_m, closed(0.0, 1.0));
+  s.number("stiffness", c.stiffness, closed(0.0, 1.0e10));  // Hertz k of steel on steel is ~1e9-1e10
   s.number("exponent", c.exponent, closed(1.0, 3.0));
-  s.number("damping", c.damping, at_least(0.0));
+  s.number("damping", c.damping, closed(0.0, 1.0e10));
 }
 
 void read_servo(Section& s, ServoConfig& c) {
-  s.vec3("kp", c.kp, at_least(0.0));
-  s.vec3("kv", c.kv, at_least(0.0));
+  s.vec3("kp", c.kp, kGain);
+  s.vec3("kv", c.kv, kGain);
 }
 
 void read_learning(Section& s, LearningConfig& c) {
@@ -614,20 +725,22 @@ void read_learning(Section& s, LearningConfig& c) {
   using L = LearningConfig::Law;
   s.choice("law", c.law, {{"model_reference", L::kModelReference}, {"trajectory", L::kTrajectory}, {"none", L::kNone}});
   s.choice("gain", c.gain, {{"constant", G::kConstant}, {"inertia_scaled", G::kInertiaScaled}});
-  s.vec3("L1", c.L1, at_least(0.0));
-  s.vec3("L2", c.L2, at_least(0.0));
+  s.vec3("L1", c.L1, kGain);
+  s.vec3("L2", c.L2, kGain);
   s.number("rho", c.rho, open(0.0, 10.0));  // (50) needs rho < 2; larger is a design --check flags
   s.number("forgetting_factor_psi", c.forgetting_factor_psi, closed_open(0.0, 1.0));
-  s.vec3("bias_m0", c.bias_m0, kFinite);
+  s.vec3("bias_m0", c.bias_m0, closed(-1.0e6, 1.0e6));
 }
 
 void read_measurement(Section& s, MeasurementConfig& c) {
   using V = MeasurementConfig::Velocity;
   s.boolean("encoder_quantisation", c.encoder_quantisation);
-  s.number("joint1_m_per_pulse", c.joint1_m_per_pulse, above(0.0));
-  s.vec3("pulses_per_rev", c.pulses_per_rev, {at_least(0.0), at_least(1.0), at_least(1.0)});  // entry 1 unused.
-  s.number("quadrature", c.quadrature, at_least(1.0));
-  s.vec3("gear_ratio", c.gear_ratio, above(0.0));
+  s.number("joint1_m_per_pulse", c.joint1_m_per_pulse, closed(1.0e-9, 1.0e-2));  // a nanometre to a centimetre
+  // Encoder lines, counts per line, gear ratio: up to 1e7 x 1024 x 1e4 counts a turn, still coarser than
+  // the rounding of an angle in a double. Entry 1 of pulses_per_rev and gear_ratio is unused.
+  s.vec3("pulses_per_rev", c.pulses_per_rev, {closed(0.0, 1.0e7), closed(1.0, 1.0e7), closed(1.0, 1.0e7)});
+  s.number("quadrature", c.quadrature, closed(1.0, 1024.0));
+  s.vec3("gear_ratio", c.gear_ratio, closed(1.0e-3, 1.0e4));
   s.choice("velocity", c.velocity, {{"exact", V::kTrue}, {"backward_difference", V::kBackwardDifference}});
 }
 
@@ -639,29 +752,31 @@ void read_force_noise_stage(Section& s, ForceNoiseStage& c) {
     return;
   }
   switch (c.model) {
-    case M::kUniform: s.number("bound_N", c.bound_N, at_least(0.0)); break;
-    case M::kGaussian: s.number("sigma_N", c.sigma_N, at_least(0.0)); break;
-    case M::kQuantised: s.number("step_N", c.step_N, at_least(0.0)); break;
+    case M::kUniform: s.number("bound_N", c.bound_N, kNoiseForce); break;
+    case M::kGaussian: s.number("sigma_N", c.sigma_N, kNoiseForce); break;
+    case M::kQuantised: s.number("step_N", c.step_N, kNoiseForce); break;
     case M::kBiasDrift:
-      s.number("bias_N", c.bias_N, kFinite);  // a bias may have either sign
-      s.number("drift_N_per_sqrt_s", c.drift_N_per_sqrt_s, at_least(0.0));
+      s.number("bias_N", c.bias_N, closed(-1.0e4, 1.0e4));  // a bias may have either sign
+      s.number("drift_N_per_sqrt_s", c.drift_N_per_sqrt_s, kNoiseForce);
       break;
     case M::kOutlier:
       s.number("probability", c.probability, closed(0.0, 1.0));
-      s.number("magnitude_N", c.magnitude_N, at_least(0.0));
+      s.number("magnitude_N", c.magnitude_N, closed(0.0, 1.0e5));
       break;
   }
 }
 
 void read_disturbance(Section& s, DisturbanceConfig& c) {
-  s.vec3("fluctuation_bound", c.fluctuation_bound, at_least(0.0));
-  s.vec3("initial_position_error", c.initial_position_error, at_least(0.0));
-  s.vec3("initial_velocity_error", c.initial_velocity_error, at_least(0.0));
+  s.vec3("fluctuation_bound", c.fluctuation_bound, kNoiseForce);  // [u]: the default effort limits are 40-400
+  s.vec3("initial_position_error", c.initial_position_error, closed(0.0, 1.0));  // and within the limits, below
+  s.vec3("initial_velocity_error", c.initial_velocity_error, closed(0.0, 10.0));
 }
 
 void read_analysis(Section& s, AnalysisConfig& c) {
-  s.integer("horizon_trials", c.horizon_trials, {1});
-  s.number("growth_limit", c.growth_limit, above(1.0));
+  // Each trial of the horizon is one product with the lifted map, O((3N)^2): ~3 ms at N = 720, ~0.5 s at
+  // N = 8192, so 1000 trials (20 times the default) is seconds on the default task, minutes at the largest N.
+  s.integer("horizon_trials", c.horizon_trials, {1, 1000});
+  s.number("growth_limit", c.growth_limit, left_open(1.0, 1.0e12));
   s.boolean("lifted_each_trial", c.lifted_each_trial);
 }
 
@@ -674,7 +789,8 @@ void read_timing(Section& s, TimingConfig& c) {
 }
 
 void read_experiment(Section& s, ExperimentConfig& c) {
-  s.integer("trials", c.trials, {1, 1000000});
+  // 10000 trials of the default task: ~1 min in process and a steps.csv of ~3 GB.
+  s.integer("trials", c.trials, {1, 10000});
   s.unsigned64("seed", c.seed);
 }
 
@@ -689,6 +805,9 @@ void read_config(Reader& reader, const Node& root, Config& c) {
     s.map("learning", [&](Section& t) { read_learning(t, c.learning); });
     s.map("measurement", [&](Section& t) { read_measurement(t, c.measurement); });
     if (const Node* stages = s.sequence("force_noise")) {
+      if (stages->items.size() > kMaxForceNoiseStages)
+        throw ConfigError(stages->source, "force_noise", "at most " + std::to_string(kMaxForceNoiseStages) + " stages (got " +
+                                                             std::to_string(stages->items.size()) + ")");
       c.force_noise.assign(stages->items.size(), ForceNoiseStage{});
       for (std::size_t i = 0; i < stages->items.size(); ++i) {
         const Node& item = stages->items[i];
@@ -703,6 +822,109 @@ void read_config(Reader& reader, const Node& root, Config& c) {
     s.map("timing", [&](Section& t) { read_timing(t, c.timing); });
     s.map("experiment", [&](Section& t) { read_experiment(t, c.experiment); });
   });
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Checks across keys, once every key has passed its own.
+
+/// The source that gave the value at key_path ("" when absent).
+std::string source_at(const Node& tree, const std::string& key_path) {
+  const Node* node = &tree;
+  for (std::size_t begin = 0; node != nullptr;) {
+    const auto dot = key_path.find('.', begin);
+    node = node->kind == Node::Kind::kMap ? node->find(key_path.substr(begin, dot == std::string::npos ? std::string::npos : dot - begin))
+                                          : nullptr;
+    if (dot == std::string::npos) break;
+    begin = dot + 1;
+  }
+  return node == nullptr ? "" : node->source;
+}
+
+[[noreturn]] void refuse_at(const Node& tree, const std::string& key_path, const std::string& reason) {
+  throw ConfigError(source_at(tree, key_path), key_path, reason);
+}
+
+/// The start pose (z1_start_m, theta_start 2, 3), every start the re-initialisation error (A4) may draw
+/// around it, and the far ends of the reference (53) must lie within the joint limits: beyond them the arm
+/// starts in, or is asked into, an end stop.
+void check_poses_within_limits(const Node& tree, const Config& c) {
+  const PlantConfig& p = c.plant;
+  const TaskConfig& t = c.task;
+  const Vec3 start(t.z1_start_m, t.theta_start[1], t.theta_start[2]);
+  const auto inside = [&](int i, double value) { return value >= p.joint_lower[i] && value <= p.joint_upper[i]; };
+  const auto limits = [&](int i) {
+    return "the joint limits [" + format_number(p.joint_lower[i]) + ", " + format_number(p.joint_upper[i]) +
+           "] (plant.joint_lower, plant.joint_upper)";
+  };
+  const auto entry = [](int i) { return "entry " + std::to_string(i + 1) + ": "; };
+
+  if (!inside(0, start[0]))
+    refuse_at(tree, "task.z1_start_m", "the start pose must lie within the joint limits: z1 = " + format_number(start[0]) +
+                                           " is outside " + limits(0));
+  for (int i = 1; i < kJoints; ++i) {
+    if (!inside(i, start[i]))
+      refuse_at(tree, "task.theta_start", entry(i) + "the start pose must lie within the joint limits: " + format_number(start[i]) +
+                                              " is outside " + limits(i));
+  }
+  const Vec3& error = c.disturbance.initial_position_error;
+  for (int i = 0; i < kJoints; ++i) {
+    if (!inside(i, start[i] - error[i]) || !inside(i, start[i] + error[i]))
+      refuse_at(tree, "disturbance.initial_position_error",
+                entry(i) + "the start pose +- this, [" + format_number(start[i] - error[i]) + ", " +
+                    format_number(start[i] + error[i]) + "], must lie within " + limits(i));
+  }
+  if (!inside(0, start[0] - t.z1_depth_m))
+    refuse_at(tree, "task.z1_depth_m", "the reference reaches z1_start_m - z1_depth_m = " + format_number(start[0] - t.z1_depth_m) +
+                                           ", outside " + limits(0));
+  for (int i = 1; i < kJoints; ++i) {
+    if (!inside(i, start[i] + t.theta_travel[i]))
+      refuse_at(tree, "task.theta_travel", entry(i) + "the reference reaches theta_start + theta_travel = " +
+                                               format_number(start[i] + t.theta_travel[i]) + ", outside " + limits(i));
+  }
+}
+
+/// A bound of the explicit integration of the plant that can be stated. RK4 with a step h is stable on a
+/// linear mode x' = lambda x only for h |lambda| <= 2.785 on the negative real axis (a damper) and
+/// <= 2.828 on the imaginary axis (a spring). A viscous mode of joint i is at least as fast as b_i / M_ii
+/// (the Rayleigh quotient of M^-1 B at the unit vector of joint i), and an end stop's spring at least as
+/// fast as sqrt(k_i / M_ii). With M_ii at its smallest within the joint limits, a product above those
+/// limits means the integration diverges at a pose the arm can take. The condition is necessary, not
+/// sufficient: a simulation that diverges all the same is reported by --check as numerically unstable.
+void check_integration_step(const Node& tree, const Config& c) {
+  const PlantConfig& p = c.plant;
+  const double h = c.task.control_period_s() / p.substeps;
+  // M depends on theta3 alone, and M22 through cos(theta3): its smallest is at an end of the range or at
+  // an odd multiple of pi inside it.
+  const ScaraModel model(p);
+  std::vector<double> elbow = {p.joint_lower[2], p.joint_upper[2]};
+  for (double k = std::ceil((p.joint_lower[2] - kPi) / (2.0 * kPi)); kPi + 2.0 * kPi * k <= p.joint_upper[2]; k += 1.0)
+    elbow.push_back(kPi + 2.0 * kPi * k);
+  Vec3 inertia = Vec3::Constant(std::numeric_limits<double>::infinity());
+  for (const double theta3 : elbow) inertia = inertia.cwiseMin(model.mass_matrix(Vec3(0.0, 0.0, theta3)).diagonal());
+
+  constexpr double kRealAxis = 2.785, kImaginaryAxis = 2.828;
+  const auto refuse = [&](const std::string& key, int i, const std::string& what, double rate, double limit,
+                           const std::string& lower) {
+    const double needed = std::ceil(c.task.control_period_s() * rate / limit);
+    std::ostringstream reason;
+    reason << "entry " << i + 1 << " is too large for the explicit integration of the plant: " << what << " = " << h * rate
+           << " > " << limit << ", where RK4 diverges (h = Delta / plant.substeps = " << h << " s; M_" << i + 1 << i + 1
+           << " = " << inertia[i] << ", the smallest inertia of joint " << i + 1 << " within the joint limits); lower "
+           << lower << (needed <= 1000.0 ? " or raise plant.substeps to " + format_number(needed) : "");
+    refuse_at(tree, key, reason.str());
+  };
+  for (int i = 0; i < kJoints; ++i) {
+    const double viscous = p.viscous_friction[i] / inertia[i];
+    if (h * viscous > kRealAxis) refuse("plant.viscous_friction", i, "h b / M", viscous, kRealAxis, "it");
+    // Inside an end stop its damping adds to the friction.
+    const double stop = (p.viscous_friction[i] + p.limit_damping[i]) / inertia[i];
+    if (h * stop > kRealAxis)
+      refuse("plant.limit_damping", i, "inside the end stop, h (viscous_friction + limit_damping) / M", stop, kRealAxis,
+             "it or plant.viscous_friction");
+    const double spring = std::sqrt(p.limit_stiffness[i] / inertia[i]);
+    if (h * spring > kImaginaryAxis)
+      refuse("plant.limit_stiffness", i, "h sqrt(limit_stiffness / M)", spring, kImaginaryAxis, "it");
+  }
 }
 
 /// Every key path of the schema (maps included), learnt by reading an empty tree.
@@ -742,6 +964,9 @@ LoadedConfig load_config(const std::vector<std::string>& files, const std::vecto
     }
     throw ConfigError(files.empty() ? std::string("no configuration file") : join(files, ", "), missing.front(), reason);
   }
+
+  check_poses_within_limits(tree, loaded.config);
+  check_integration_step(tree, loaded.config);
 
   try {
     ReferenceModel::make(loaded.config.reference_model, loaded.config.task.control_period_s());

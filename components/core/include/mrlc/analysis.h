@@ -15,7 +15,10 @@
 //    cannot move), but its powers can grow enormously before they decay. The analysis reports ||T||_inf and iterates the observed error under T over the next trials:
 //    the predicted sup-norm of w per trial, its peak growth and where it ends.
 // Convergence is predicted when p_bar < 1, the spectral radius is < 1, the peak growth stays within
-// growth_limit and the error at the horizon is below where it started.
+// growth_limit and the error at the horizon is below where it started. A number that is not finite where
+// it arises (the analysed trial, the linearisation, the lifted map, its figures) makes the verdict
+// "numerically unstable: <where>", with converges false and the figures NaN: no verdict is ever drawn from
+// NaNs (which fail every comparison). An error that overflows under T within the horizon is transient growth.
 #pragma once
 
 #include <string>

@@ -17,7 +17,8 @@ namespace mrlc {
 
 /// A configuration that was refused. what() is "<source>: <key.path>: <reason>", where <source> is the file
 /// that gave the offending value (or "--set" for an override, or the file list for a missing key); a YAML
-/// syntax error reads "<file>:<line>:<column>: YAML syntax error: <reason>".
+/// syntax error reads "<file>:<line>:<column>: YAML syntax error: <reason>", and so does a refused anchor,
+/// alias or nesting ("<file>:<line>:<column>: YAML anchors (&a) and aliases are not allowed ...").
 class ConfigError : public std::runtime_error {
  public:
   ConfigError(std::string source, std::string key_path, std::string reason);
@@ -35,8 +36,11 @@ struct LoadedConfig {
   std::vector<std::string> sources;   ///< the files and overrides, in the order applied.
 };
 
-/// Loads, merges and validates. Throws ConfigError on any problem (file missing, syntax, unknown key,
-/// missing key, wrong type, wrong size, out of range, unstable reference model).
+/// Loads, merges and validates. Throws ConfigError on any problem (file missing, syntax, a YAML anchor or
+/// alias, a document beyond the bounds of size, nodes and nesting, unknown key, missing key, wrong type,
+/// wrong size, out of range, a start pose or reference outside the joint limits, friction or end stops the
+/// plant's explicit integration cannot follow, unstable reference model). Every number has a bounded range
+/// that keeps a run finite and bounded in time (config_loader.cc, the schema).
 LoadedConfig load_config(const std::vector<std::string>& files, const std::vector<std::string>& overrides);
 
 }  // namespace mrlc
