@@ -21,6 +21,11 @@ add_executable(config_tests config/config_loader_test.cc)
 target_link_libraries(config_tests PRIVATE mrlc_config GTest::gtest_main mrlc_warnings)
 target_compile_definitions(config_tests PRIVATE MRLC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(config_tests)
+# Configuration fuzzing: several hundred mutations of the robot file through mrlc_inprocess --check, each
+# under a memory and a CPU cap; only exit 2, or 0/1 with a message, is acceptable (~40 s of CPU).
+add_test(NAME config.fuzz
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/config/fuzz_test.py $<TARGET_FILE:mrlc_inprocess> ${PROJECT_SOURCE_DIR})
+set_tests_properties(config.fuzz PROPERTIES TIMEOUT 400)
 
 # The components' shared lifecycle: realtime helpers.
 add_executable(component_tests common/keep_cpus_awake_test.cc)
@@ -79,6 +84,11 @@ add_test(NAME e2e.intrusion.cyclone
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/intrusion_test.sh $<TARGET_FILE_DIR:mrlc_launch>
                  ${PROJECT_SOURCE_DIR} cyclone 179 $<TARGET_FILE:mrlc_cyclone_forger>)
 set_tests_properties(e2e.intrusion.cyclone PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
+# No bad value gets in: NaN from a participant that passes the peer check is rejected by every role (166).
+add_test(NAME e2e.integrity.nan
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/integrity_test.sh $<TARGET_FILE_DIR:mrlc_launch>
+                 ${PROJECT_SOURCE_DIR} nan 166)
+set_tests_properties(e2e.integrity.nan PROPERTIES RUN_SERIAL TRUE TIMEOUT 400)
 # DDS Security end to end: a keystore, the secured run, strangers, other identities, a capture (160-163).
 set(mrlc_e2e_domain 160)
 foreach(case equals strangers roles capture)

@@ -9,6 +9,7 @@ add_library(mrlc_core
   src/plant.cc
   src/reference_model.cc
   src/reference_trajectory.cc
+  src/sample_checks.cc
   src/scara.cc
   src/trial_assembly.cc
 )

@@ -29,10 +29,11 @@ namespace mrlc {
 template <class NoiseModel>
 class ForceSensorNode {
  public:
-  /// steps: N of the task, where the last chunk of a trial ends.
-  ForceSensorNode(NoiseModel noise, int steps, dds::Node& node)
+  /// The task's N (where the last chunk of a trial ends) and the plant's bounds come from the configuration.
+  ForceSensorNode(NoiseModel noise, const Config& config, dds::Node& node)
       : noise_(std::move(noise)),
-        steps_(steps),
+        steps_(config.task.steps),
+        checks_(config.plant),
         node_(node),
         force_writer_(node.writer<msg::ForceMeasurementPubSubType>(dds::topics::kForce)),
         trace_writer_(node.writer<msg::ForceTracePubSubType>(dds::topics::kForceTrace)),
@@ -45,10 +46,10 @@ class ForceSensorNode {
   }
 
   /// The common main of every force-sensor executable.
-  static int run(const component::Options& options, int steps, NoiseModel noise) {
+  static int run(const component::Options& options, const Config& config, NoiseModel noise) {
     try {
       return dds::run_with_pairing_retries(options, [&](dds::Node& node) {
-        ForceSensorNode sensor(NoiseModel(noise), steps, node);  // a copy: a new attempt starts afresh
+        ForceSensorNode sensor(NoiseModel(noise), config, node);  // a copy: a new attempt starts afresh
         if (!sensor.wait_for_peers()) return 0;
         component::wait_until_stopped();
         dds::flush_at_stop(sensor.trace_writer_, sensor.force_writer_);
@@ -66,7 +67,7 @@ class ForceSensorNode {
   void on_plant_trace(const msg::PlantTrace& chunk) {
     std::lock_guard<std::mutex> lock(mutex_);
     node_.counters().received++;
-    if (const char* why = dds::chunk_error(chunk, node_.robot_id(), steps_)) return node_.reject(why);
+    if (const char* why = dds::chunk_error(chunk, node_.robot_id(), steps_, checks_)) return node_.reject(why);
     const int k = static_cast<int>(chunk.trial()), first = static_cast<int>(chunk.step());
     if (first == 0) {  // a new trial: restart the noise streams
       trial_ = k;
@@ -93,6 +94,7 @@ class ForceSensorNode {
 
   NoiseModel noise_;
   const int steps_;
+  const SampleChecks checks_;
   dds::Node& node_;
   std::mutex mutex_;
   int trial_ = -1;

@@ -23,6 +23,6 @@ int main(int argc, char** argv) {
   const auto options = mrlc::component::parse_command_line(
       argc, argv, "force_sensor", "MRLC force sensor: true contact force plus the configured noise chain.");
   const mrlc::LoadedConfig loaded = mrlc::component::load_configuration(options);
-  return mrlc::ForceSensorNode<ConfiguredNoise>::run(options, loaded.config.task.steps,
+  return mrlc::ForceSensorNode<ConfiguredNoise>::run(options, loaded.config,
                                                                 ConfiguredNoise(loaded.config));
 }

@@ -57,7 +57,7 @@ int main(int argc, char** argv) {
   const mrlc::LoadedConfig loaded = mrlc::component::load_configuration(options);
   try {
     ReplayedNoise noise(trace, loaded.config.task.steps);
-    return mrlc::ForceSensorNode<ReplayedNoise>::run(options, loaded.config.task.steps, std::move(noise));
+    return mrlc::ForceSensorNode<ReplayedNoise>::run(options, loaded.config, std::move(noise));
   } catch (const std::runtime_error& e) {
     spdlog::error("{}", e.what());
     return 2;

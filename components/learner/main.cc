@@ -30,6 +30,7 @@
 #include "mrlc/dds/trace.h"
 #include "mrlc/experiment.h"
 #include "mrlc/run_files.h"
+#include "mrlc/sample_checks.h"
 #include "mrlc/trial_assembly.h"
 
 namespace mrlc {
@@ -41,6 +42,7 @@ class LearnerNode {
  public:
   LearnerNode(const Config& config, dds::Node& node)
       : config_(config),
+        checks_(config.plant),
         node_(node),
         experiment_(config),
         assembler_(config.task.steps, {TrialAssembler::Stream::kJointState, TrialAssembler::Stream::kForce,
@@ -109,7 +111,13 @@ class LearnerNode {
       TrialRecord& record = assembler_.record();
       experiment_.compute_impedance_error(record);
       const TrialSummary summary = experiment_.summarise(record);
+      if (const char* why = checks_.summary(summary))
+        throw std::runtime_error("trial " + std::to_string(k) + ": its summary holds " + why +
+                                 ", computed from finite samples: stopping before it is published");
       experiment_.learn(record, m, next);
+      if (const char* why = checks_.profile(next))
+        throw std::runtime_error("trial " + std::to_string(k) + ": the learning update (11) produced " + why +
+                                 " in m_" + std::to_string(k + 1) + ": stopping; it is never published or saved");
       LearnerState{k + 1, next}.save(run_dir);
       publish_summary(summary);
       publish_control(k, msg::TRIAL_END, "");
@@ -139,15 +147,15 @@ class LearnerNode {
   void add(const Chunk& chunk, Add&& add_to_assembler) {
     std::lock_guard<std::mutex> lock(mutex_);
     node_.counters().received++;
-    const char* why = dds::chunk_error(chunk, node_.robot_id(), config_.task.steps);
+    const char* why = dds::chunk_error(chunk, node_.robot_id(), config_.task.steps, checks_);
     if (why == nullptr) {
       const TrialAssembler::Verdict verdict = add_to_assembler();
       if (verdict != TrialAssembler::Verdict::kAccepted) why = describe(verdict);
     }
     if (why != nullptr) {
-      if (node_.counters().rejected++ < 10)
-        spdlog::warn("trace chunk rejected: trial {} step {} (assembling trial {}): {}", chunk.trial(),
-                     chunk.step(), assembler_.trial(), why);
+      if (const std::uint64_t n = node_.count_rejected(why); component::worth_logging(n))
+        spdlog::warn("trace chunk rejected: trial {} step {} (assembling trial {}): {} ({} so far)", chunk.trial(),
+                     chunk.step(), assembler_.trial(), why, n);
       return;
     }
     if (assembler_.complete()) wake_.notify_all();
@@ -258,6 +266,7 @@ class LearnerNode {
   }
 
   const Config config_;
+  const SampleChecks checks_;
   dds::Node& node_;
   Experiment experiment_;
   std::mutex mutex_;

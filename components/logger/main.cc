@@ -50,6 +50,7 @@
 #include "mrlc/component.h"
 #include "mrlc/dds/convert.h"
 #include "mrlc/dds/node.h"
+#include "mrlc/sample_checks.h"
 #include "mrlc/dds/trace.h"
 #include "mrlc/disturbance.h"
 #include "mrlc/experiment.h"
@@ -386,7 +387,7 @@ class Recorder {
   void on_chunk(Topic topic, const Chunk& chunk, Add&& add) {
     std::lock_guard<std::mutex> lock(mutex_);
     count_received(topic);
-    if (const char* why = dds::chunk_error(chunk, node_.robot_id(), steps_)) return reject(topic, chunk, why);
+    if (const char* why = dds::chunk_error(chunk, node_.robot_id(), steps_, checks_)) return reject(topic, chunk, why);
     Slot* slot = slot_for(topic, chunk);
     if (slot == nullptr) return;
     const TrialAssembler::Verdict verdict = add(*slot);
@@ -405,6 +406,7 @@ class Recorder {
     if (slot == nullptr) return;
     if (slot->has_profile) return reject(kTopicFeedforward, profile, "second profile for the trial");
     dds::to_profile(profile, slot->profile);
+    if (const char* why = checks_.profile(slot->profile)) return reject(kTopicFeedforward, profile, why);
     slot->has_profile = true;
   }
 
@@ -412,6 +414,7 @@ class Recorder {
     std::lock_guard<std::mutex> lock(mutex_);
     count_received(kTopicSummary);
     if (summary.robot_id() != node_.robot_id()) return reject(kTopicSummary, summary, "summary of another robot");
+    if (const char* why = checks_.summary(dds::to_summary(summary))) return reject(kTopicSummary, summary, why);
     // Noted even when the summary finds no slot (too many trials in flight): the trials before it must
     // still be given up in time, or the logger would wait for them forever.
     const int k = static_cast<int>(summary.trial());
@@ -513,10 +516,9 @@ class Recorder {
 
   template <class Sample>
   void reject(Topic topic, const Sample& sample, const char* why) {
-    node_.counters().rejected++;
-    const std::uint64_t n = ++report_.counts[topic].rejected;
-    if (n <= kRejectLogFirst || n % kRejectLogEvery == 0)
-      spdlog::warn("{} sample rejected (robot {}, trial {}, step {}): {} [{} rejected on this topic]",
+    ++report_.counts[topic].rejected;
+    if (const std::uint64_t n = node_.count_rejected(why); component::worth_logging(n))
+      spdlog::warn("{} sample rejected (robot {}, trial {}, step {}): {} [{} so far for this reason]",
                    kTopicNames[topic], sample.robot_id(), sample.trial(), sample.step(), why, n);
   }
 
@@ -672,6 +674,7 @@ class Recorder {
   }
 
   const Config config_;
+  const SampleChecks checks_{config_.plant};
   const int steps_;
   const int trials_;
   const Experiment experiment_;

@@ -40,6 +40,7 @@
 #include "mrlc/plant.h"
 #include "mrlc/reference_trajectory.h"
 #include "mrlc/run_files.h"
+#include "mrlc/sample_checks.h"
 
 namespace mrlc {
 namespace {
@@ -48,6 +49,7 @@ class PlantNode {
  public:
   PlantNode(const Config& config, dds::Node& node)
       : config_(config),
+        checks_(config.plant),
         node_(node),
         plant_(config.plant, config.surface, config.task.control_period_s()),
         encoders_(config.measurement, config.task.control_period_s()),
@@ -75,6 +77,12 @@ class PlantNode {
 
   /// At a stop: lets the readers receive the last states and chunks (dds::flush_at_stop).
   void flush() { dds::flush_at_stop(joint_state_writer_, plant_state_writer_, trace_writer_); }
+
+  /// Why the plant stopped on its own (a non-finite state), or empty.
+  std::string failure() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return failure_;
+  }
 
   bool wait_for_peers() {
     // joint_state: servo; plant_trace: force sensor, learner, logger (plant_state has no required reader).
@@ -111,6 +119,8 @@ class PlantNode {
   void on_command(const msg::ServoCommand& command) {
     std::lock_guard<std::mutex> lock(mutex_);
     node_.counters().received++;
+    if (const char* why = checks_.command(dds::to_vec3(command.command()), dds::to_vec3(command.feedforward())))
+      return node_.reject(why);
     if (command.robot_id() != node_.robot_id() || static_cast<int>(command.trial()) != trial_ ||
         static_cast<int>(command.step()) != next_command_ || next_command_ >= config_.task.steps)
       return node_.reject("command out of order");
@@ -129,6 +139,14 @@ class PlantNode {
   void advance(bool held = false) {
     dds::append_command(trace_, last_command_, last_feedforward_, held);
     plant_.step(last_command_, fluctuation_.next());
+    if (const char* why = non_finite_error(plant_.state().data(), kState)) {
+      failure_ = "trial " + std::to_string(trial_) + " step " + std::to_string(next_command_) +
+                 ": the integration of the plant produced " + why + "; stopping, nothing of it published";
+      spdlog::error("{}", failure_);
+      node_.set_state(msg::COMPONENT_FAILED);
+      component::request_stop();
+      return;
+    }
     publish(++next_command_);
     if (realtime_ && next_command_ == config_.task.steps) {
       finished_trial_ = trial_;
@@ -282,6 +300,8 @@ class PlantNode {
  private:
 
   const Config config_;
+  const SampleChecks checks_;
+  std::string failure_;  // under mutex_
   dds::Node& node_;
   std::mutex mutex_;
   Plant plant_;
@@ -342,7 +362,7 @@ int main(int argc, char** argv) {
       spdlog::info("stopped: {} samples published, {} commands received, {} rejected",
                    node.counters().published.load(), node.counters().received.load(),
                    node.counters().rejected.load());
-      return 0;
+      return plant.failure().empty() ? 0 : 1;
     });
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());

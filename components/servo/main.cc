@@ -18,6 +18,7 @@
 #include "mrlc/dds/convert.h"
 #include "mrlc/dds/node.h"
 #include "mrlc/reference_trajectory.h"
+#include "mrlc/sample_checks.h"
 #include "mrlc/servo.h"
 
 namespace mrlc {
@@ -27,6 +28,7 @@ class ServoNode {
  public:
   ServoNode(const Config& config, dds::Node& node)
       : steps_(config.task.steps),
+        checks_(config.plant),
         slow_deliveries_(config.timing, "joint state"),
         node_(node),
         servo_(config.servo),
@@ -61,8 +63,10 @@ class ServoNode {
       node_.reject("feedforward profile of another robot or of the wrong length");
       return;
     }
+    dds::to_profile(profile, incoming_);
+    if (const char* why = checks_.profile(incoming_)) return node_.reject(why);
     profile_trial_ = static_cast<int>(profile.trial());
-    dds::to_profile(profile, feedforward_);
+    feedforward_.swap(incoming_);
     for (const msg::JointState& state : pending_)
       if (static_cast<int>(state.trial()) == profile_trial_) respond(state);
     pending_.clear();
@@ -76,6 +80,7 @@ class ServoNode {
     std::lock_guard<std::mutex> lock(mutex_);
     node_.counters().received++;
     if (state.robot_id() != node_.robot_id()) return node_.reject("joint state of another robot");
+    if (const char* why = checks_.measured_state(dds::to_state(state))) return node_.reject(why);
     if (static_cast<int>(state.step()) >= steps_) return;  // x_hat(N) closes the trial; no command for it
     if (static_cast<int>(state.trial()) != profile_trial_) {
       // Its profile is on its way. In lockstep one state waits; in realtime the plant goes on ticking.
@@ -99,6 +104,7 @@ class ServoNode {
   }
 
   const int steps_;
+  const SampleChecks checks_;
   dds::SlowDeliveries slow_deliveries_;
   dds::Node& node_;
   ServoLaw servo_;
@@ -106,6 +112,7 @@ class ServoNode {
   std::mutex mutex_;
   int profile_trial_ = -1;
   FeedforwardProfile feedforward_;
+  FeedforwardProfile incoming_;  // a received profile, used only once checked
   std::vector<msg::JointState> pending_;  // capacity N + 1, reserved once
   msg::ServoCommand command_;
   dds::Writer<msg::ServoCommandPubSubType> command_writer_;

@@ -11,7 +11,9 @@
 //                 reader that checks only robot, trial and step takes it. The values are what would harm:
 //                 commands at 1e3, states and forces at 1e2, a profile of 1e3, START of trial 4000000000.
 // --announce ROLE announce itself as the deployment's ROLE, with a run token of its own (peers.h): a
-//                 stranger that knows the protocol but not this launch's token.
+//                 stranger that knows the protocol but not this launch's token; with --token T, this launch's
+//                 token (read from the run's launch.yaml): a forged identity, which only DDS Security stops,
+//                 and which the value checks of every role still face (--nan: NaN in every forged value).
 // --keystore DIR --enclave NAME  authenticate with that enclave's identity (e.g. robot0/logger): a valid
 //                 participant of another role; a writer its permissions refuse is reported, not fatal.
 // Prints, at the end: `forged <topic> <n>` per topic (or `refused <topic>` when the writer could not be
@@ -27,6 +29,7 @@
 #include <cstdio>
 #include <functional>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <string>
 #include <thread>
@@ -43,6 +46,7 @@ namespace mdds = mrlc::dds;
 namespace msg = mrlc::msg;
 
 std::atomic<std::uint32_t> g_trial{0}, g_step{0};
+double g_command = 1e3, g_state = 1e2;  // the forged values (--nan: NaN)
 std::atomic<std::uint64_t> g_received{0};  // samples of other participants (not its own forgeries)
 eprosima::fastrtps::rtps::GuidPrefix_t g_own_prefix;
 volatile std::sig_atomic_t g_stop = 0;  // SIGINT or SIGTERM: stop forging, print the counts
@@ -91,7 +95,8 @@ int main(int argc, char** argv) {
   std::uint32_t robot = 0;
   std::vector<std::string> forge;
   double duration_s = 10, period_ms = 2;
-  std::string announce, keystore, enclave;
+  std::string announce, token = "0123456789abcdef0123456789abcdef", keystore, enclave;
+  bool nan = false;
   bool udp = false;
   CLI::App app{"A stranger on the domain: forges samples on a robot's topics and counts what it reads."};
   app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
@@ -102,6 +107,8 @@ int main(int argc, char** argv) {
   app.add_option("--duration", duration_s, "seconds to run")->check(CLI::PositiveNumber);
   app.add_option("--period-ms", period_ms, "ms between forged samples of a topic")->check(CLI::PositiveNumber);
   app.add_option("--announce", announce, "announce itself as this role (with a token of its own)");
+  app.add_option("--token", token, "the run token it announces (default: one of its own)");
+  app.add_flag("--nan", nan, "forge NaN values instead of large ones");
   app.add_option("--keystore", keystore, "authenticate with an enclave of this keystore");
   app.add_option("--enclave", enclave, "the enclave, e.g. robot0/logger or observer");
   app.add_flag("--udp", udp, "UDPv4 only (e.g. to be seen by a capture)");
@@ -111,6 +118,7 @@ int main(int argc, char** argv) {
     return 2;
   }
 
+  if (nan) g_command = g_state = std::numeric_limits<double>::quiet_NaN();
   std::unique_ptr<mdds::Participant> participant;
   try {
     mdds::ParticipantOptions options;
@@ -119,7 +127,7 @@ int main(int argc, char** argv) {
     options.name = "stranger";
     options.type_object_registrars = {&registermrlcTypes};
     if (udp) options.transport = mdds::Transport::UdpOnly;
-    if (!announce.empty()) options.user_data = mdds::peer_user_data({"0123456789abcdef0123456789abcdef", announce, robot});
+    if (!announce.empty()) options.user_data = mdds::peer_user_data({token, announce, robot});
     if (!keystore.empty()) options.security = mdds::keystore_files(keystore, enclave);
     participant = std::make_unique<mdds::Participant>(options);
   } catch (const std::exception& e) {
@@ -156,35 +164,35 @@ int main(int argc, char** argv) {
     if (leaf == "servo_command")
       forgers.push_back(make_forger<msg::ServoCommandPubSubType>(*participant, topic, "lockstep_writer", [robot](msg::ServoCommand& c) {
         c.robot_id(robot), c.trial(g_trial), c.step(g_step);
-        c.command({1e3, 1e3, 1e3});
-        c.feedforward({1e3, 1e3, 1e3});
+        c.command({g_command, g_command, g_command});
+        c.feedforward({g_command, g_command, g_command});
       }));
     else if (leaf == "joint_state")
       forgers.push_back(make_forger<msg::JointStatePubSubType>(*participant, topic, "lockstep_writer", [robot](msg::JointState& s) {
         s.robot_id(robot), s.trial(g_trial), s.step(g_step + 1);
-        s.position({1e2, 1e2, 1e2});
-        s.velocity({1e2, 1e2, 1e2});
+        s.position({g_state, g_state, g_state});
+        s.velocity({g_state, g_state, g_state});
       }));
     else if (leaf == "plant_trace")
       forgers.push_back(make_forger<msg::PlantTracePubSubType>(*participant, topic, "trace_writer", [robot](msg::PlantTrace& t) {
         t.robot_id(robot), t.trial(g_trial), t.step((g_step / msg::TRACE_CHUNK_STEPS) * msg::TRACE_CHUNK_STEPS);
-        t.measured().assign(6 * msg::TRACE_CHUNK_STEPS, 1e2);
-        t.true_state().assign(6 * msg::TRACE_CHUNK_STEPS, 1e2);
-        t.force_true().assign(3 * msg::TRACE_CHUNK_STEPS, 1e2);
-        t.command().assign(3 * msg::TRACE_CHUNK_STEPS, 1e3);
-        t.feedforward().assign(3 * msg::TRACE_CHUNK_STEPS, 1e3);
+        t.measured().assign(6 * msg::TRACE_CHUNK_STEPS, g_state);
+        t.true_state().assign(6 * msg::TRACE_CHUNK_STEPS, g_state);
+        t.force_true().assign(3 * msg::TRACE_CHUNK_STEPS, g_state);
+        t.command().assign(3 * msg::TRACE_CHUNK_STEPS, g_command);
+        t.feedforward().assign(3 * msg::TRACE_CHUNK_STEPS, g_command);
         t.held().assign(msg::TRACE_CHUNK_STEPS, 0);
       }));
     else if (leaf == "force_trace")
       forgers.push_back(make_forger<msg::ForceTracePubSubType>(*participant, topic, "trace_writer", [robot](msg::ForceTrace& t) {
         t.robot_id(robot), t.trial(g_trial), t.step((g_step / msg::TRACE_CHUNK_STEPS) * msg::TRACE_CHUNK_STEPS);
-        t.force().assign(3 * msg::TRACE_CHUNK_STEPS, 1e2);
+        t.force().assign(3 * msg::TRACE_CHUNK_STEPS, g_state);
       }));
     else if (leaf == "feedforward")
       forgers.push_back(make_forger<msg::FeedforwardProfilePubSubType>(*participant, topic, "feedforward_writer",
                                                                       [robot](msg::FeedforwardProfile& p) {
         p.robot_id(robot), p.trial(g_trial + 1), p.step(0);
-        p.m().assign(3 * 720, 1e3);
+        p.m().assign(3 * 720, g_command);
       }));
     else if (leaf == "trial_control")
       forgers.push_back(make_forger<msg::TrialControlPubSubType>(*participant, topic, "control_writer", [robot](msg::TrialControl& c) {
@@ -195,8 +203,8 @@ int main(int argc, char** argv) {
     else if (leaf == "trial_summary")
       forgers.push_back(make_forger<msg::TrialSummaryPubSubType>(*participant, topic, "control_writer", [robot](msg::TrialSummary& s) {
         s.robot_id(robot), s.trial(g_trial), s.step(720);
-        s.w_inf({1e2, 1e2, 1e2});
-        s.f_max(1e3);
+        s.w_inf({g_state, g_state, g_state});
+        s.f_max(g_command);
       }));
     else if (leaf == "status_learner")
       forgers.push_back(make_forger<msg::ComponentStatusPubSubType>(*participant, topic, "status_writer", [robot](msg::ComponentStatus& s) {

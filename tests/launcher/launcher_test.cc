@@ -481,7 +481,7 @@ TEST(LaunchPlan, TransportIsUdpWhenTheRolesAreOnSeveralHosts) {
   EXPECT_EQ(effective_transport(parse("transport: builtin\nroles:\n  a: {command: x}\n  b: {command: x, host: pc}\n")),
             TransportMode::kBuiltin);
   EXPECT_EQ(effective_transport(parse("transport: udp\nroles:\n  a: {command: x}\n")), TransportMode::kUdp);
-  EXPECT_TRUE(role_environment(parse("roles:\n  a: {command: x}\n")).empty());
+  EXPECT_EQ(role_environment(parse("roles:\n  a: {command: x}\n")), std::vector<std::string>{"MRLC_DDS_NETWORK=host"});
   EXPECT_EQ(role_environment(parse("discovery: {mode: server, server: '127.0.0.1:11811'}\nroles:\n  a: {command: x}\n  b: "
                                    "{command: x, host: pc}\n")),
             (std::vector<std::string>{"MRLC_DDS_TRANSPORT=udp", "MRLC_DDS_DISCOVERY_SERVER=127.0.0.1:11811"}));
@@ -493,6 +493,7 @@ TEST(LaunchPlan, TheDiscoveryServerComesFirstOnItsHostAndTheRolesGetItsAddress) 
   const fs::path server = dir.write("mrlc_discovery_server", "#!/bin/sh\n", true);
   const Deployment deployment = parse_deployment(
       "discovery: {mode: server, server: '10.9.0.3:11811', host: 'netns:c'}\n"
+      "security: none\n"
       "roles:\n  one: {command: tool, host: 'netns:a', finishes_run: true}\n  two: {command: tool, host: pc2}\n",
       "d.yaml", dir.path());
   SearchPaths search;
@@ -527,7 +528,8 @@ TEST(LaunchPlan, TheDiscoveryServerComesFirstOnItsHostAndTheRolesGetItsAddress) 
       dir.path());
   const auto external_plans = plan_roles(external, search, common);
   ASSERT_EQ(external_plans.size(), 1u);
-  EXPECT_EQ(external_plans[0].environment, (std::vector<std::string>{"MRLC_DDS_DISCOVERY_SERVER=10.9.0.3:11811"}));
+  EXPECT_EQ(external_plans[0].environment,
+            (std::vector<std::string>{"MRLC_DDS_NETWORK=host", "MRLC_DDS_DISCOVERY_SERVER=10.9.0.3:11811"}));
 }
 
 TEST(LaunchPlan, AMissingDiscoveryServerProgramIsRefusedWithItsPackage) {

@@ -12,6 +12,13 @@
 // "<profile>_reader" of the XML file, i.e. exactly the lockstep QoS when
 // --profile lockstep (the default).
 //
+// With --keystore DIR (a keystore of deploy/keys) both sides use DDS Security as a
+// deployment does: ping authenticates as enclave robot0/servo and pong as
+// robot0/plant, and since their permissions allow only their roles' topics,
+// ping writes on "mrlc/robot0/servo_command" and reads "mrlc/robot0/joint_state"
+// (pong the reverse), with the sample type of --type (permissions do not check
+// types).
+//
 // Sample `trial` carries the phase (0 warm-up, 1 measured, 2 stop); `step`
 // is the sequence number.
 #include <algorithm>
@@ -31,6 +38,8 @@
 #include <CLI/CLI.hpp>
 
 #include <mrlc/dds/participant.h>
+#include <mrlc/dds/security.h>
+#include <mrlc/dds/topics.h>
 #include <mrlc_bench_idl/benchPubSubTypes.h>
 #include <mrlc_bench_idl/benchTypeObject.h>
 #include <mrlc_idl/mrlcPubSubTypes.h>
@@ -62,7 +71,22 @@ struct Options
     std::uint32_t interval_us = 0;
     double timeout_s = 10.0;
     std::string json;
+    std::string keystore;   // empty: unsecured
 };
+
+/// The topic ping writes (pong reads).
+std::string ping_topic(const Options& o)
+{
+    return o.keystore.empty() ? kPingTopic
+                              : mrlc::dds::topic_name(0, mrlc::dds::topics::kServoCommand);
+}
+
+/// The topic pong writes (ping reads).
+std::string pong_topic(const Options& o)
+{
+    return o.keystore.empty() ? kPongTopic
+                              : mrlc::dds::topic_name(0, mrlc::dds::topics::kJointState);
+}
 
 mrlc::dds::Participant make_participant(const Options& o)
 {
@@ -78,6 +102,11 @@ mrlc::dds::Participant make_participant(const Options& o)
     else if (o.transport == "shm")
     {
         po.transport = mrlc::dds::Transport::ShmOnly;
+    }
+    if (!o.keystore.empty())
+    {
+        po.security = mrlc::dds::keystore_files(
+            o.keystore, mrlc::dds::enclave_name(0, o.role == "ping" ? "servo" : "plant"));
     }
     return mrlc::dds::Participant(po);
 }
@@ -116,7 +145,7 @@ int run_pong(const Options& o)
     auto participant = make_participant(o);
 
     auto writer = participant.template create_writer<PubSubT>(
-        kPongTopic, o.profile + "_writer", data_sharing_tweak<fdds::DataWriterQos>(o));
+        pong_topic(o), o.profile + "_writer", data_sharing_tweak<fdds::DataWriterQos>(o));
 
     std::mutex m;
     std::condition_variable cv;
@@ -125,7 +154,7 @@ int run_pong(const Options& o)
     std::atomic<std::int64_t> last_rx_ns{clock_type::now().time_since_epoch().count()};
 
     auto reader = participant.template create_reader<PubSubT>(
-        kPingTopic, o.profile + "_reader",
+        ping_topic(o), o.profile + "_reader",
         [&](const Sample& s, const fdds::SampleInfo&) {
             writer.write(s);   // echo unchanged, from the reception thread
             answered.fetch_add(1, std::memory_order_relaxed);
@@ -140,8 +169,9 @@ int run_pong(const Options& o)
         },
         data_sharing_tweak<fdds::DataReaderQos>(o));
 
-    std::printf("pong: domain %u, profile %s, type %s, waiting for ping (idle timeout %.1f s)\n",
-                o.domain, o.profile.c_str(), o.type.c_str(), o.timeout_s);
+    std::printf("pong: domain %u, profile %s, type %s, %s, waiting for ping (idle timeout %.1f s)\n",
+                o.domain, o.profile.c_str(), o.type.c_str(),
+                o.keystore.empty() ? "unsecured" : "secured", o.timeout_s);
     std::fflush(stdout);
 
     const auto idle = std::chrono::duration_cast<clock_type::duration>(
@@ -218,9 +248,9 @@ int run_ping(const Options& o)
     std::uint64_t stale = 0;   // late replies of already timed-out pings
 
     auto writer = participant.template create_writer<PubSubT>(
-        kPingTopic, o.profile + "_writer", data_sharing_tweak<fdds::DataWriterQos>(o));
+        ping_topic(o), o.profile + "_writer", data_sharing_tweak<fdds::DataWriterQos>(o));
     auto reader = participant.template create_reader<PubSubT>(
-        kPongTopic, o.profile + "_reader",
+        pong_topic(o), o.profile + "_reader",
         [&](const Sample& s, const fdds::SampleInfo&) {
             const auto now = clock_type::now();   // timestamp first
             std::lock_guard<std::mutex> lock(m);
@@ -327,11 +357,11 @@ int run_ping(const Options& o)
         stale_count = stale;
     }
     std::printf(
-        "ping: profile %s, type %s (%u B payload), transport %s, data-sharing %s\n"
+        "ping: profile %s, type %s (%u B payload), transport %s, data-sharing %s, %s\n"
         "  samples %zu (lost %llu, stale %llu) in %.2f s\n"
         "  RTT us: median %.1f  p90 %.1f  p99 %.1f  p99.9 %.1f  min %.1f  max %.1f  mean %.1f\n",
         o.profile.c_str(), o.type.c_str(), PubSubT().m_typeSize - 4, o.transport.c_str(),
-        o.data_sharing.c_str(), st.n, static_cast<unsigned long long>(lost),
+        o.data_sharing.c_str(), o.keystore.empty() ? "unsecured" : "secured (DDS Security)", st.n, static_cast<unsigned long long>(lost),
         static_cast<unsigned long long>(stale_count), elapsed_s, st.p50, st.p90, st.p99, st.p999,
         st.min, st.max, st.mean);
     if (o.interval_us > 0)
@@ -349,6 +379,7 @@ int run_ping(const Options& o)
           << "  \"type\": \"" << o.type << "\",\n"
           << "  \"transport\": \"" << o.transport << "\",\n"
           << "  \"data_sharing\": \"" << o.data_sharing << "\",\n"
+          << "  \"secured\": " << (o.keystore.empty() ? "false" : "true") << ",\n"
           << "  \"samples\": " << st.n << ",\n"
           << "  \"lost\": " << lost << ",\n"
           << "  \"interval_us\": " << o.interval_us << ",\n"
@@ -410,6 +441,10 @@ int main(int argc, char** argv)
         ->capture_default_str();
     app.add_option("--json", o.json, "also write the statistics to this JSON file (ping)")
         ->capture_default_str();
+    app.add_option("--keystore", o.keystore,
+                   "DDS Security keystore (deploy/keys): ping as robot0/servo, pong as robot0/plant, "
+                   "on mrlc/robot0/servo_command and mrlc/robot0/joint_state")
+        ->check(CLI::ExistingDirectory);
     CLI11_PARSE(app, argc, argv);
 
     try

@@ -5,8 +5,9 @@
 #   run_pingpong.sh <path/to/dds_pingpong> [--domain D] [ping options...]
 #
 # All options after the binary go to both processes (so --profile, --type,
-# --transport, --data-sharing apply to both sides); ping-only options
-# (--samples, --warmup, --json, --interval-us) are ignored by pong.
+# --transport, --data-sharing, --keystore apply to both sides: with --keystore
+# ping authenticates as robot0/servo and pong as robot0/plant); ping-only
+# options (--samples, --warmup, --json, --interval-us) are ignored by pong.
 # The domain defaults to 170 + (PID mod 60), a private id.
 set -euo pipefail
 

@@ -149,7 +149,18 @@ bool Node::wait_for_peers(const std::vector<std::pair<const Endpoint*, int>>& ne
 }
 
 void Node::reject(const char* why) {
-  if (counters_.rejected++ < 10) spdlog::warn("sample rejected: {}", why);
+  if (const std::uint64_t n = count_rejected(why); component::worth_logging(n))
+    spdlog::warn("sample rejected: {} ({} so far)", why, n);
+}
+
+std::uint64_t Node::count_rejected(const char* why) {
+  counters_.rejected++;
+  std::uint64_t n = 0;
+  {
+    std::lock_guard<std::mutex> lock(reject_mutex_);
+    n = ++rejected_by_reason_[why];
+  }
+  return n;
 }
 
 void Node::heartbeat_loop() {

@@ -124,4 +124,18 @@ TrialAssembler::Verdict add_chunk(const msg::ForceTrace& chunk, TrialAssembler& 
   return Verdict::kAccepted;
 }
 
+const char* content_error(const msg::PlantTrace& chunk, const SampleChecks& checks) {
+  for (const auto* values : {&chunk.true_state(), &chunk.force_true(), &chunk.command(), &chunk.feedforward()})
+    if (const char* why = non_finite_error(values->data(), values->size())) return why;
+  const std::size_t rows = chunk.measured().size() / kState;
+  for (std::size_t r = 0; r < rows; ++r)
+    if (const char* why = checks.measured_state(Eigen::Map<const Vec6>(chunk.measured().data() + kState * r)))
+      return why;
+  return nullptr;
+}
+
+const char* content_error(const msg::ForceTrace& chunk, const SampleChecks&) {
+  return non_finite_error(chunk.force().data(), chunk.force().size());
+}
+
 }  // namespace mrlc::dds

@@ -15,6 +15,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -162,8 +163,11 @@ class Node {
   void set_state(msg::ComponentState state) { state_ = state; }
   /// Publishes a heartbeat now instead of at the next period: for progress a peer waits on.
   void beat();
-  /// Counts a sample that was not used, and says why (the first ten times).
+  /// Counts a sample that was not used, and says why (the first ten times of each reason, then every 1000th).
   void reject(const char* why);
+  /// Counts it without logging (the caller logs, with more detail, when component::worth_logging says so);
+  /// returns how many samples were rejected for that reason so far.
+  std::uint64_t count_rejected(const char* why);
 
   Participant& participant() { return participant_; }
   Counters& counters() { return counters_; }
@@ -214,6 +218,8 @@ class Node {
   Writer<msg::ComponentStatusPubSubType> status_writer_;
   std::atomic<bool> stopping_{false};
   std::thread heartbeat_;
+  std::mutex reject_mutex_;
+  std::map<std::string, std::uint64_t> rejected_by_reason_;  // under reject_mutex_
   std::mutex intruder_mutex_;
   std::vector<eprosima::fastrtps::rtps::GUID_t> intruders_;  // writers already logged
   std::atomic<std::uint64_t> intruder_samples_{0};

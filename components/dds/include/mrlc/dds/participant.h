@@ -26,6 +26,7 @@
 // fine (the ping-pong benchmark answers that way, the lowest-latency path).
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <functional>
@@ -385,6 +386,7 @@ public:
             matched.update(status.last_publication_handle, status.current_count_change);
         }
         MatchedSet matched;
+        std::atomic<bool> closing{false};
         bool has_callback() const { return static_cast<bool>(cb_); }
 
         void on_data_available(fdds::DataReader* reader) override
@@ -393,8 +395,11 @@ public:
             // the (uncontended) mutex makes the reused buffer safe anyway.
             std::lock_guard<std::mutex> lock(mutex_);
             fdds::SampleInfo info;
-            while (reader->take_next_sample(&sample_, &info) ==
-                   eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK)
+            // closing: the Reader is being destroyed; under a flood of samples (a stranger writing every
+            // 2 ms) this loop would otherwise never return, and the deletion that waits for it never end.
+            while (!closing.load(std::memory_order_relaxed) &&
+                   reader->take_next_sample(&sample_, &info) ==
+                       eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK)
             {
                 if (info.valid_data)
                 {
@@ -485,6 +490,11 @@ private:
         // The DataReader goes first: afterwards no callback can reach listener_.
         if (reader_ != nullptr && core_)
         {
+            if (listener_)
+            {
+                listener_->closing = true;
+            }
+            reader_->set_listener(nullptr, fdds::StatusMask::none());
             detail::delete_datareader(*core_, reader_);
         }
         reader_ = nullptr;

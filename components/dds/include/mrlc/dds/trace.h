@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "mrlc/sample_checks.h"
 #include "mrlc/trial_assembly.h"
 #include "mrlc/types.h"
 
@@ -45,11 +46,18 @@ Vec3 true_force(const msg::PlantTrace& chunk, int r);
 const char* shape_error(const msg::PlantTrace& chunk, int steps);
 const char* shape_error(const msg::ForceTrace& chunk, int steps);
 
-/// Why a received chunk cannot be used by robot `robot_id` in a trial of `steps` steps (another robot's, or
-/// shape_error), or nullptr.
+/// Why the values of a chunk of the right shape cannot be used (sample_checks.h: a non-finite value, a
+/// measured position outside the workspace), or nullptr.
+const char* content_error(const msg::PlantTrace& chunk, const SampleChecks& checks);
+const char* content_error(const msg::ForceTrace& chunk, const SampleChecks& checks);
+
+/// Why a received chunk cannot be used by robot `robot_id` in a trial of `steps` steps (another robot's,
+/// shape_error, or content_error), or nullptr.
 template <class Chunk>
-const char* chunk_error(const Chunk& chunk, std::uint32_t robot_id, int steps) {
-  return chunk.robot_id() != robot_id ? "chunk of another robot" : shape_error(chunk, steps);
+const char* chunk_error(const Chunk& chunk, std::uint32_t robot_id, int steps, const SampleChecks& checks) {
+  if (chunk.robot_id() != robot_id) return "chunk of another robot";
+  if (const char* why = shape_error(chunk, steps)) return why;
+  return content_error(chunk, checks);
 }
 
 /// Adds a chunk of the right shape to the trial being assembled: measured and true states, and the
