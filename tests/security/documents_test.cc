@@ -123,8 +123,14 @@ TEST(SecurityDocuments, GovernanceProtectsEverything) {
   for (const char* flag : {"enable_discovery_protection", "enable_liveliness_protection", "enable_read_access_control",
                            "enable_write_access_control"})
     EXPECT_EQ(elements(xml, flag), (std::vector<std::string>{"true", "true"})) << flag;
+  // Every RTPS message is encrypted (rtps_protection_kind above); the payloads once more only on request.
   for (const char* kind : {"metadata_protection_kind", "data_protection_kind"})
-    EXPECT_EQ(elements(xml, kind), (std::vector<std::string>{"ENCRYPT", "ENCRYPT"})) << kind;
+    EXPECT_EQ(elements(xml, kind), (std::vector<std::string>{"NONE", "NONE"})) << kind;
+  auto o = options();
+  o.payload_encryption = true;
+  for (const char* kind : {"metadata_protection_kind", "data_protection_kind"})
+    EXPECT_EQ(elements(mrlc::security::governance_xml(o), kind), (std::vector<std::string>{"ENCRYPT", "ENCRYPT"}))
+        << kind;
 }
 
 TEST(SecurityDocuments, RefusesRolesOutsideTheTable) {

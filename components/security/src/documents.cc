@@ -54,15 +54,16 @@ std::string domains_xml(const DocumentOptions& options, const std::string& inden
   return out.str();
 }
 
-void topic_rule(std::ostream& out, std::string_view expression) {
+void topic_rule(std::ostream& out, std::string_view expression, bool payload_encryption) {
+  const char* payload = payload_encryption ? "ENCRYPT" : "NONE";
   out << "        <topic_rule>\n"
       << "          <topic_expression>" << xml_text(expression) << "</topic_expression>\n"
       << "          <enable_discovery_protection>true</enable_discovery_protection>\n"
       << "          <enable_liveliness_protection>true</enable_liveliness_protection>\n"
       << "          <enable_read_access_control>true</enable_read_access_control>\n"
       << "          <enable_write_access_control>true</enable_write_access_control>\n"
-      << "          <metadata_protection_kind>ENCRYPT</metadata_protection_kind>\n"
-      << "          <data_protection_kind>ENCRYPT</data_protection_kind>\n"
+      << "          <metadata_protection_kind>" << payload << "</metadata_protection_kind>\n"
+      << "          <data_protection_kind>" << payload << "</data_protection_kind>\n"
       << "        </topic_rule>\n";
 }
 
@@ -192,8 +193,10 @@ std::string governance_xml(const DocumentOptions& options) {
   std::ostringstream out;
   out << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
       << "<!-- MRLC governance, written by mrlc_keys: every participant authenticated and allowed to join by its\n"
-      << "     permissions; discovery, liveliness and every RTPS message encrypted; every topic (mrlc/* and any\n"
-      << "     other) needs a grant to be read or written, and its data and metadata are encrypted. -->\n"
+      << "     permissions; discovery, liveliness and every RTPS message encrypted (the samples with them); every\n"
+      << "     topic (mrlc/* and any other) needs a grant to be read or written"
+      << (options.payload_encryption ? "; its data and metadata are encrypted\n     once more, end to end. -->\n"
+                                     : ". -->\n")
       << "<dds xmlns:xsi=\"http://www.w3.org/2001/XMLSchema-instance\"\n"
       << "     xsi:noNamespaceSchemaLocation=\"http://www.omg.org/spec/DDS-SECURITY/20170901/omg_shared_ca_governance.xsd\">\n"
       << "  <domain_access_rules>\n"
@@ -205,8 +208,8 @@ std::string governance_xml(const DocumentOptions& options) {
       << "      <liveliness_protection_kind>ENCRYPT</liveliness_protection_kind>\n"
       << "      <rtps_protection_kind>ENCRYPT</rtps_protection_kind>\n"
       << "      <topic_access_rules>\n";
-  topic_rule(out, "mrlc/*");
-  topic_rule(out, "*");
+  topic_rule(out, "mrlc/*", options.payload_encryption);
+  topic_rule(out, "*", options.payload_encryption);
   out << "      </topic_access_rules>\n"
       << "    </domain_rule>\n"
       << "  </domain_access_rules>\n"

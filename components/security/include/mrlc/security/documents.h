@@ -78,6 +78,12 @@ struct DocumentOptions {
   std::string not_before;               ///< UTC, see normalise_utc_time
   std::string not_after;
   DistinguishedName subject_base{{"O", "MRLC"}};
+  /// Also encrypt each sample's payload and submessages end to end (data_protection_kind and
+  /// metadata_protection_kind ENCRYPT), beside every RTPS message (rtps_protection_kind ENCRYPT, always).
+  /// Off by default: with no relay between the participants it adds no secrecy the message encryption does
+  /// not give, and it cost a round trip of 226-238 us against 123-127 us (dds_pingpong, JointState, lockstep
+  /// QoS; 85 us unsecured), the lockstep step 256-276 us against 152-154 us.
+  bool payload_encryption = false;
 };
 
 /// The enclaves of `robots` robots (0..robots-1) of `roles` (each of role_grants(), in the given order),
