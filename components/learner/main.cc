@@ -222,17 +222,23 @@ class LearnerNode {
     node_.counters().trial = static_cast<std::uint32_t>(k);
   }
 
-  /// Waits until the trial is complete. A trial that makes no progress for the stall timeout is aborted.
+  /// Waits until the trial is complete. A trial that makes no progress (no step of it accepted) for the stall
+  /// timeout is aborted.
   bool wait_for_trial(int k) {
     constexpr auto kStall = std::chrono::seconds(30);
     std::unique_lock<std::mutex> lock(mutex_);
     auto last_progress = std::chrono::steady_clock::now();
-    std::uint64_t last_received = node_.counters().received;
+    // Progress is what the trial still lacks getting smaller: samples that were rejected are none.
+    auto missing = [this] {
+      return assembler_.missing(TrialAssembler::Stream::kJointState) + assembler_.missing(TrialAssembler::Stream::kForce) +
+             assembler_.missing(TrialAssembler::Stream::kPlantState);
+    };
+    auto last_missing = missing();
     while (!assembler_.complete()) {
       if (component::stop_requested()) return false;
       wake_.wait_for(lock, std::chrono::milliseconds(50));
-      if (node_.counters().received != last_received) {
-        last_received = node_.counters().received;
+      if (missing() != last_missing) {
+        last_missing = missing();
         last_progress = std::chrono::steady_clock::now();
       } else if (std::chrono::steady_clock::now() - last_progress > kStall) {
         const std::string reason =

@@ -392,6 +392,7 @@ class Recorder {
     if (slot == nullptr) return;
     const TrialAssembler::Verdict verdict = add(*slot);
     if (verdict != TrialAssembler::Verdict::kAccepted) return reject(topic, chunk, describe(verdict));
+    note_progress();
     node_.counters().step = chunk.step();
     if (slot->assembler->complete()) wake_.notify_one();
   }
@@ -408,6 +409,7 @@ class Recorder {
     dds::to_profile(profile, slot->profile);
     if (const char* why = checks_.profile(slot->profile)) return reject(kTopicFeedforward, profile, why);
     slot->has_profile = true;
+    note_progress();
   }
 
   void on_summary(const msg::TrialSummary& summary) {
@@ -427,6 +429,7 @@ class Recorder {
     if (slot->has_summary) return reject(kTopicSummary, summary, "duplicate summary");
     slot->summary = summary;
     slot->has_summary = true;
+    note_progress();
     if (!slot->aborted) slot->closing_since = Clock::now();
     wake_.notify_one();
   }
@@ -450,6 +453,7 @@ class Recorder {
           reset(*slot, k);
         }
         slot->started = true;
+        note_progress();
         spdlog::debug("trial {} started", k);
         return;
       }
@@ -474,8 +478,9 @@ class Recorder {
   void count_received(Topic topic) {
     ++report_.counts[topic].received;
     node_.counters().received++;
-    last_received_at_ = Clock::now();
   }
+  /// A sample was used: the give-up timer counts from here (rejected samples are no progress).
+  void note_progress() { last_received_at_ = Clock::now(); }
 
   /// The slot of the sample's trial, taken from the free ones at the trial's first sample; nullptr (and the
   /// sample rejected) for a trial already closed, beyond the run, or when every slot is busy.
@@ -690,7 +695,7 @@ class Recorder {
   int next_ = 0;            ///< the next trial to write; earlier ones are closed
   int latest_summary_ = -1;  ///< the latest trial whose summary arrived
   Clock::time_point latest_summary_at_{};  ///< when it arrived
-  Clock::time_point last_received_at_ = Clock::now();  ///< the latest sample of any topic
+  Clock::time_point last_received_at_ = Clock::now();  ///< the latest sample used, of any topic
 
   // Last: destroyed first, so that no callback runs on a member already gone.
   dds::Reader<msg::PlantTracePubSubType> plant_trace_reader_;

@@ -97,8 +97,18 @@ class PlantNode {
     if (control.robot_id() != node_.robot_id()) return node_.reject("trial control for another robot");
     if (control.command() != msg::TRIAL_START) return;
     std::lock_guard<std::mutex> lock(mutex_);
-    if (trial_ >= 0 && next_command_ < config_.task.steps)
-      spdlog::warn("trial {} abandoned at step {}: trial {} starts", trial_, next_command_, control.trial());
+    // Only the START the plant can follow: the next trial, between trials, of the configured length.
+    if (control.trial() >= static_cast<std::uint32_t>(config_.experiment.trials))
+      return node_.reject("START of a trial beyond the configured trials");
+    if (static_cast<int>(control.num_steps()) != config_.task.steps)
+      return node_.reject("START with another number of steps");
+    if (trial_ >= 0 && next_command_ < config_.task.steps) {
+      spdlog::warn("START of trial {} refused: trial {} is at step {} of {}", control.trial(), trial_, next_command_,
+                   config_.task.steps);
+      return node_.reject("START while a trial is in progress");
+    }
+    if (trial_ >= 0 && static_cast<int>(control.trial()) <= trial_)
+      return node_.reject("START of a trial not after the last one");
     trial_ = static_cast<int>(control.trial());
     const TrialConditions conditions = draw_trial_conditions(config_, x0_, trial_);
     plant_.reset(conditions.initial_state, conditions.surface_height);

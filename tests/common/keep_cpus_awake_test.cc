@@ -47,6 +47,27 @@ std::vector<pid_t> WaitForIdleThreads(std::size_t count) {
   return tids;
 }
 
+/// The CPUs a thread may run on.
+int CpusOf(pid_t tid) {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  EXPECT_EQ(sched_getaffinity(tid, sizeof set, &set), 0);
+  return CPU_COUNT(&set);
+}
+
+/// Waits (up to 2 s) until every thread of `tids` is pinned to one CPU: a loop switches to SCHED_IDLE first,
+/// then pins itself, so a thread seen idle may not be pinned yet.
+void WaitUntilPinned(const std::vector<pid_t>& tids) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(2);
+  auto all_pinned = [&] {
+    for (const pid_t tid : tids)
+      if (CpusOf(tid) != 1) return false;
+    return true;
+  };
+  while (!all_pinned() && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+}
+
 int AllowedCpus() {
   cpu_set_t allowed;
   CPU_ZERO(&allowed);
@@ -69,6 +90,7 @@ TEST(KeepCpusAwake, OneIdleLoopPinnedToEachAllowedCpuUntilDestroyed) {
     ASSERT_EQ(awake.threads(), static_cast<std::size_t>(cpus));
     const std::vector<pid_t> tids = WaitForIdleThreads(awake.threads());
     ASSERT_EQ(tids.size(), awake.threads());
+    WaitUntilPinned(tids);
     std::set<int> pinned_to;
     for (const pid_t tid : tids) {
       cpu_set_t set;

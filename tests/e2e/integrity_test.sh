@@ -6,7 +6,7 @@
 #
 #   integrity_test.sh BIN_DIR SOURCE_DIR CASE DOMAIN
 #
-# CASE: nan   during a 40-trial run, four forgers with the run's token, one a role, write NaN on
+# CASE: nan   during a 40-trial run, four forgers with the run's token, each as a role, write NaN on
 #             servo_command (as the servo), joint_state and plant_trace (as the plant), feedforward (as the
 #             learner) and force_trace (as the force sensor), every 10 ms: the run exits 0, steps.csv and
 #             summary.csv equal the in-process run and hold no nan or inf, and the plant, the servo, the
@@ -15,27 +15,7 @@
 set -euo pipefail
 
 bin=$1 src=$2 case=$3 domain=$4
-tmp=$(mktemp -d)
-pids=()
-stop_pid() {
-  local pid=$1 i
-  [ -n "$pid" ] && kill -0 "$pid" 2>/dev/null || return 0
-  kill -TERM "$pid" 2>/dev/null || true
-  for i in $(seq 30); do kill -0 "$pid" 2>/dev/null || return 0; sleep 0.1; done
-  kill -KILL "$pid" 2>/dev/null || true
-}
-cleanup() {
-  local pid
-  for pid in "${pids[@]}"; do stop_pid "$pid"; done
-  rm -rf "$tmp"
-}
-trap cleanup EXIT
-fail() {
-  echo "FAIL [$case]: $*" >&2
-  for f in "$tmp"/*.log "$tmp"/*.out; do [ -f "$f" ] && { echo "--- $f (last 20 lines)" >&2; tail -20 "$f" >&2; }; done
-  exit 1
-}
-check() { echo "check [$case]: $*"; }
+source "$(dirname "${BASH_SOURCE[0]}")/frame.sh"
 
 [ "$case" = nan ] || { echo "integrity_test.sh: unknown case '$case'" >&2; exit 2; }
 robot="$src/config/seiko_tt3000.yaml"
@@ -43,24 +23,28 @@ trials=40
 "$bin/mrlc_inprocess" --robot "$robot" --trials "$trials" --out "$tmp/reference" >"$tmp/inprocess.log" 2>&1 ||
   fail "the in-process reference run failed"
 
-# --stop-timeout-s 10: with four forgers flooding a 2-core machine, a role's teardown once took more than
-# the default 2 s between SIGTERM and SIGKILL (1 of 7 runs; never without the flood).
+# The forgers read nothing (--no-read): as extra reliable readers that fall behind, they once made Fast DDS
+# 2.9.1 spin in StatefulWriter::add_gaps_for_holes_in_history_ while the plant deleted its writers (gdb),
+# a teardown that never ended. --stop-timeout-s 10: teardowns under the flood are slow on 2 cores.
 "$bin/mrlc_launch" --deployment "$src/deploy/local.yaml" --config "$robot" --domain "$domain" --trials "$trials" \
   --stop-timeout-s 10 --out "$tmp/run" >"$tmp/launch.log" 2>&1 &
 launcher=$!
 pids+=("$launcher")
+# The forgers start as soon as the run's token is known (launch.yaml is written when the roles start), so
+# that they are on the domain for the whole run.
+token=""
 for _ in $(seq 300); do
-  [ "$( { [ -f "$tmp/run/summary.csv" ] && wc -l <"$tmp/run/summary.csv"; } || echo 0)" -ge 3 ] && break
+  token=$(grep -so 'MRLC_RUN_TOKEN=[0-9a-f]*' "$tmp/run/launch.yaml" | head -1 | cut -d= -f2 || true)
+  [ -n "$token" ] && break
   kill -0 "$launcher" 2>/dev/null || break
-  sleep 0.1
+  sleep 0.05
 done
-token=$(grep -o 'MRLC_RUN_TOKEN=[0-9a-f]*' "$tmp/run/launch.yaml" | head -1 | cut -d= -f2)
 [ -n "$token" ] || fail "no run token in launch.yaml"
-check "four forgers with the run's token write NaN from trial 2 on"
+check "four forgers with the run's token write NaN all through the run"
 forge() {  # forge NAME ROLE TOPIC...
   local name=$1 role=$2 topics=() t; shift 2
   for t in "$@"; do topics+=(--forge "$t"); done
-  "$bin/mrlc_intruder" --domain "$domain" --announce "$role" --token "$token" --nan "${topics[@]}" --duration 200 --period-ms 10 \
+  "$bin/mrlc_intruder" --domain "$domain" --announce "$role" --token "$token" --nan --no-read "${topics[@]}" --duration 200 --period-ms 10 \
     >"$tmp/$name.out" 2>"$tmp/$name.log" &
   pids+=("$!")
 }

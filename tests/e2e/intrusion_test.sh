@@ -18,28 +18,8 @@
 set -euo pipefail
 
 bin=$1 src=$2 case=$3 domain=$4 forger=${5:-$1/mrlc_cyclone_forger}
-tmp=$(mktemp -d)
+source "$(dirname "${BASH_SOURCE[0]}")/frame.sh"
 launcher_pid="" intruder_pid=""
-
-stop_pid() {
-  local pid=$1 i
-  [ -n "$pid" ] && kill -0 "$pid" 2>/dev/null || return 0
-  kill -TERM "$pid" 2>/dev/null || true
-  for i in $(seq 30); do kill -0 "$pid" 2>/dev/null || return 0; sleep 0.1; done
-  kill -KILL "$pid" 2>/dev/null || true
-}
-cleanup() {
-  stop_pid "$intruder_pid"
-  stop_pid "$launcher_pid"  # its roles end with it (PR_SET_PDEATHSIG)
-  rm -rf "$tmp"
-}
-trap cleanup EXIT
-fail() {
-  echo "FAIL [$case]: $*" >&2
-  for f in "$tmp"/*.log "$tmp"/*.out; do [ -f "$f" ] && { echo "--- $f (last 30 lines)" >&2; tail -30 "$f" >&2; }; done
-  exit 1
-}
-check() { echo "check [$case]: $*"; }
 
 robot="$src/config/seiko_tt3000.yaml"
 trials=10
@@ -53,6 +33,7 @@ all_topics=(--forge servo_command --forge joint_state --forge plant_trace --forg
 start_intruder() {
   "$bin/mrlc_intruder" --domain "$domain" "${all_topics[@]}" --duration 60 "$@" >"$tmp/intruder.out" 2>"$tmp/intruder.log" &
   intruder_pid=$!
+  pids+=("$intruder_pid")
 }
 
 # Cyclone's default configuration (every interface, multicast discovery) finds the Fast DDS participants of
@@ -60,6 +41,7 @@ start_intruder() {
 start_cyclone_forger() {
   "$forger" -d "$domain" -t 60 >"$tmp/intruder.out" 2>"$tmp/intruder.log" &
   intruder_pid=$!
+  pids+=("$intruder_pid")
 }
 
 case "$case" in
@@ -72,6 +54,7 @@ esac
 
 "$bin/mrlc_launch" --deployment "$src/deploy/local.yaml" --config "$robot" --domain "$domain" --trials "$trials" --out "$tmp/run" >"$tmp/launch.log" 2>&1 &
 launcher_pid=$!
+pids+=("$launcher_pid")
 if [ "$case" = during ]; then
   for _ in $(seq 300); do
     [ "$( { [ -f "$tmp/run/summary.csv" ] && wc -l <"$tmp/run/summary.csv"; } || echo 0)" -ge 3 ] && break

@@ -25,29 +25,7 @@
 set -euo pipefail
 
 bin=$1 src=$2 case=$3 domain=$4
-tmp=$(mktemp -d)
-pids=()
-
-stop_pid() {
-  local pid=$1 i
-  [ -n "$pid" ] && kill -0 "$pid" 2>/dev/null || return 0
-  kill -TERM "$pid" 2>/dev/null || true
-  for i in $(seq 30); do kill -0 "$pid" 2>/dev/null || return 0; sleep 0.1; done
-  kill -KILL "$pid" 2>/dev/null || true
-}
-cleanup() {
-  local pid
-  for pid in "${pids[@]}"; do stop_pid "$pid"; done
-  rm -rf "$tmp"
-}
-trap cleanup EXIT
-fail() {
-  echo "FAIL [$case]: $*" >&2
-  for f in "$tmp"/*.log "$tmp"/*.out; do [ -f "$f" ] && { echo "--- $f (last 30 lines)" >&2; tail -30 "$f" >&2; }; done
-  exit 1
-}
-check() { echo "check [$case]: $*"; }
-skip() { echo "SKIP [$case]: $*"; exit 77; }
+source "$(dirname "${BASH_SOURCE[0]}")/frame.sh"
 
 robot="$src/config/seiko_tt3000.yaml"
 ideal="$src/config/scenarios/ideal.yaml"

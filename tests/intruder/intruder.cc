@@ -96,7 +96,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> forge;
   double duration_s = 10, period_ms = 2;
   std::string announce, token = "0123456789abcdef0123456789abcdef", keystore, enclave;
-  bool nan = false;
+  bool nan = false, no_read = false;
   bool udp = false;
   CLI::App app{"A stranger on the domain: forges samples on a robot's topics and counts what it reads."};
   app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
@@ -109,6 +109,7 @@ int main(int argc, char** argv) {
   app.add_option("--announce", announce, "announce itself as this role (with a token of its own)");
   app.add_option("--token", token, "the run token it announces (default: one of its own)");
   app.add_flag("--nan", nan, "forge NaN values instead of large ones");
+  app.add_flag("--no-read", no_read, "read nothing (forged samples then carry trial 0, step 0)");
   app.add_option("--keystore", keystore, "authenticate with an enclave of this keystore");
   app.add_option("--enclave", enclave, "the enclave, e.g. robot0/logger or observer");
   app.add_flag("--udp", udp, "UDPv4 only (e.g. to be seen by a capture)");
@@ -143,7 +144,7 @@ int main(int argc, char** argv) {
   auto keep = [&readers](auto reader) {
     readers.push_back(std::make_shared<decltype(reader)>(std::move(reader)));
   };
-  try {
+  if (!no_read) try {
     keep(listen<msg::JointStatePubSubType>(*participant, name("joint_state"), "lockstep_reader",
                                            [](const msg::JointState& s) {
                                              g_trial = s.trial();

@@ -17,6 +17,15 @@ void create_run_directory(const fs::path& dir) {
   std::error_code error;
   fs::create_directories(dir, error);
   if (error) throw std::runtime_error("cannot create run directory " + dir.string() + ": " + error.message());
+  // Writable? Checked now, before anything runs, by writing (a read-only mount refuses even root).
+  const fs::path probe = dir / ".mrlc-write-probe";
+  {
+    std::ofstream out(probe);
+    out << "x";
+    out.flush();
+    if (!out) throw std::runtime_error("cannot write into run directory " + dir.string() + "; choose another --out");
+  }
+  fs::remove(probe, error);
 }
 
 fs::path default_run_directory(const fs::path& parent) {
