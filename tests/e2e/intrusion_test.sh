@@ -31,7 +31,11 @@ all_topics=(--forge servo_command --forge joint_state --forge plant_trace --forg
   fail "the in-process reference run failed"
 
 start_intruder() {
-  "$bin/mrlc_intruder" --domain "$domain" "${all_topics[@]}" --duration 60 "$@" >"$tmp/intruder.out" 2>"$tmp/intruder.log" &
+  # --no-read: a stranger that also reads every topic as a reliable reader that lags can make Fast DDS 2.9.1
+  # spin in StatefulWriter::add_gaps_for_holes_in_history_ while a role deletes its writers at the end (seen
+  # with gdb), so that the launcher has to SIGKILL the role; what is tested here is what the run takes in.
+  "$bin/mrlc_intruder" --domain "$domain" "${all_topics[@]}" --no-read --duration 60 "$@" >"$tmp/intruder.out" \
+    2>"$tmp/intruder.log" &
   intruder_pid=$!
   pids+=("$intruder_pid")
 }
