@@ -14,7 +14,7 @@ set(profiles --profiles "${MRLC_DDS_PROFILES}")
 function(mrlc_dds_test name offset)
     math(EXPR domain "${MRLC_TEST_DOMAIN_BASE} + ${offset}")
     add_test(NAME ${name} COMMAND ${ARGN} --domain ${domain})
-    set_tests_properties(${name} PROPERTIES TIMEOUT 60 FIXTURES_REQUIRED dds_shm)
+    set_tests_properties(${name} PROPERTIES TIMEOUT 60)
 endfunction()
 
 # XML accepted without Fast DDS errors/warnings, QoS as designed, every
@@ -31,14 +31,6 @@ mrlc_dds_test(dds.exchange.late_joiner_max_udp 3
 mrlc_dds_test(dds.exchange.late_joiner_max_shm 4
               dds_exchange_test late_joiner ${profiles} --steps 8192 --transport shm)
 
-# Processes killed by a failing test leave segments in /dev/shm;
-# `fastdds shm clean` removes the unused ones. Runs after the tests above,
-# whatever their outcome (CTest cleanup fixture).
-find_program(FASTDDS_TOOL fastdds)
-if(FASTDDS_TOOL)
-    add_test(NAME dds.shm_clean COMMAND "${FASTDDS_TOOL}" shm clean)
-    set_tests_properties(dds.shm_clean PROPERTIES FIXTURES_CLEANUP dds_shm)
-endif()
 
 # The trace chunks (no DDS traffic): boundaries, shape checks, whole-or-nothing assembly.
 add_executable(dds_trace_tests trace_test.cc)

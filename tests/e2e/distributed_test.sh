@@ -24,10 +24,8 @@ cleanup() {
     sleep 2
     kill -KILL "$launcher_pid" 2>/dev/null || true
   fi
-  # Roles die with the launcher (PR_SET_PDEATHSIG); make sure of it for this domain.
-  pkill -KILL -f -- "--domain $domain --robot-id" 2>/dev/null || true
+  # Roles die with the launcher (PR_SET_PDEATHSIG): ending it by its pid ends them.
   rm -rf "$tmp"
-  command -v fastdds >/dev/null && fastdds shm clean >/dev/null 2>&1 || true
 }
 trap cleanup EXIT
 

@@ -16,9 +16,8 @@ pids=()
 cleanup() {
   for pid in "${pids[@]}"; do kill -TERM "$pid" 2>/dev/null || true; done
   sleep 0.5
-  pkill -KILL -f -- "--domain $domain --robot-id" 2>/dev/null || true
+  for pid in "${pids[@]}"; do kill -KILL "$pid" 2>/dev/null || true; done  # their roles die with them
   rm -rf "$tmp"
-  command -v fastdds >/dev/null && fastdds shm clean >/dev/null 2>&1 || true
 }
 trap cleanup EXIT
 
@@ -30,9 +29,6 @@ fail() {
 config=(--config "$src/config/seiko_tt3000.yaml" --config "$src/config/scenarios/paper.yaml")
 
 echo "check [robots]: $robots robots at once on domain $domain, $trials trials each"
-# One shared-memory clean for all: a launcher's own clean at start can remove the segments of the others'
-# processes while they start (seen as discovery timeouts and aborts).
-command -v fastdds >/dev/null && fastdds shm clean >/dev/null 2>&1 || true
 for ((r = 0; r < robots; r++)); do
   "$bin/mrlc_launch" --keep-shm --deployment "$src/deploy/local.yaml" "${config[@]}" --trials "$trials" \
     --set "experiment.seed=$((11 + r))" --domain "$domain" --robot-id "$r" --out "$tmp/robot$r" \
