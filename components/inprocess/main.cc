@@ -80,9 +80,7 @@ int run_trials(const mrlc::LoadedConfig& loaded, const Options& options, const s
 
   std::vector<std::string> extra;
   if (config.analysis.lifted_each_trial) extra = {"lifted_peak_growth", "lifted_horizon_ratio"};
-  mrlc::SummaryWriter summary_csv(dir / "summary.csv", extra);
-  std::optional<mrlc::StepsWriter> steps_csv;
-  if (!options.no_steps) steps_csv.emplace(dir / "steps.csv");
+  mrlc::TrialFiles files(dir, extra, /*steps=*/!options.no_steps, /*append=*/false);
 
   mrlc::Experiment experiment(config);
   mrlc::FeedforwardProfile feedforward = experiment.learning_law().initial_profile(), next;
@@ -97,8 +95,7 @@ int run_trials(const mrlc::LoadedConfig& loaded, const Options& options, const s
       const auto after = mrlc::analyse_convergence(experiment, record, config.analysis);
       extra_values = {after.peak_growth, after.horizon_ratio};
     }
-    summary_csv.write(summary, extra_values);
-    if (steps_csv) steps_csv->write(record);
+    files.write(record, summary, extra_values);  // steps.csv rows on disk before the summary row
     if (!options.quiet) mrlc::print_table_row(stdout, summary);
     experiment.learn(record, feedforward, next);
     feedforward.swap(next);

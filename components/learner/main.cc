@@ -9,10 +9,12 @@
 //           mrlc/robot<r>/trial_control    TrialControl        control      START(k), END(k), ABORT   -> plant, logger
 //           mrlc/robot<r>/trial_summary    TrialSummary        control      per-trial figures          -> logger
 // For each trial k: publish m_k, START(k); once every sample of the trial is in, compute w_hat (48) from
-// the measured signals, m_{k+1} by (11), the summary with p_bar; save {k + 1, m_{k+1}} to
-// <run-dir>/learner_state.csv (so a restarted learner resumes from the last completed trial); publish the
-// summary and END(k) (LearnerState in run_files.h). The true plant state enters the summary's true-error and contact columns only,
-// never the learning.
+// the measured signals, m_{k+1} by (11), the summary with p_bar; save {k + 1, m_{k+1}} as the pending state
+// <run-dir>/learner_state.next.csv; publish the summary and END(k). Once the logger reports trial k
+// recorded, the pending state is committed (learner_state.csv), and trial k + 1 starts: until then the
+// committed state keeps m_k, so that a crash of any role at any moment leaves a run that --resume completes
+// (LearnerState, prepare_resume in run_files.h). The true plant state enters the summary's true-error and
+// contact columns only, never the learning.
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -86,12 +88,10 @@ class LearnerNode {
     FeedforwardProfile m = experiment_.learning_law().initial_profile(), next;
     int first = 0;
     const fs::path run_dir(node_.options().run_dir);
+    // The run's files must agree (mrlc_launch --resume makes them): this only checks, and throws if not.
+    prepare_resume(run_dir, config_.task.steps, /*with_steps=*/false, /*repair=*/false);
     LearnerState saved;
     if (saved.load(run_dir)) {
-      if (static_cast<int>(saved.feedforward.size()) != config_.task.steps)
-        throw std::runtime_error(LearnerState::path_in(run_dir).string() + ": holds " +
-                                 std::to_string(saved.feedforward.size()) + " steps, the task has " +
-                                 std::to_string(config_.task.steps));
       first = saved.next_trial;
       m = saved.feedforward;
       spdlog::info("resuming from {}: trial {} is next", LearnerState::path_in(run_dir).string(), first);
@@ -101,7 +101,7 @@ class LearnerNode {
     double logger_wait_s = 0, trials_s = 0;  // where the wall time goes: waiting for the logger, running trials
     for (int k = first; k < config_.experiment.trials; ++k) {
       const auto waiting = std::chrono::steady_clock::now();
-      if (!wait_for_logger(k)) return 0;
+      if (!wait_for_logger(k, run_dir)) return 0;
       const auto started = std::chrono::steady_clock::now();
       logger_wait_s += std::chrono::duration<double>(started - waiting).count();
       start_trial(k, m);
@@ -118,11 +118,12 @@ class LearnerNode {
       if (const char* why = checks_.profile(next))
         throw std::runtime_error("trial " + std::to_string(k) + ": the learning update (11) produced " + why +
                                  " in m_" + std::to_string(k + 1) + ": stopping; it is never published or saved");
-      LearnerState{k + 1, next}.save(run_dir);
+      LearnerState{k + 1, next}.save_pending(run_dir);  // committed once the logger has recorded trial k
       publish_summary(summary);
       publish_control(k, msg::TRIAL_END, "");
       m.swap(next);
     }
+    if (first < config_.experiment.trials && !wait_for_logger(config_.experiment.trials, run_dir)) return 0;
     const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - experiment_start).count();
     const double simulated_s = (config_.experiment.trials - first) * config_.task.steps * config_.task.control_period_s();
     write_text_file(fs::path(node_.options().run_dir) / "learner_timing.yaml",
@@ -184,10 +185,11 @@ class LearnerNode {
   /// Trial k starts only once the logger has written (or given up) every trial before it. So the logger,
   /// the slowest reader, holds one trial in flight, well within the trace writers' KEEP_LAST 64 history
   /// (7 chunks a trial of 720 steps), and a completed trial is a recorded one: a role that dies (its
-  /// unsent samples with it) can cost the trial in flight only. Waiting for the logger's (immediate)
-  /// heartbeat costs a few ms a trial. A logger that makes no progress for 30 s (its own silence limit)
-  /// is not waited for any longer. False on a stop request.
-  bool wait_for_logger(int k) {
+  /// unsent samples with it) can cost the trial in flight only. Once the logger reports trial k - 1
+  /// recorded, the pending state {k, m_k} is committed. Waiting for the logger's (immediate) heartbeat costs
+  /// a few ms a trial. A logger that makes no progress for 30 s (its own silence limit) is not waited for any
+  /// longer, and the pending state stays pending (a resume runs trial k - 1 again). False on a stop request.
+  bool wait_for_logger(int k, const fs::path& run_dir) {
     constexpr auto kGiveUp = std::chrono::seconds(30);
     std::unique_lock<std::mutex> lock(mutex_);
     const auto start = std::chrono::steady_clock::now();
@@ -206,6 +208,8 @@ class LearnerNode {
         last_warning = now;
       }
     }
+    lock.unlock();
+    if (LearnerState::commit_pending(run_dir)) spdlog::debug("state before trial {} committed", k);
     return true;
   }
 

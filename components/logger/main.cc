@@ -242,13 +242,12 @@ class Metadata {
 class RunFiles {
  public:
   /// append: continue the files of a resumed run.
-  RunFiles(const fs::path& dir, bool append)
-      : summary_(dir / "summary.csv", {"deadline_misses"}, append), steps_(dir / "steps.csv", append) {}
+  RunFiles(const fs::path& dir, bool append) : files_(dir, {"deadline_misses"}, /*steps=*/true, append) {}
 
+  /// The trial's steps.csv rows, then its summary row, on disk; throws (files cut back) on a write error.
   void write(const TrialRecord& record, const msg::TrialSummary& sample) {
-    steps_.write(record);
     const TrialSummary summary = dds::to_summary(sample);
-    summary_.write(summary, {static_cast<double>(sample.deadline_misses())});
+    files_.write(record, summary, {static_cast<double>(sample.deadline_misses())});
     if (!header_printed_) {
       const std::string header = format_table_header();
       const auto newline = header.find('\n');
@@ -265,8 +264,7 @@ class RunFiles {
   }
 
  private:
-  SummaryWriter summary_;
-  StepsWriter steps_;
+  TrialFiles files_;
   bool header_printed_ = false;
 };
 
@@ -715,26 +713,24 @@ int main(int argc, char** argv) {
       argc, argv, "logger", "MRLC logger: records every topic of the robot's run into the run directory.");
   const mrlc::LoadedConfig loaded = mrlc::component::load_configuration(options);
   const fs::path dir(options.run_dir);
-  // A run directory with a learner state and a summary is a run to resume (mrlc_launch --resume): append
-  // from the learner's next trial. Anything else that already holds a run is refused.
-  mrlc::LearnerState saved;
+  // A run directory that holds trials, or a learner state, is a run to resume (mrlc_launch --resume has made
+  // its files agree): append from the learner's next trial. A directory without them is a new run.
   bool resuming = false;
+  int first_trial = 0;
   try {
-    resuming = saved.load(dir) && fs::exists(dir / "summary.csv");
+    for (const char* file : {"summary.csv", "steps.csv", "learner_state.csv", "learner_state.next.csv"})
+      resuming = resuming || fs::exists(dir / file);
     if (resuming) {
-      const int recorded = mrlc::count_csv_rows(dir / "summary.csv");
-      if (recorded != saved.next_trial)
-        throw std::runtime_error("cannot resume " + dir.string() + ": summary.csv holds " + std::to_string(recorded) +
-                                 " trials, learner_state.csv says " + std::to_string(saved.next_trial) + " are done");
+      first_trial = mrlc::prepare_resume(dir, loaded.config.task.steps, /*with_steps=*/true, /*repair=*/false).next_trial;
       std::ifstream previous(dir / "config.yaml");
       const std::string before((std::istreambuf_iterator<char>(previous)), std::istreambuf_iterator<char>());
       if (before != loaded.effective_yaml)
         throw std::runtime_error("cannot resume " + dir.string() + " with another configuration than its config.yaml");
       if (fs::exists(dir / "metadata.yaml"))
-        fs::rename(dir / "metadata.yaml", dir / ("metadata.until-trial-" + std::to_string(saved.next_trial) + ".yaml"));
-      spdlog::info("resuming the run in {} at trial {}", dir.string(), saved.next_trial);
+        fs::rename(dir / "metadata.yaml", dir / ("metadata.until-trial-" + std::to_string(first_trial) + ".yaml"));
+      spdlog::info("resuming the run in {} at trial {}", dir.string(), first_trial);
     } else {
-      mrlc::create_run_directory(dir);  // refuses a directory that already holds a run
+      mrlc::create_run_directory(dir);
     }
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
@@ -751,7 +747,7 @@ int main(int argc, char** argv) {
     spdlog::info("recording robot {} into {}", options.robot_id, dir.string());
     const int status = mrlc::dds::run_with_pairing_retries(options, [&](mrlc::dds::Node& node) {
       report = mrlc::Report{};  // a new attempt starts afresh
-      mrlc::Recorder recorder(loaded.config, node, files, report, resuming ? saved.next_trial : 0);
+      mrlc::Recorder recorder(loaded.config, node, files, report, first_trial);
       return recorder.run();
     });  // readers gone: the report is no longer touched
     metadata->write_end(report);

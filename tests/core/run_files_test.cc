@@ -3,7 +3,9 @@
 // of a real (short) trial.
 #include <gtest/gtest.h>
 
+#include <csignal>
 #include <cmath>
+#include <sys/resource.h>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
@@ -407,6 +409,195 @@ TEST_F(RunFiles, WriteTextFileWritesTheTextWhole) {
 
 TEST_F(RunFiles, WriteTextFileThrowsWhenItCannotWrite) {
   EXPECT_THROW(mrlc::write_text_file(dir_ / "missing_dir" / "x.txt", "x"), std::runtime_error);
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Crash consistency: a trial is written whole or not at all, and an interrupted run's files are made to agree.
+
+/// Files larger than `bytes` cannot be written while it lives (RLIMIT_FSIZE, SIGXFSZ ignored): writes fail
+/// with EFBIG as they would with ENOSPC on a full disk.
+class FileSizeLimit {
+ public:
+  explicit FileSizeLimit(rlim_t bytes) {
+    getrlimit(RLIMIT_FSIZE, &saved_);
+    previous_ = std::signal(SIGXFSZ, SIG_IGN);
+    rlimit limit = saved_;
+    limit.rlim_cur = bytes;
+    EXPECT_EQ(setrlimit(RLIMIT_FSIZE, &limit), 0);
+  }
+  ~FileSizeLimit() {
+    setrlimit(RLIMIT_FSIZE, &saved_);
+    std::signal(SIGXFSZ, previous_);
+  }
+
+ private:
+  rlimit saved_{};
+  void (*previous_)(int) = nullptr;
+};
+
+mrlc::TrialSummary summary_of(const mrlc::TrialRecord& record) {
+  mrlc::TrialSummary s = awkward_summary(record.trial);
+  s.trial = record.trial;
+  return s;
+}
+
+class RunRecovery : public RunFilesSteps {
+ protected:
+  /// The files of a run that recorded trials 0 and 1, written without interruption.
+  void write_both(const fs::path& dir) {
+    fs::create_directories(dir);
+    mrlc::TrialFiles files(dir, {}, true, false);
+    files.write(first_, summary_of(first_));
+    files.write(second_, summary_of(second_));
+  }
+  mrlc::LearnerState state(int next) const { return {next, distinct_feedforward(kSteps)}; }
+};
+
+TEST_F(RunRecovery, AWriteErrorLeavesTheTrialsBeforeWholeAndTheRunGoesOnAfterIt) {
+  write_both(dir_ / "reference");
+  {
+    mrlc::TrialFiles files(dir_, {}, true, false);
+    files.write(first_, summary_of(first_));
+  }
+  const std::string steps_after_first = read_file(dir_ / "steps.csv");
+  const std::string summary_after_first = read_file(dir_ / "summary.csv");
+  {
+    mrlc::TrialFiles files(dir_, {}, true, true);
+    FileSizeLimit full(steps_after_first.size() + 100);  // room for a part of trial 1's rows only
+    try {
+      files.write(second_, summary_of(second_));
+      FAIL() << "the write should have failed";
+    } catch (const std::runtime_error& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("trial 1 not recorded"), std::string::npos) << what;
+      EXPECT_NE(what.find("steps.csv"), std::string::npos) << what;
+      EXPECT_NE(what.find("File too large"), std::string::npos) << what;
+    }
+  }
+  // No half row, no summary without its steps.
+  EXPECT_EQ(read_file(dir_ / "steps.csv"), steps_after_first);
+  EXPECT_EQ(read_file(dir_ / "summary.csv"), summary_after_first);
+  // Space again: the run goes on and gives the uninterrupted files.
+  {
+    mrlc::TrialFiles files(dir_, {}, true, true);
+    files.write(second_, summary_of(second_));
+  }
+  EXPECT_EQ(read_file(dir_ / "steps.csv"), read_file(dir_ / "reference" / "steps.csv"));
+  EXPECT_EQ(read_file(dir_ / "summary.csv"), read_file(dir_ / "reference" / "summary.csv"));
+}
+
+TEST_F(RunRecovery, WriteTextFileKeepsTheOldTextWhenTheNewCannotBeWritten) {
+  const fs::path path = dir_ / "metadata.yaml";
+  mrlc::write_text_file(path, "status: running\n");
+  {
+    FileSizeLimit full(8);
+    EXPECT_THROW(mrlc::write_text_file(path, "status: completed, with a longer text\n"), std::runtime_error);
+  }
+  EXPECT_EQ(read_file(path), "status: running\n");
+  EXPECT_FALSE(fs::exists(dir_ / "metadata.yaml.tmp"));
+}
+
+TEST_F(RunRecovery, AnEmptyDirectoryStartsAtTrialZeroUnchanged) {
+  const mrlc::ResumePoint point = mrlc::prepare_resume(dir_, kSteps);
+  EXPECT_EQ(point.next_trial, 0);
+  EXPECT_EQ(point.recorded_trials, 0);
+  EXPECT_TRUE(point.repairs.empty());
+}
+
+TEST_F(RunRecovery, HalfRowsAndTheRowsOfAnUnrecordedTrialAreCutAndThePendingStateCommitted) {
+  write_both(dir_ / "reference");
+  write_both(dir_);
+  state(1).save(dir_);
+  state(2).save_pending(dir_);  // the logger recorded trial 1, the learner had not committed yet
+  {
+    std::ofstream steps(dir_ / "steps.csv", std::ios::app);
+    steps << "2,0,0.25,1e-3\n2,1,0.5";  // trial 2 under way: a whole row and a half one
+    std::ofstream summary(dir_ / "summary.csv", std::ios::app);
+    summary << "2,0.1";  // cannot happen (rows after steps), but a half row is cut wherever it is
+  }
+  const mrlc::ResumePoint point = mrlc::prepare_resume(dir_, kSteps);
+  EXPECT_EQ(point.next_trial, 2);
+  EXPECT_EQ(point.recorded_trials, 2);
+  EXPECT_EQ(point.last_recorded, 1);
+  EXPECT_EQ(point.repairs.size(), 3u);
+  EXPECT_EQ(read_file(dir_ / "steps.csv"), read_file(dir_ / "reference" / "steps.csv"));
+  EXPECT_EQ(read_file(dir_ / "summary.csv"), read_file(dir_ / "reference" / "summary.csv"));
+  EXPECT_FALSE(fs::exists(mrlc::LearnerState::pending_path_in(dir_)));
+  mrlc::LearnerState committed;
+  ASSERT_TRUE(committed.load(dir_));
+  EXPECT_EQ(committed.next_trial, 2);
+  // Agreeing files need nothing more, and pass the check that changes nothing.
+  EXPECT_TRUE(mrlc::prepare_resume(dir_, kSteps).repairs.empty());
+  EXPECT_EQ(mrlc::prepare_resume(dir_, kSteps, true, /*repair=*/false).next_trial, 2);
+  EXPECT_TRUE(point.complete(2));
+  EXPECT_FALSE(point.complete(3));
+}
+
+TEST_F(RunRecovery, APendingStateTheLoggerNeverConfirmedIsDroppedAndItsTrialRunsAgain) {
+  {
+    mrlc::TrialFiles files(dir_, {}, true, false);
+    files.write(first_, summary_of(first_));
+  }
+  const std::string steps_after_first = read_file(dir_ / "steps.csv");
+  {
+    // The logger died between trial 1's rows and its summary row.
+    std::ofstream steps(dir_ / "steps.csv", std::ios::app);
+    std::string rows = read_file(dir_ / "steps.csv").substr(read_lines(dir_ / "steps.csv")[0].size() + 1);
+    for (std::size_t at = 0; (at = rows.find("\n0,", at)) != std::string::npos;) rows.replace(at, 3, "\n1,");
+    steps << "1" << rows.substr(1);
+  }
+  state(1).save(dir_);
+  state(2).save_pending(dir_);
+  const mrlc::ResumePoint point = mrlc::prepare_resume(dir_, kSteps);
+  EXPECT_EQ(point.next_trial, 1);
+  EXPECT_EQ(point.last_recorded, 0);
+  EXPECT_EQ(read_file(dir_ / "steps.csv"), steps_after_first);
+  EXPECT_FALSE(fs::exists(mrlc::LearnerState::pending_path_in(dir_)));
+}
+
+TEST_F(RunRecovery, NoTrialRecordedStartsAtZeroWhateverTheHalfHeader) {
+  std::ofstream(dir_ / "steps.csv") << "trial,st";
+  std::ofstream(dir_ / "summary.csv") << "trial,w_inf_1\n";
+  const mrlc::ResumePoint point = mrlc::prepare_resume(dir_, kSteps);
+  EXPECT_EQ(point.next_trial, 0);
+  EXPECT_EQ(fs::file_size(dir_ / "steps.csv"), 0u);  // started afresh by the writer
+}
+
+TEST_F(RunRecovery, FilesThatCannotAgreeAreRefusedWithTheReason) {
+  write_both(dir_);
+  state(2).save(dir_);
+  {
+    // steps.csv lost trial 1's last row: the summary says more than the steps hold.
+    const std::string steps = read_file(dir_ / "steps.csv");
+    const std::size_t last = steps.rfind('\n', steps.size() - 2);
+    std::ofstream(dir_ / "steps.csv", std::ios::trunc) << steps.substr(0, last + 1);
+  }
+  try {
+    mrlc::prepare_resume(dir_, kSteps);
+    FAIL() << "should have thrown";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("ends at trial 1 step 8"), std::string::npos) << e.what();
+  }
+  // A learner state behind the recorded trials, and recorded trials without a learner state.
+  write_both(dir_ / "behind");
+  state(1).save(dir_ / "behind");
+  EXPECT_THROW(mrlc::prepare_resume(dir_ / "behind", kSteps), std::runtime_error);
+  write_both(dir_ / "stateless");
+  EXPECT_THROW(mrlc::prepare_resume(dir_ / "stateless", kSteps), std::runtime_error);
+}
+
+TEST_F(RunRecovery, TheCheckWithoutRepairChangesNothingAndSaysWhatNeedsARepair) {
+  write_both(dir_);
+  state(2).save(dir_);
+  std::ofstream(dir_ / "steps.csv", std::ios::app) << "2,0,1";
+  const std::string before = read_file(dir_ / "steps.csv");
+  try {
+    mrlc::prepare_resume(dir_, kSteps, true, /*repair=*/false);
+    FAIL() << "should have thrown";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("needs a repair"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(read_file(dir_ / "steps.csv"), before);
 }
 
 }  // namespace
