@@ -5,7 +5,8 @@
 //               [--robot-id R] [--log-level L] [--stop-timeout-s S] [--discovery-server IPv4:PORT]
 //
 // Exit status: 0 the run completed (or was interrupted) and every role ended cleanly, 1 a role failed or
-// did not end cleanly, 2 bad command line or deployment (nothing was started).
+// did not end cleanly, 2 a refused command line, configuration, deployment or run directory (checked before
+// any process starts: nothing was started).
 #include <CLI/CLI.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
@@ -20,6 +21,7 @@
 #include <vector>
 
 #include "deployment.h"
+#include "mrlc/config_loader.h"
 #include "mrlc/run_files.h"
 #include "plan.h"
 #include "process.h"
@@ -104,8 +106,11 @@ non-zero, fails the run (exit 1). SIGINT, SIGTERM or SIGHUP stop every role the 
 one kills them at once.
 Roles are expected to exit 0 on SIGTERM. DIR/launch.yaml records every process and how it ended.
 
+At least one --config is required: the launcher loads and checks the configuration (the --config files,
+the --set overrides and --trials) as every role will, and refuses it before anything starts.
+
 Exit status: 0 complete or interrupted, every role ended cleanly; 1 failed, or a role did not end
-cleanly; 2 bad command line or deployment, nothing started.)";
+cleanly; 2 a refused command line, configuration, deployment or run directory: nothing started.)";
 
 void set_up_logging() {
   auto logger = spdlog::stderr_color_mt("launch");
@@ -116,6 +121,9 @@ void set_up_logging() {
 
 /// Refuses command-line values that every role would refuse; returns an empty string when all is well.
 std::string check_options(const Options& options) {
+  if (options.configs.empty())
+    return "--config is required: every role reads its configuration from the --config files (for example "
+           "--config config/seiko_tt3000.yaml, as deploy/launch does); nothing was started";
   std::error_code error;
   for (const auto& file : options.configs)
     if (!fs::is_regular_file(file, error)) return "--config " + file + ": configuration file not found";
@@ -123,6 +131,14 @@ std::string check_options(const Options& options) {
     const auto equals = assignment.find('=');
     if (equals == std::string::npos || equals == 0)
       return "--set " + assignment + ": malformed override, expected key.path=value";
+  }
+  // The configuration every role will load (plan.h: --set experiment.trials=K comes after the overrides).
+  std::vector<std::string> overrides = options.overrides;
+  if (options.trials) overrides.push_back("experiment.trials=" + std::to_string(*options.trials));
+  try {
+    mrlc::load_config(options.configs, overrides);
+  } catch (const mrlc::ConfigError& e) {
+    return std::string("configuration refused: ") + e.what() + "; nothing was started";
   }
   return "";
 }
@@ -155,7 +171,8 @@ int main(int argc, char** argv) {
   app.footer(kFooter);
   app.add_option("--deployment", options.deployment, "deployment file: the roles, their commands and hosts")
       ->capture_default_str();
-  app.add_option("--config", options.configs, "configuration overlay passed to every role, in order");
+  app.add_option("--config", options.configs,
+                 "configuration overlay passed to every role, in order (at least one; checked here before anything starts)");
   app.add_option("--set", options.overrides, "override key.path=value passed to every role, in order");
   app.add_option("--trials", options.trials, "number of trials: adds --set experiment.trials=K after the --set")
       ->check(CLI::PositiveNumber);

@@ -2,15 +2,18 @@
 # Tests of mrlc_launch as a program, with fake roles (fake/role.sh): output, supervision, signals,
 # launch.yaml, refused deployments, the common arguments.
 #
-#   launch_test.sh <path of mrlc_launch> <path of fake/role.sh> <case>
+#   launch_test.sh <path of mrlc_launch> <path of fake/role.sh> <robot configuration file> <case>
 #
+# run and start pass --config <robot configuration file> first (mrlc_launch refuses to start without a
+# configuration, and checks it); the fake roles ignore it.
 # Every case runs in a fresh temporary directory, removed at the end with every fake role still alive.
 # A fake fastdds comes first on PATH: it records its arguments and never touches real shared memory.
 set -euo pipefail
 
 launch=$1
 fake=$2
-case_name=$3
+robot=$3
+case_name=$4
 
 tmp=$(mktemp -d "${TMPDIR:-/tmp}/mrlc-launch-test.XXXXXX")
 launcher_pid=
@@ -49,16 +52,16 @@ now() { date +%s.%N; }
 elapsed_since() { awk -v a="$1" -v b="$(now)" 'BEGIN { printf "%.2f", b - a }'; }
 less_than() { awk -v a="$1" -v b="$2" 'BEGIN { exit !(a < b) }'; }
 
-# Runs the launcher in the foreground (15 s watchdog): status, out, err.
+# Runs the launcher in the foreground (15 s watchdog), with --config <robot> first: status, out, err.
 run() {
   set +e
-  timeout -k 2 15 "$launch" "$@" >"$tmp/out" 2>"$tmp/err"
+  timeout -k 2 15 "$launch" --config "$robot" "$@" >"$tmp/out" 2>"$tmp/err"
   status=$?
   set -e
 }
-# Starts the launcher in the background: launcher_pid, out, err.
+# Starts the launcher in the background, with --config <robot> first: launcher_pid, out, err.
 start() {
-  "$launch" "$@" >"$tmp/out" 2>"$tmp/err" &
+  "$launch" --config "$robot" "$@" >"$tmp/out" 2>"$tmp/err" &
   launcher_pid=$!
 }
 # Waits (at most 10 s) for the background launcher to exit: status.
@@ -241,7 +244,7 @@ servo: {command: FAKE, args: ["+sleep:30"]}
 plant: {command: FAKE, args: [$sleeper]}
 EOF
     # setsid: a process group of its own (in a script's background it is no group leader, so no fork).
-    setsid "$launch" --deployment run.yaml --out run >"$tmp/out" 2>"$tmp/err" &
+    setsid "$launch" --config "$robot" --deployment run.yaml --out run >"$tmp/out" 2>"$tmp/err" &
     launcher_pid=$!
     wait_pids logger servo plant
     sleep 0.2
@@ -365,23 +368,65 @@ EOF
     expect_in out "--stop-timeout-s"
     ;;
 
+  no_config)
+    # Without --config every role would die at once ("--config is required"): refused before anything starts.
+    deployment <<EOF
+logger: {command: FAKE, args: [+argv], finishes_run: true}
+servo: {command: FAKE, args: [$sleeper]}
+EOF
+    refused() {  # expected message, then the launcher's arguments (no --config of run's)
+      local message=$1
+      shift
+      rm -rf run
+      set +e
+      timeout -k 2 15 "$launch" "$@" >"$tmp/out" 2>"$tmp/err"
+      status=$?
+      set -e
+      expect_status 2
+      expect_in err "$message"
+      for role in logger servo; do [ -e $role.pid ] && fail "role $role was started ($*)"; done
+      [ -e run ] && fail "the run directory was created ($*)"
+      [ -e fastdds.calls ] && fail "fastdds was run ($*)"
+      return 0
+    }
+    refused "--config is required" --deployment run.yaml --out run
+    refused "--config is required" --deployment run.yaml --out run --set experiment.trials=3 --trials 2
+    # A configuration the roles would refuse is refused here, with their message.
+    echo "no_such_key: 1" >unknown.yaml
+    refused "configuration refused: unknown.yaml: no_such_key: unknown key" --config "$robot" --config unknown.yaml \
+      --deployment run.yaml --out run
+    refused "configuration refused: --set: experiment.trials" --config "$robot" --set experiment.trials=-1 \
+      --deployment run.yaml --out run
+    echo "experiment: {trials: 5}" >partial.yaml
+    refused "configuration refused: partial.yaml" --config partial.yaml --deployment run.yaml --out run
+    # --help still needs nothing.
+    set +e
+    "$launch" --help >"$tmp/out" 2>"$tmp/err"
+    status=$?
+    set -e
+    expect_status 0
+    expect_in out "--config is required"
+    ;;
+
   arguments)
     deployment <<EOF
 logger: {command: FAKE, args: [+argv, "two words"], finishes_run: true}
 EOF
-    echo "a: 1" >a.yaml
-    echo "b: 2" >b.yaml
-    run --deployment run.yaml --config a.yaml --config b.yaml --set x=1 --set 'y=[1, 2]' --trials 4 --domain 7 \
-      --robot-id 3 --log-level debug --out run
+    echo "experiment: {seed: 7}" >a.yaml
+    echo "servo: {kp: [240.0, 30.0, 7.0]}" >b.yaml
+    run --deployment run.yaml --config a.yaml --config b.yaml --set experiment.seed=3 \
+      --set 'disturbance.fluctuation_bound=[0, 0, 0]' --trials 4 --domain 7 --robot-id 3 --log-level debug --out run
     expect_status 0
-    printf '%s\n' +argv "two words" --config a.yaml --config b.yaml --set x=1 --set "y=[1, 2]" \
-      --set experiment.trials=4 --domain 7 --robot-id 3 --run-dir run --log-level debug --role logger >expected.argv
+    printf '%s\n' +argv "two words" --config "$robot" --config a.yaml --config b.yaml --set experiment.seed=3 \
+      --set "disturbance.fluctuation_bound=[0, 0, 0]" --set experiment.trials=4 --domain 7 --robot-id 3 --run-dir run \
+      --log-level debug --role logger >expected.argv
     diff expected.argv logger.argv >&2 || fail "the role's arguments differ from the expected ones (above)"
     expect_role_record logger command "$fake"
-    expect_record command_line "[$launch, --deployment, run.yaml, --config, a.yaml, --config, b.yaml, --set, x=1, --set, *"
+    expect_record command_line "[$launch, --config, $robot, --deployment, run.yaml, --config, a.yaml, --config, b.yaml, --set, experiment.seed=3, --set, *"
     # The defaults, from another directory: runs/<UTC timestamp> relative to the cwd.
     mkdir elsewhere
-    (cd elsewhere && timeout 15 "$launch" --deployment ../run.yaml >/dev/null 2>&1) || fail "the default run failed"
+    (cd elsewhere && timeout 15 "$launch" --config "$robot" --deployment ../run.yaml >/dev/null 2>&1) ||
+      fail "the default run failed"
     dir=$(awk 'prev == "--run-dir" { print } { prev = $0 }' logger.argv)
     [[ "$dir" =~ ^runs/[0-9]{8}T[0-9]{6}Z$ ]] || fail "default run directory '$dir'"
     [ -f "elsewhere/$dir/launch.yaml" ] || fail "no elsewhere/$dir/launch.yaml"
@@ -477,8 +522,8 @@ EOF
     run --deployment run.yaml --out run --domain 7
     expect_status 0
     expect_in err "security: none, and the roles span more than one host"
-    expect_in ip.calls "netns exec mrlc-x $fake +env +sleep:0.3 --domain 7 --robot-id 0 --run-dir run --log-level info --role learner"
-    grep -qxE -- "-o BatchMode=yes -tt -- robot@pc2 cd $tmp && exec env MRLC_DDS_TRANSPORT=udp MRLC_RUN_TOKEN=[0-9a-f]{32} $fake \\+env 'two words' \\+trap-term \\+sleep:30 --domain 7 --robot-id 0 --run-dir run --log-level info --role servo" ssh.calls ||
+    expect_in ip.calls "netns exec mrlc-x $fake +env +sleep:0.3 --config $robot --domain 7 --robot-id 0 --run-dir run --log-level info --role learner"
+    grep -qxE -- "-o BatchMode=yes -tt -- robot@pc2 cd $tmp && exec env MRLC_DDS_TRANSPORT=udp MRLC_RUN_TOKEN=[0-9a-f]{32} $fake \\+env 'two words' \\+trap-term \\+sleep:30 --config $robot --domain 7 --robot-id 0 --run-dir run --log-level info --role servo" ssh.calls ||
       fail "ssh.calls: $(cat ssh.calls)"
     for role in logger learner servo; do
       [ "$(cat $role.env)" = "MRLC_DDS_TRANSPORT=udp" ] || fail "the $role's environment: $(cat $role.env)"
