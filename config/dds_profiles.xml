@@ -68,7 +68,9 @@
                 <name>mrlc</name> <!-- replaced by the component role at run time -->
                 <builtin>
                     <discovery_config>
-                        <!-- A dead component is dropped after 5 s (default 20 s). -->
+                        <!-- A participant silent for 5 s is dropped (Fast DDS default 20 s). The MRLC roles set their own
+                             lease from their pause tolerance (the roles' pause-tolerance-s option, default 20 s, see
+                             components/common/include/mrlc/component.h); this one is for tools (mrlc_topic). -->
                         <leaseDuration>
                             <sec>5</sec>
                         </leaseDuration>

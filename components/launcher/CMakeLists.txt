@@ -6,6 +6,7 @@ add_library(mrlc_launcher
   plan.cc
   process.cc
   record.cc
+  shm.cc
   supervisor.cc
 )
 target_include_directories(mrlc_launcher PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -106,6 +106,13 @@ non-zero, fails the run (exit 1). SIGINT, SIGTERM or SIGHUP stop every role the 
 one kills them at once.
 Roles are expected to exit 0 on SIGTERM. DIR/launch.yaml records every process and how it ended.
 
+Fast DDS shared memory: while a role runs, the launcher notes the segments it owns (the
+/dev/shm/fastrtps_<hex> whose lock fastrtps_<hex>_el the process holds open). A role killed by a
+signal (a crash, or SIGKILL after --stop-timeout-s) leaves them behind: the launcher removes those,
+when no live process holds their lock, and logs them (--keep-shm: leaves them). It never touches the
+domain's shared port segments (fastrtps_port<N>) nor any other program's files, and it does not run
+'fastdds shm clean', which would remove those of every Fast DDS program on the host.
+
 At least one --config is required: the launcher loads and checks the configuration (the --config files,
 the --set overrides and --trials) as every role will, and refuses it before anything starts.
 
@@ -143,18 +150,6 @@ std::string check_options(const Options& options) {
   return "";
 }
 
-/// Removes leftover Fast DDS shared-memory files, when fastdds is installed.
-void clean_fastdds_shared_memory() {
-  const char* path = std::getenv("PATH");
-  const fs::path fastdds = find_on_path("fastdds", path == nullptr ? "" : path);
-  if (fastdds.empty()) return;
-  std::string error;
-  const int status = run_quietly({fastdds.string(), "shm", "clean"}, std::chrono::seconds(10), error);
-  if (status == 0) spdlog::debug("{} shm clean: done", fastdds.string());
-  else if (status < 0) spdlog::warn("{} shm clean failed: {}", fastdds.string(), error);
-  else spdlog::warn("{} shm clean failed: exit status {}", fastdds.string(), status);
-}
-
 std::string current_directory() {
   std::error_code error;
   const fs::path cwd = fs::current_path(error);
@@ -180,8 +175,8 @@ int main(int argc, char** argv) {
   app.add_flag("--resume", options.resume,
                "continue the run in --out DIR from the learner's last completed trial (its learner_state.csv)");
   app.add_flag("--keep-shm", options.keep_shm,
-               "do not run 'fastdds shm clean' at the start: for launchers that share the host, where it can "
-               "remove the segments of another run's starting processes");
+               "leave the Fast DDS shared memory of a role killed by a signal in /dev/shm (by default the launcher "
+               "removes that role's own segments, and nothing else)");
   app.add_option("--domain", options.domain, "DDS domain id passed to every role")
       ->check(CLI::Range(0, 232))
       ->capture_default_str();
@@ -290,7 +285,6 @@ int main(int argc, char** argv) {
 
   try {
     SignalChannel signals;
-    if (!options.keep_shm) clean_fastdds_shared_memory();
     info.started = std::chrono::system_clock::now();
     spdlog::info("run directory {}; deployment {}: {} role{}", run_directory.string(), options.deployment, plans.size(),
                  plans.size() == 1 ? "" : "s");
@@ -302,6 +296,7 @@ int main(int argc, char** argv) {
     supervisor_options.stop_timeout_s = options.stop_timeout_s;
     supervisor_options.record_path = run_directory / "launch.yaml";
     supervisor_options.info = info;
+    supervisor_options.remove_crashed_shm = !options.keep_shm;
     Supervisor supervisor(std::move(plans), supervisor_options, signals);
     return supervisor.run();
   } catch (const std::exception& e) {

@@ -1,10 +1,8 @@
 #include "process.h"
 
 #include <fcntl.h>
-#include <poll.h>
 #include <sys/prctl.h>
 #include <sys/signalfd.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -12,7 +10,6 @@
 #include <csignal>
 #include <cstring>
 #include <stdexcept>
-#include <thread>
 
 extern char** environ;
 
@@ -135,35 +132,6 @@ pid_t spawn_process(const std::vector<std::string>& argv, int out_fd, int err_fd
   close(status_pipe[0]);
   if (n == static_cast<ssize_t>(sizeof code)) exec_error = std::strerror(code);
   return pid;
-}
-
-int run_quietly(const std::vector<std::string>& argv, std::chrono::milliseconds timeout, std::string& error) {
-  std::string exec_error;
-  const pid_t pid = spawn_process(argv, -1, -1, error, exec_error);
-  if (pid < 0) return -1;
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  int status = 0;
-  for (;;) {
-    const pid_t done = waitpid(pid, &status, WNOHANG);
-    if (done == pid) break;
-    if (done < 0 && errno != EINTR) {
-      error = std::string("waitpid: ") + std::strerror(errno);
-      return -1;
-    }
-    if (std::chrono::steady_clock::now() >= deadline) {
-      kill(pid, SIGKILL);
-      waitpid(pid, &status, 0);
-      error = "did not finish within " + std::to_string(timeout.count()) + " ms";
-      return -1;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  if (!exec_error.empty()) {
-    error = exec_error;
-    return -1;
-  }
-  if (WIFEXITED(status)) return WEXITSTATUS(status);
-  return 128 + WTERMSIG(status);
 }
 
 }  // namespace mrlc::launch

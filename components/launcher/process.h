@@ -3,7 +3,6 @@
 
 #include <sys/types.h>
 
-#include <chrono>
 #include <string>
 #include <vector>
 
@@ -40,9 +39,5 @@ pid_t spawn_process(const std::vector<std::string>& argv, int out_fd, int err_fd
 
 /// The launcher's environment with the given K=V assignments added (replacing variables of the same name).
 std::vector<std::string> merged_environment(const std::vector<std::string>& additions);
-
-/// Runs argv to the end with its output discarded; -1 when it could not start or did not finish within
-/// timeout (it is then killed), else its exit status (128 + n when killed by signal n).
-int run_quietly(const std::vector<std::string>& argv, std::chrono::milliseconds timeout, std::string& error);
 
 }  // namespace mrlc::launch

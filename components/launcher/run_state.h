@@ -30,6 +30,7 @@ struct RoleRun {
   bool kill_sent = false;          ///< the launcher sent it SIGKILL
   bool stopped_by_launcher = false;  ///< it ended after the launcher signalled it
   std::string start_error;         ///< fork or exec failure
+  std::vector<std::string> shm_segments;  ///< Fast DDS segments it was seen holding (shm.h), sorted
 };
 
 enum class Outcome { kRunning, kComplete, kInterrupted, kFailed };

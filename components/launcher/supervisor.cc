@@ -84,6 +84,10 @@ int Supervisor::run() {
     if (!any_running()) break;
 
     const SteadyTime now = std::chrono::steady_clock::now();
+    if (now >= next_watch_) {
+      watch_roles();
+      next_watch_ = now + options_.watch_interval;
+    }
     if (kill_deadline_ && now >= *kill_deadline_) {
       kill_deadline_.reset();
       kill_all(fmt::format("was still running {:g} s after SIGTERM", options_.stop_timeout_s));
@@ -94,7 +98,7 @@ int Supervisor::run() {
       break;
     }
     int timeout_ms = -1;
-    for (const auto& deadline : {kill_deadline_, give_up_deadline_}) {
+    for (const auto& deadline : {kill_deadline_, give_up_deadline_, std::optional<SteadyTime>(next_watch_)}) {
       if (!deadline) continue;
       const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(*deadline - now).count() + 1;
       const int ms = static_cast<int>(std::max<long long>(0, left));
@@ -259,6 +263,7 @@ void Supervisor::on_end(std::size_t index, int wait_status, long peak_rss_kb) {
     spdlog::warn("{} died: {} {}; it is not required, the run continues", who, status, when);
     state_.problems.push_back("role " + role.plan.name + " (not required) died: " + status + " at " + iso_utc(role.end_time));
   }
+  if (role.signal) remove_shared_memory(role);
   write_record();
 }
 
@@ -293,6 +298,32 @@ void Supervisor::kill_all(const std::string& why) {
   }
   kill_deadline_.reset();
   give_up_deadline_ = std::chrono::steady_clock::now() + kGiveUpAfterKill;
+}
+
+void Supervisor::watch_roles() {
+  for (auto& role : roles_) {
+    if (!role.running) continue;  // not reaped yet: the pid is still this role's
+    const std::string fd_directory = "/proc/" + std::to_string(role.pid) + "/fd";
+    for (const auto& segment : held_segments(fd_directory, options_.shm_directory)) {
+      if (std::binary_search(role.shm_segments.begin(), role.shm_segments.end(), segment)) continue;
+      spdlog::debug("role {} (pid {}) holds the Fast DDS shared memory {}", role.plan.name, role.pid, segment);
+      role.shm_segments.insert(std::upper_bound(role.shm_segments.begin(), role.shm_segments.end(), segment), segment);
+    }
+  }
+}
+
+void Supervisor::remove_shared_memory(const RoleRun& role) {
+  if (role.shm_segments.empty()) return;
+  const std::string who = "role " + role.plan.name + " (pid " + std::to_string(role.pid) + ")";
+  const std::string how = "killed by " + signal_name(*role.signal);
+  if (!options_.remove_crashed_shm) {
+    spdlog::info("{} {}: its Fast DDS shared memory stays (--keep-shm): {}", who, how, join(role.shm_segments));
+    return;
+  }
+  const SegmentRemoval removal = remove_dead_segments(role.shm_segments, options_.shm_directory);
+  if (!removal.removed.empty())
+    spdlog::info("{} {}: removed its Fast DDS shared memory {}", who, how, join(removal.removed));
+  for (const auto& kept : removal.kept) spdlog::warn("{} {}: kept the Fast DDS shared memory {}", who, how, kept);
 }
 
 void Supervisor::read_pipe(std::size_t index, Stream stream, bool until_empty) {

@@ -8,10 +8,14 @@
 // - Stopping: SIGTERM to every remaining role, SIGKILL to those still running stop_timeout_s later; a
 //   second signal while stopping sends SIGKILL at once.
 // - Exit status: 1 when the run failed, or when any role did not end cleanly (ended_cleanly()), else 0.
+// - Shared memory (shm.h): every watch_interval, the Fast DDS segments each running role holds are recorded;
+//   when a role ended by a signal (a crash, or the launcher's SIGKILL after the stop timeout), those of its
+//   segments that no live process holds are removed, in one log line. Nothing else in /dev/shm is touched.
 #pragma once
 
 #include <sys/types.h>
 
+#include <chrono>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -22,6 +26,7 @@
 #include "plan.h"
 #include "process.h"
 #include "run_state.h"
+#include "shm.h"
 
 namespace mrlc::launch {
 
@@ -29,6 +34,9 @@ struct SupervisorOptions {
   double stop_timeout_s = 2.0;
   std::filesystem::path record_path;  ///< launch.yaml; empty: no record
   LaunchInfo info;
+  bool remove_crashed_shm = true;     ///< false: leave a crashed role's segments (--keep-shm)
+  std::filesystem::path shm_directory = kFastDdsShmDirectory;
+  std::chrono::milliseconds watch_interval{200};  ///< how often the running roles are looked at in /proc
 };
 
 class Supervisor {
@@ -56,6 +64,10 @@ class Supervisor {
   void begin_stop();
   /// SIGKILL to every role still running; why says what they did (empty: a second signal).
   void kill_all(const std::string& why);
+  /// Records the shared-memory segments every running role holds.
+  void watch_roles();
+  /// After a role ended by a signal: removes its dead segments (or, with remove_crashed_shm false, says they stay).
+  void remove_shared_memory(const RoleRun& role);
   void read_pipe(std::size_t index, Stream stream, bool until_empty);
   void close_pipes(std::size_t index);
   bool any_running() const;
@@ -72,6 +84,7 @@ class Supervisor {
   bool stopping_ = false;
   std::optional<SteadyTime> kill_deadline_;     ///< SIGKILL the roles still running at this time
   std::optional<SteadyTime> give_up_deadline_;  ///< after SIGKILL: stop waiting at this time
+  SteadyTime next_watch_{};                     ///< watch_roles() at this time
 };
 
 }  // namespace mrlc::launch

@@ -187,20 +187,23 @@ class LearnerNode {
   /// (7 chunks a trial of 720 steps), and a completed trial is a recorded one: a role that dies (its
   /// unsent samples with it) can cost the trial in flight only. Once the logger reports trial k - 1
   /// recorded, the pending state {k, m_k} is committed. Waiting for the logger's (immediate) heartbeat costs
-  /// a few ms a trial. A logger that makes no progress for 30 s (its own silence limit) is not waited for any
-  /// longer, and the pending state stays pending (a resume runs trial k - 1 again). False on a stop request.
+  /// a few ms a trial. A logger that makes no progress for the silence limit (30 s, or the pause tolerance
+  /// + 10 s) is not waited for any longer, and the pending state stays pending (a resume runs trial k - 1
+  /// again). False on a stop request.
   bool wait_for_logger(int k, const fs::path& run_dir) {
-    constexpr auto kGiveUp = std::chrono::seconds(30);
+    const auto give_up = component::silence_limit(node_.options());
     std::unique_lock<std::mutex> lock(mutex_);
-    const auto start = std::chrono::steady_clock::now();
+    auto start = std::chrono::steady_clock::now();
     auto last_warning = start;
+    component::PauseDetector pause;
     while (logger_done_ < k) {
       if (component::stop_requested()) return false;
       wake_.wait_for(lock, std::chrono::milliseconds(50));
+      start += pause.poll();
       const auto now = std::chrono::steady_clock::now();
-      if (now - start > kGiveUp) {
-        spdlog::error("trial {}: the logger recorded {} trials and made no progress for 30 s; going on", k,
-                      logger_done_);
+      if (now - start > give_up) {
+        spdlog::error("trial {}: the logger recorded {} trials and made no progress for {:.0f} s; going on", k,
+                      logger_done_, std::chrono::duration<double>(give_up).count());
         return true;
       }
       if (now - last_warning > std::chrono::seconds(5)) {
@@ -229,9 +232,10 @@ class LearnerNode {
   /// Waits until the trial is complete. A trial that makes no progress (no step of it accepted) for the stall
   /// timeout is aborted.
   bool wait_for_trial(int k) {
-    constexpr auto kStall = std::chrono::seconds(30);
+    const auto stall = component::silence_limit(node_.options());
     std::unique_lock<std::mutex> lock(mutex_);
     auto last_progress = std::chrono::steady_clock::now();
+    component::PauseDetector pause;
     // Progress is what the trial still lacks getting smaller: samples that were rejected are none.
     auto missing = [this] {
       return assembler_.missing(TrialAssembler::Stream::kJointState) + assembler_.missing(TrialAssembler::Stream::kForce) +
@@ -241,12 +245,14 @@ class LearnerNode {
     while (!assembler_.complete()) {
       if (component::stop_requested()) return false;
       wake_.wait_for(lock, std::chrono::milliseconds(50));
+      last_progress += pause.poll();
       if (missing() != last_missing) {
         last_missing = missing();
         last_progress = std::chrono::steady_clock::now();
-      } else if (std::chrono::steady_clock::now() - last_progress > kStall) {
+      } else if (std::chrono::steady_clock::now() - last_progress > stall) {
         const std::string reason =
-            "no samples for 30 s; missing " +
+            "no samples for " + std::to_string(std::chrono::duration_cast<std::chrono::seconds>(stall).count()) +
+            " s; missing " +
             std::to_string(assembler_.missing(TrialAssembler::Stream::kJointState)) + " joint states, " +
             std::to_string(assembler_.missing(TrialAssembler::Stream::kForce)) + " forces, " +
             std::to_string(assembler_.missing(TrialAssembler::Stream::kPlantState)) + " plant states";

@@ -72,9 +72,6 @@ constexpr std::string_view kTableMarker = "|table| ";
 constexpr std::size_t kSlots = 4;
 /// How long a trial may stay incomplete after its summary (or its ABORT) before it is given up.
 constexpr auto kIncompleteGrace = std::chrono::seconds(5);
-/// Silence on every topic after which the trial being waited for is given up (the learner's own stall
-/// timeout is the same 30 s).
-constexpr auto kNothingReceived = std::chrono::seconds(30);
 /// At a stop, how long a trial with its summary may still take to complete (the launcher's stop timeout
 /// before SIGKILL is 2 s by default).
 constexpr auto kDrainAtStop = std::chrono::milliseconds(800);
@@ -351,11 +348,14 @@ class Recorder {
     const auto start = Clock::now();
     std::unique_lock<std::mutex> lock(mutex_);
     last_received_at_ = start;  // the silence before trial 0 (discovery) does not count
+    component::PauseDetector pause;
     while (next_ < trials_ && !component::stop_requested()) {
       if (Slot* slot = ready(next_)) {
         write(*slot, lock);
+        pause.reset();  // writing is not a pause
         continue;
       }
+      if (const auto gap = pause.poll(); gap > Clock::duration::zero()) leave_out(gap);
       if (give_up_if_hopeless(Clock::now())) continue;
       wake_.wait_for(lock, std::chrono::milliseconds(100));
     }
@@ -569,15 +569,22 @@ class Recorder {
       why = "still incomplete " + std::to_string(grace_s) + " s after its " + (slot->aborted ? "ABORT" : "summary");
     } else if (latest_summary_ > k && now - latest_summary_at_ > kIncompleteGrace) {
       why = "no summary " + std::to_string(grace_s) + " s after that of trial " + std::to_string(latest_summary_);
-    } else if (now - last_received_at_ > kNothingReceived) {
+    } else if (now - last_received_at_ > nothing_received_) {
       // E.g. its summary was lost and the learner has finished: nothing more will come.
       why = "nothing received on any topic for " +
-            std::to_string(std::chrono::duration_cast<std::chrono::seconds>(kNothingReceived).count()) + " s";
+            std::to_string(std::chrono::duration_cast<std::chrono::seconds>(nothing_received_).count()) + " s";
     } else {
       return false;
     }
     give_up(k, why);
     return true;
+  }
+
+  /// This process did not run for `gap`: its silence timers leave that time out.
+  void leave_out(Clock::duration gap) {
+    for (Slot& slot : slots_) slot.closing_since += gap;
+    latest_summary_at_ += gap;
+    last_received_at_ += gap;
   }
 
   /// The heartbeat's trial is the number of trials written or given up: the learner starts trial k only
@@ -687,6 +694,9 @@ class Recorder {
   std::vector<Vec6> desired_;
   const FeedforwardProfile no_feedforward_;  ///< begin()'s placeholder: the commands carry the m_k(j) used
 
+  /// Silence on every topic after which the trial being waited for is given up (the learner's stall timeout
+  /// is the same): beyond the pause tolerance.
+  const Clock::duration nothing_received_ = component::silence_limit(node_.options());
   std::mutex mutex_;
   std::condition_variable wake_;
   std::array<Slot, kSlots> slots_;

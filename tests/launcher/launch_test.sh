@@ -7,19 +7,30 @@
 # run and start pass --config <robot configuration file> first (mrlc_launch refuses to start without a
 # configuration, and checks it); the fake roles ignore it.
 # Every case runs in a fresh temporary directory, removed at the end with every fake role still alive.
-# A fake fastdds comes first on PATH: it records its arguments and never touches real shared memory.
+# A fake fastdds comes first on PATH: it records its arguments (the launcher must never run it) and never
+# touches real shared memory.
 set -euo pipefail
 
-launch=$1
-fake=$2
-robot=$3
+absolute() { case "$1" in /*) echo "$1" ;; *) echo "$PWD/$1" ;; esac; }
+launch=$(absolute "$1")
+fake=$(absolute "$2")
+robot=$(absolute "$3")
 case_name=$4
 
 tmp=$(mktemp -d "${TMPDIR:-/tmp}/mrlc-launch-test.XXXXXX")
 launcher_pid=
+others=()      # processes the test started itself, not through the launcher: ended by pid (SIGTERM, then SIGKILL)
+shm_files=()   # files in /dev/shm that are this test's: made by it, or left by a role it killed
 cleanup() {
   if [ -n "$launcher_pid" ] && kill -0 "$launcher_pid" 2>/dev/null; then kill -KILL "$launcher_pid" 2>/dev/null || true; fi
-  local f pid
+  local other n
+  for other in "${others[@]}"; do
+    kill -TERM "$other" 2>/dev/null || continue
+    for ((n = 0; n < 60; n++)); do kill -0 "$other" 2>/dev/null || break; sleep 0.05; done
+    kill -KILL "$other" 2>/dev/null || true
+  done
+  for f in "${shm_files[@]}"; do rm -f "/dev/shm/$f"; done
+  local pid
   for f in "$tmp"/*.pid; do
     [ -f "$f" ] || continue
     pid=$(cat "$f")
@@ -35,7 +46,7 @@ mkdir "$tmp/bin"
 cat >"$tmp/bin/fastdds" <<'EOF'
 #!/usr/bin/env bash
 echo "$*" >>"$FAKE_DIR/fastdds.calls"
-exit "${FAKE_FASTDDS_STATUS:-0}"
+exit 0
 EOF
 chmod +x "$tmp/bin/fastdds"
 export PATH="$tmp/bin:$PATH"
@@ -154,7 +165,7 @@ EOF
       alive $role && fail "role $role still running"
     done
     [ -f "$tmp/logger.term" ] && fail "the logger got a SIGTERM after it had exited"
-    expect_line fastdds.calls "shm clean"
+    [ -e fastdds.calls ] && fail "fastdds was run: $(cat fastdds.calls)"
     expect_in err "run complete"
     ;;
 
@@ -482,16 +493,92 @@ EOF
     expect_status 0
     ;;
 
-  fastdds_fails)
+  shm_crash)
+    # A real role (mrlc_servo, a Fast DDS participant with shared memory) killed with SIGKILL: the launcher
+    # removes the segment it owned, and nothing else: not the segment of a live participant of another
+    # process (a servo the test starts itself, on the same domain), not the domain's port segments, not a
+    # stale-looking segment of another program (a dummy made here, that `fastdds shm clean` would remove).
+    domain=204  # 200-209 are this test suite's
+    servo_bin="$(dirname "$launch")/mrlc_servo"
+    [ -x "$servo_bin" ] || fail "no $servo_bin (build mrlc_servo)"
+    segments_of() {  # the Fast DDS segments a process owns: the fastrtps_<hex>_el it holds open
+      local fd target
+      for fd in /proc/"$1"/fd/*; do
+        target=$(readlink "$fd" 2>/dev/null) || continue
+        if [[ $target =~ ^/dev/shm/(fastrtps_[0-9a-f]+)_el$ ]]; then echo "${BASH_REMATCH[1]}"; fi
+      done | sort -u
+    }
+    ports_of() {  # the port segments a process listens on
+      local fd target
+      for fd in /proc/"$1"/fd/*; do
+        target=$(readlink "$fd" 2>/dev/null) || continue
+        if [[ $target =~ ^/dev/shm/(fastrtps_port[0-9]+)_el$ ]]; then echo "${BASH_REMATCH[1]}"; fi
+      done | sort -u
+    }
+    mkdir other
+    MRLC_DDS_NETWORK=host "$servo_bin" --config "$robot" --domain $domain --robot-id 1 --run-dir other --role servo \
+      --peer-timeout-s 25 >other/out 2>&1 &
+    other_pid=$!
+    others+=("$other_pid")
+    for ((n = 0; n < 200; n++)); do
+      other_segment=$(segments_of "$other_pid")
+      [ -n "$other_segment" ] && [ -n "$(ports_of "$other_pid")" ] && break
+      sleep 0.05
+    done
+    [ -n "$other_segment" ] || fail "the other servo holds no segment after 10 s: $(cat other/out)"
+    other_ports=$(ports_of "$other_pid")
+    dummy=fastrtps_$(od -An -N8 -tx1 /dev/urandom | tr -d ' \n')
+    shm_files+=("$dummy" "${dummy}_el")
+    : >"/dev/shm/$dummy"
+    : >"/dev/shm/${dummy}_el"
     deployment <<EOF
-logger: {command: FAKE, args: ["+out:ran"], finishes_run: true}
+logger: {command: FAKE, args: [$sleeper], finishes_run: true}
+servo: {command: $servo_bin, args: [--peer-timeout-s, "25"]}
 EOF
-    export FAKE_FASTDDS_STATUS=1
-    run --deployment run.yaml --out run
-    expect_status 0
-    expect_line fastdds.calls "shm clean"
-    expect_in err "shm clean failed: exit status 1"
-    expect_line out "[logger] ran"
+    crash() {  # launcher options...: starts the run, SIGKILLs its servo once the launcher has seen its segment
+      rm -rf run
+      start --deployment run.yaml --out run --domain $domain --log-level debug "$@"
+      local line=
+      for ((n = 0; n < 200; n++)); do
+        line=$(grep -o 'role servo (pid [0-9]*) holds the Fast DDS shared memory fastrtps_[0-9a-f]*' err || true)
+        [ -n "$line" ] && break
+        sleep 0.05
+      done
+      [ -n "$line" ] || fail "the launcher did not see the servo's segment within 10 s"
+      servo_pid=$(echo "$line" | sed 's/.*(pid \([0-9]*\)).*/\1/')
+      segment=${line##* }
+      [ "$(segments_of "$servo_pid")" = "$segment" ] || fail "the servo holds '$(segments_of "$servo_pid")', not $segment"
+      [ -e "/dev/shm/$segment" ] || fail "no /dev/shm/$segment"
+      shm_files+=("$segment" "${segment}_el")  # removed at the end if the launcher leaves them
+      kill -KILL "$servo_pid"
+      wait_launcher
+      expect_status 1
+      expect_in err "role servo (pid $servo_pid, $servo_bin) died: killed by signal 9"
+    }
+    others_intact() {
+      kill -0 "$other_pid" 2>/dev/null || fail "the other servo died: $(cat other/out)"
+      [ "$(segments_of "$other_pid")" = "$other_segment" ] || fail "the other servo lost its segment"
+      local f
+      for f in "$other_segment" "${other_segment}_el" "$dummy" "${dummy}_el"; do
+        [ -e "/dev/shm/$f" ] || fail "/dev/shm/$f was removed"
+      done
+      for f in $other_ports; do
+        [ -e "/dev/shm/$f" ] && [ -e "/dev/shm/${f}_el" ] || fail "the port segment /dev/shm/$f was removed"
+      done
+    }
+    crash
+    expect_in err "role servo (pid $servo_pid) killed by SIGKILL: removed its Fast DDS shared memory $segment ${segment}_el"
+    for f in "$segment" "${segment}_el"; do [ -e "/dev/shm/$f" ] && fail "/dev/shm/$f is still there"; done
+    others_intact
+    # --keep-shm: the crashed role's segment stays; the test removes it (no process holds its lock).
+    crash --keep-shm
+    expect_in err "role servo (pid $servo_pid) killed by SIGKILL: its Fast DDS shared memory stays (--keep-shm): $segment"
+    expect_not_in err "removed its Fast DDS shared memory"
+    [ -e "/dev/shm/$segment" ] && [ -e "/dev/shm/${segment}_el" ] || fail "--keep-shm: /dev/shm/$segment was removed"
+    flock -n -x "/dev/shm/${segment}_el" true || fail "the lock of the killed servo's segment is still held"
+    rm -f "/dev/shm/$segment" "/dev/shm/${segment}_el"
+    others_intact
+    [ -e fastdds.calls ] && fail "fastdds was run: $(cat fastdds.calls)"
     ;;
 
   hosts)

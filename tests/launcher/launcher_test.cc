@@ -2,6 +2,7 @@
 // launch.yaml, and the supervisor on small shell commands.
 #include <gtest/gtest.h>
 #include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -22,6 +23,7 @@
 #include "plan.h"
 #include "process.h"
 #include "record.h"
+#include "shm.h"
 #include "supervisor.h"
 
 namespace {
@@ -836,6 +838,156 @@ TEST(LaunchSupervisor, ACommandThatCannotBeExecutedFailsTheRun) {
   EXPECT_EQ(supervisor.run(), 1);
   EXPECT_EQ(supervisor.roles()[0].exit_status, 127);
   EXPECT_NE(supervisor.roles()[0].start_error.find("cannot execute"), std::string::npos);
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Fast DDS shared memory (shm.h), in a directory of the test's own standing for /dev/shm.
+
+bool file_exists(const fs::path& path) {
+  std::error_code error;
+  return fs::exists(fs::symlink_status(path, error));
+}
+
+TEST(LaunchShm, AParticipantSegmentIsFastrtpsAndHexDigitsOnly) {
+  EXPECT_TRUE(is_participant_segment("fastrtps_1873df6c57639919"));
+  EXPECT_TRUE(is_participant_segment("fastrtps_0"));
+  EXPECT_FALSE(is_participant_segment("fastrtps_"));
+  EXPECT_FALSE(is_participant_segment("fastrtps_port7410"));
+  EXPECT_FALSE(is_participant_segment("fastrtps_1873df6c57639919_el"));
+  EXPECT_FALSE(is_participant_segment("sem.fastrtps_port7410_mutex"));
+  EXPECT_FALSE(is_participant_segment("fastrtps_1873DF6C"));
+  EXPECT_FALSE(is_participant_segment("fastrtps_../x"));
+  EXPECT_FALSE(is_participant_segment("fast_datasharing_01"));
+}
+
+TEST(LaunchShm, AProcessHoldsTheLocksOfItsOwnSegmentsOnly) {
+  TempDir dir;
+  const fs::path shm = dir.path() / "shm";
+  const fs::path fd = dir.path() / "fd";
+  fs::create_directories(fd);
+  // What /proc/<pid>/fd of a participant looks like (its segments are mapped, not held: not in fd).
+  const std::vector<std::pair<std::string, fs::path>> links = {
+      {"3", shm / "fastrtps_1873df6c57639919_el"},  // its own lock
+      {"4", shm / "fastrtps_port7410_el"},          // a port it listens on: shared
+      {"5", shm / "sem.fastrtps_port7410_mutex"},
+      {"6", shm / "fastrtps_0c57cecf6b9d2c8d"},     // a segment, not a lock
+      {"7", dir.path() / "elsewhere" / "fastrtps_aa_el"},
+      {"8", "socket:[12345]"},
+      {"9", shm / "fastrtps_1873df6c57639919_el"},  // the same lock twice
+      {"10", shm / "fastrtps_00ff_el"},
+  };
+  for (const auto& [name, target] : links) fs::create_symlink(target, fd / name);
+  EXPECT_EQ(held_segments(fd, shm), (std::vector<std::string>{"fastrtps_00ff", "fastrtps_1873df6c57639919"}));
+  EXPECT_EQ(held_segments(fd, shm.string() + "/"), (std::vector<std::string>{"fastrtps_00ff", "fastrtps_1873df6c57639919"}));
+  EXPECT_TRUE(held_segments(dir.path() / "no_such_process", shm).empty());
+}
+
+TEST(LaunchShm, RemovesOnlyDeadParticipantSegments) {
+  TempDir dir;
+  for (const char* name : {"fastrtps_0dead", "fastrtps_0dead_el", "fastrtps_0a11fe", "fastrtps_0a11fe_el",
+                           "fastrtps_port7410", "fastrtps_port7410_el", "fastrtps_0c0c"})
+    dir.write(name, "");
+  // A live owner: an exclusive lock on another open file description (as a participant holds it).
+  const int live = open((dir.path() / "fastrtps_0a11fe_el").c_str(), O_RDONLY | O_CLOEXEC);
+  ASSERT_GE(live, 0);
+  ASSERT_EQ(flock(live, LOCK_EX | LOCK_NB), 0);
+  const SegmentRemoval removal = remove_dead_segments(
+      {"fastrtps_0dead", "fastrtps_0a11fe", "fastrtps_port7410", "fastrtps_0b0e", "fastrtps_0c0c"}, dir.path());
+  close(live);
+  EXPECT_EQ(removal.removed, (std::vector<std::string>{"fastrtps_0dead", "fastrtps_0dead_el", "fastrtps_0c0c"}));
+  EXPECT_EQ(removal.kept, (std::vector<std::string>{"fastrtps_0a11fe: a live process holds its lock",
+                                                    "fastrtps_port7410: not a Fast DDS participant segment"}));
+  EXPECT_FALSE(file_exists(dir.path() / "fastrtps_0dead"));
+  EXPECT_FALSE(file_exists(dir.path() / "fastrtps_0dead_el"));
+  EXPECT_FALSE(file_exists(dir.path() / "fastrtps_0c0c"));
+  for (const char* name : {"fastrtps_0a11fe", "fastrtps_0a11fe_el", "fastrtps_port7410", "fastrtps_port7410_el"})
+    EXPECT_TRUE(file_exists(dir.path() / name)) << name;
+}
+
+// A role that acts as a participant: creates its segment and lock in dir, holds the lock (and a port's), then
+// runs end (e.g. kill -KILL $$). The files of another program (fastrtps_0be1_*) are there from the start.
+struct ShmRoleFixture {
+  TempDir dir;
+  ShmRoleFixture() {
+    for (const char* name : {"fastrtps_0be1", "fastrtps_0be1_el", "fastrtps_port7410", "fastrtps_port7410_el"})
+      dir.write(name, "");
+  }
+  RolePlan role(const std::string& end, bool finishes_run = false) const {
+    const std::string d = dir.path().string();
+    return shell_role("servo", ": >" + d + "/fastrtps_00aa; : >" + d + "/fastrtps_00aa_el; exec 3<" + d +
+                                   "/fastrtps_00aa_el 4<" + d + "/fastrtps_port7410_el; flock -x -n 3 || exit 9; " + end,
+                      finishes_run);
+  }
+  SupervisorOptions options() const {
+    SupervisorOptions options;
+    options.shm_directory = dir.path();
+    options.watch_interval = std::chrono::milliseconds(20);
+    return options;
+  }
+  bool has(const std::string& name) const { return file_exists(dir.path() / name); }
+  bool others_intact() const {
+    return has("fastrtps_0be1") && has("fastrtps_0be1_el") && has("fastrtps_port7410") && has("fastrtps_port7410_el");
+  }
+};
+
+TEST(LaunchSupervisor, ARoleKilledByASignalHasItsOwnSegmentsRemovedAndNothingElse) {
+  if (!fs::exists("/usr/bin/flock") && !fs::exists("/bin/flock")) GTEST_SKIP() << "no flock(1)";
+  ShmRoleFixture fixture;
+  SignalChannel signals;
+  Captured captured;
+  Supervisor supervisor({fixture.role("sleep 0.4; kill -KILL $$")}, fixture.options(), signals, captured.sink());
+  EXPECT_EQ(supervisor.run(), 1);
+  EXPECT_EQ(supervisor.roles()[0].signal, SIGKILL);
+  EXPECT_EQ(supervisor.roles()[0].shm_segments, (std::vector<std::string>{"fastrtps_00aa"}));
+  EXPECT_FALSE(fixture.has("fastrtps_00aa"));
+  EXPECT_FALSE(fixture.has("fastrtps_00aa_el"));
+  EXPECT_TRUE(fixture.others_intact());
+}
+
+TEST(LaunchSupervisor, KeepShmLeavesACrashedRolesSegments) {
+  if (!fs::exists("/usr/bin/flock") && !fs::exists("/bin/flock")) GTEST_SKIP() << "no flock(1)";
+  ShmRoleFixture fixture;
+  SignalChannel signals;
+  Captured captured;
+  SupervisorOptions options = fixture.options();
+  options.remove_crashed_shm = false;
+  Supervisor supervisor({fixture.role("sleep 0.4; kill -KILL $$")}, options, signals, captured.sink());
+  EXPECT_EQ(supervisor.run(), 1);
+  EXPECT_EQ(supervisor.roles()[0].shm_segments, (std::vector<std::string>{"fastrtps_00aa"}));
+  EXPECT_TRUE(fixture.has("fastrtps_00aa"));
+  EXPECT_TRUE(fixture.has("fastrtps_00aa_el"));
+  EXPECT_TRUE(fixture.others_intact());
+}
+
+TEST(LaunchSupervisor, ARoleThatExitsLeavesItsFilesToItself) {
+  if (!fs::exists("/usr/bin/flock") && !fs::exists("/bin/flock")) GTEST_SKIP() << "no flock(1)";
+  ShmRoleFixture fixture;
+  SignalChannel signals;
+  Captured captured;
+  Supervisor supervisor({fixture.role("sleep 0.4; exit 0", true)}, fixture.options(), signals, captured.sink());
+  EXPECT_EQ(supervisor.run(), 0);
+  EXPECT_EQ(supervisor.roles()[0].shm_segments, (std::vector<std::string>{"fastrtps_00aa"}));
+  EXPECT_TRUE(fixture.has("fastrtps_00aa"));  // an exit is no crash: Fast DDS removes its own at a clean end
+  EXPECT_TRUE(fixture.others_intact());
+}
+
+TEST(LaunchSupervisor, ASegmentWhoseLockALiveProcessStillHoldsIsKept) {
+  if (!fs::exists("/usr/bin/flock") && !fs::exists("/bin/flock")) GTEST_SKIP() << "no flock(1)";
+  ShmRoleFixture fixture;
+  SignalChannel signals;
+  Captured captured;
+  const std::string pid_file = (fixture.dir.path() / "child.pid").string();
+  // A child of the role inherits the locked descriptor and outlives the role.
+  Supervisor supervisor({fixture.role("sleep 5 & echo $! >" + pid_file + "; sleep 0.4; kill -KILL $$")},
+                        fixture.options(), signals, captured.sink());
+  EXPECT_EQ(supervisor.run(), 1);
+  pid_t child = 0;
+  std::ifstream(pid_file) >> child;
+  ASSERT_GT(child, 0);
+  EXPECT_TRUE(fixture.has("fastrtps_00aa"));
+  EXPECT_TRUE(fixture.has("fastrtps_00aa_el"));
+  kill(child, SIGKILL);  // the test's own grandchild, by pid
+  EXPECT_TRUE(fixture.others_intact());
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <sched.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <cstdlib>
@@ -25,6 +26,10 @@ Options parse_command_line(int argc, char** argv, const std::string& role, const
   app.add_option("--peer-timeout-s", options.peer_timeout_s, "how long to wait for the peers to match")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  app.add_option("--pause-tolerance-s", options.pause_tolerance_s,
+                 "how long a peer may stop (SIGSTOP, VM pause) without ending the run: the DDS lease duration")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 3600.0));
   if (extra) extra(app);
   try {
     app.parse(argc, argv);
@@ -44,6 +49,22 @@ LoadedConfig load_configuration(const Options& options) {
     spdlog::error("configuration refused: {}", e.what());
     std::exit(2);
   }
+}
+
+std::chrono::steady_clock::duration silence_limit(const Options& options) {
+  const auto tolerance = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(options.pause_tolerance_s + 10.0));
+  return std::max<std::chrono::steady_clock::duration>(std::chrono::seconds(30), tolerance);
+}
+
+std::chrono::steady_clock::duration PauseDetector::poll() {
+  const auto now = std::chrono::steady_clock::now();
+  const auto gap = now - last_;
+  last_ = now;
+  if (gap <= slack_) return std::chrono::steady_clock::duration::zero();
+  spdlog::warn("this process did not run for {:.1f} s (stopped, or the machine paused): its silence timers "
+               "leave that time out", std::chrono::duration<double>(gap).count());
+  return gap - slack_;
 }
 
 void use_realtime_scheduling(const TimingConfig& timing) {

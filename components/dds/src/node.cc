@@ -18,6 +18,7 @@ ParticipantOptions participant_options(const component::Options& options, PeerTa
   p.profiles_file = default_profiles_file();
   p.name = "mrlc_" + options.role;
   p.type_object_registrars = {&registermrlcTypes};
+  p.lease_duration_s = options.pause_tolerance_s;  // a peer paused for less is kept (component.h)
   p.user_data = peer_user_data({run_token_from_environment(), options.role, options.robot_id});
   p.listener = &peers;  // discovery callbacks always reach it; no status callbacks
   if (const std::string keystore = keystore_from_environment(); !keystore.empty()) {

@@ -279,6 +279,16 @@ Participant::Participant(const ParticipantOptions& options)
     {
         qos.name(options.name);
     }
+    if (options.lease_duration_s > 0)
+    {
+        // Remote participants drop this one after the lease without an announcement: announce at least
+        // three times a lease (the profile's period if shorter), so that a lost announcement costs nothing.
+        auto& discovery = qos.wire_protocol().builtin.discovery_config;
+        discovery.leaseDuration = eprosima::fastrtps::Duration_t(options.lease_duration_s);
+        const double period = std::min(discovery.leaseDuration_announcementperiod.to_ns() * 1e-9,
+                                       options.lease_duration_s / 3);
+        discovery.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(period);
+    }
     // Set by mrlc_launch from the deployment (components/launcher/plan.h); they change only a
     // participant whose transport comes from the profile.
     //   MRLC_DDS_TRANSPORT=udp                UDPv4 only (shared memory does not cross hosts or

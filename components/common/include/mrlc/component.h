@@ -32,6 +32,30 @@ struct Options {
   std::string run_dir = ".";
   std::string log_level = "info";
   double peer_timeout_s = 20.0;
+  /// How long a peer may stop (SIGSTOP, a VM pause, a swap storm) without ending the run: this
+  /// participant's DDS lease duration (a peer silent for longer is dropped from discovery, and its
+  /// endpoints unmatched, for good), and so the floor of every silence limit (silence_limit()).
+  double pause_tolerance_s = 20.0;
+};
+
+/// The longest a role waits for a peer's progress before it gives up: 30 s, or the pause tolerance plus
+/// 10 s if that is longer, so that a peer paused within the tolerance is always waited for.
+std::chrono::steady_clock::duration silence_limit(const Options& options);
+
+/// Notices that this process did not run for a while (SIGSTOP, a VM pause): polled by a waiting loop at
+/// least every `slack`, poll() returns the time since the previous poll beyond `slack` (zero normally) and
+/// logs the gap. A loop adds it to the start of its silence timers, so that its own pause is never taken
+/// for its peers' silence.
+class PauseDetector {
+ public:
+  explicit PauseDetector(std::chrono::steady_clock::duration slack = std::chrono::seconds(1)) : slack_(slack) {}
+  std::chrono::steady_clock::duration poll();
+  /// The time since the last poll was spent on purpose (e.g. writing files): not a pause.
+  void reset() { last_ = std::chrono::steady_clock::now(); }
+
+ private:
+  std::chrono::steady_clock::duration slack_;
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
 };
 
 /// Parses the common options plus those `extra` adds. Exits 0 after --help, 2 on a bad command line.

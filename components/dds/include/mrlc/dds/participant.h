@@ -97,6 +97,9 @@ struct ParticipantOptions
     Network network = Network::Any;
     /// DDS Security: authenticate with these files, encrypt as the governance says (security.h).
     std::optional<SecurityFiles> security;
+    /// Lease duration of the participant [s] (how long remote participants keep it without hearing from
+    /// it); 0 keeps the profile's.
+    double lease_duration_s = 0;
     /// The participant's USER_DATA QoS, seen by every remote participant in discovery (peers.h).
     std::string user_data;
     /// register<idl>Types() of every IDL whose types this participant uses
