@@ -266,14 +266,36 @@ int main(int argc, char** argv) {
   }
   try {
     if (options.resume) {
-      // The roles find the saved state in the directory; keep the record of the earlier launch.
-      mrlc::LearnerState saved;
-      if (options.out.empty() || !saved.load(run_directory))
-        throw std::runtime_error("--resume needs --out DIR with the learner_state.csv of an earlier run");
-      if (fs::exists(run_directory / "launch.yaml"))
-        fs::rename(run_directory / "launch.yaml",
-                   run_directory / ("launch.until-trial-" + std::to_string(saved.next_trial) + ".yaml"));
-      spdlog::info("resuming {} at trial {}", run_directory.string(), saved.next_trial);
+      // Make the interrupted run's files agree (a kill or a full disk may have left a half trial), then the
+      // roles find the saved state in the directory; keep the record of the earlier launch.
+      if (options.out.empty()) throw std::runtime_error("--resume needs --out DIR, the run directory to continue");
+      std::vector<std::string> overrides = options.overrides;
+      if (options.trials) overrides.push_back("experiment.trials=" + std::to_string(*options.trials));
+      const mrlc::LoadedConfig loaded = mrlc::load_config(options.configs, overrides);
+      if (!fs::exists(run_directory / "config.yaml")) {
+        if (fs::exists(run_directory / "summary.csv") || fs::exists(run_directory / "steps.csv"))
+          throw std::runtime_error("cannot resume " + run_directory.string() + ": it has no config.yaml");
+        spdlog::info("{} holds no trial: the run starts at trial 0", run_directory.string());
+      } else {
+        std::ifstream previous(run_directory / "config.yaml");
+        const std::string before((std::istreambuf_iterator<char>(previous)), std::istreambuf_iterator<char>());
+        if (before != loaded.effective_yaml)
+          throw std::runtime_error("cannot resume " + run_directory.string() +
+                                   " with another configuration than its config.yaml (give the same --config, --set "
+                                   "and --trials as the run had)");
+        const mrlc::ResumePoint point = mrlc::prepare_resume(run_directory, loaded.config.task.steps);
+        for (const std::string& repair : point.repairs) spdlog::warn("resume: {}", repair);
+        if (point.complete(loaded.config.experiment.trials)) {
+          spdlog::info("{} is complete: all {} trials were run ({} recorded); nothing to resume",
+                       run_directory.string(), loaded.config.experiment.trials, point.recorded_trials);
+          return 0;
+        }
+        if (fs::exists(run_directory / "launch.yaml"))
+          fs::rename(run_directory / "launch.yaml",
+                     run_directory / ("launch.until-trial-" + std::to_string(point.next_trial) + ".yaml"));
+        spdlog::info("resuming {} at trial {} ({} trials recorded)", run_directory.string(), point.next_trial,
+                     point.recorded_trials);
+      }
     } else {
       mrlc::create_run_directory(run_directory);
     }
