@@ -42,8 +42,10 @@ mrlc_install_packages() {
 }
 
 # Configures (once) and builds (incrementally) the project in $MRLC_BUILD, Release by default: everything, or
-# only the given targets (mrlc_build mrlc_keys).
+# only the given targets (mrlc_build mrlc_keys). MRLC_NO_BUILD=1: neither, $MRLC_BUILD/bin is used as it is
+# (the tests of the deploy scripts, with programs of their own there).
 mrlc_build() {
+  [ -z "${MRLC_NO_BUILD:-}" ] || return 0
   local targets=()
   (($#)) && targets=(--target "$@")
   mrlc_install_packages "${MRLC_PACKAGES[@]}"

@@ -12,3 +12,10 @@ foreach(case output complete role_fails killed sigint ctrl_c launcher_killed sig
                    ${CMAKE_CURRENT_SOURCE_DIR}/fake/role.sh ${PROJECT_SOURCE_DIR}/config/seiko_tt3000.yaml ${case})
   set_tests_properties(launcher.cli.${case} PROPERTIES TIMEOUT 30)
 endforeach()
+
+# deploy/launch --robots N with a fake mrlc_launch: signals passed on by pid, once; the exit status.
+foreach(case sigint ctrl_c status)
+  add_test(NAME launcher.deploy_robots.${case}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/robots_test.sh ${PROJECT_SOURCE_DIR} ${case})
+  set_tests_properties(launcher.deploy_robots.${case} PROPERTIES TIMEOUT 30)
+endforeach()
