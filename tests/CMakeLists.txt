@@ -89,6 +89,16 @@ add_test(NAME e2e.integrity.nan
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/integrity_test.sh $<TARGET_FILE_DIR:mrlc_launch>
                  ${PROJECT_SOURCE_DIR} nan 166)
 set_tests_properties(e2e.integrity.nan PROPERTIES RUN_SERIAL TRUE TIMEOUT 400)
+# No trial is lost (domains 222-224): a role SIGKILLed at 20 random moments and resumed, each role paused 10 s,
+# the run directory's filesystem full mid-run and resumed after it grows (root: a tmpfs; else skipped).
+set(mrlc_e2e_domain 222)
+foreach(case kill pause disk)
+  add_test(NAME e2e.recovery.${case}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/recovery_test.sh $<TARGET_FILE_DIR:mrlc_launch>
+                   ${PROJECT_SOURCE_DIR} ${case} ${mrlc_e2e_domain})
+  set_tests_properties(e2e.recovery.${case} PROPERTIES RUN_SERIAL TRUE TIMEOUT 600 SKIP_RETURN_CODE 77)
+  math(EXPR mrlc_e2e_domain "${mrlc_e2e_domain} + 1")
+endforeach()
 # DDS Security end to end: a keystore, the secured run, strangers, other identities, a capture (160-163).
 set(mrlc_e2e_domain 160)
 foreach(case equals strangers roles capture)

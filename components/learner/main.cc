@@ -124,6 +124,10 @@ class LearnerNode {
       m.swap(next);
     }
     if (first < config_.experiment.trials && !wait_for_logger(config_.experiment.trials, run_dir)) return 0;
+    // Every trial recorded and the last state committed: the logger waits for this before it exits.
+    node_.counters().trial = static_cast<std::uint32_t>(config_.experiment.trials);
+    node_.set_state(msg::COMPONENT_STOPPING);
+    node_.beat();
     const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - experiment_start).count();
     const double simulated_s = (config_.experiment.trials - first) * config_.task.steps * config_.task.control_period_s();
     write_text_file(fs::path(node_.options().run_dir) / "learner_timing.yaml",

@@ -72,6 +72,8 @@ constexpr std::string_view kTableMarker = "|table| ";
 constexpr std::size_t kSlots = 4;
 /// How long a trial may stay incomplete after its summary (or its ABORT) before it is given up.
 constexpr auto kIncompleteGrace = std::chrono::seconds(5);
+/// After the last trial, how long the logger waits for the learner to confirm it has heard so.
+constexpr auto kLearnerConfirm = std::chrono::seconds(5);
 /// At a stop, how long a trial with its summary may still take to complete (the launcher's stop timeout
 /// before SIGKILL is 2 s by default).
 constexpr auto kDrainAtStop = std::chrono::milliseconds(800);
@@ -318,6 +320,11 @@ class Recorder {
       status_readers_.push_back(node.status_reader(role, [this, role](const msg::ComponentStatus& st, const auto&) {
         std::lock_guard<std::mutex> lock(mutex_);
         report_.rejected_by_role[role] = st.samples_rejected();
+        if (std::string_view(role) == "learner" && st.state() == msg::COMPONENT_STOPPING &&
+            static_cast<int>(st.trial()) >= trials_) {
+          learner_done_ = true;
+          wake_.notify_all();
+        }
       }));
     }
     next_ = first_trial;  // no sample arrives yet: the learner starts only once this logger reports READY
@@ -362,6 +369,15 @@ class Recorder {
     if (next_ < trials_) {
       spdlog::info("stopping at trial {} of {}: writing the complete trials still pending", next_, trials_);
       write_pending_at_stop(lock);
+    } else {
+      // The learner commits its last state once it hears that the last trial is recorded (heartbeats are
+      // best effort, repeated every 250 ms): stay until it says so, or a few seconds.
+      const auto until = Clock::now() + kLearnerConfirm;
+      while (!learner_done_ && !component::stop_requested() && Clock::now() < until)
+        wake_.wait_for(lock, std::chrono::milliseconds(50));
+      if (!learner_done_ && !component::stop_requested())
+        spdlog::warn("the learner did not confirm the end of the run within {} s",
+                     std::chrono::duration_cast<std::chrono::seconds>(kLearnerConfirm).count());
     }
     const double wall = std::chrono::duration<double>(Clock::now() - start).count();
     report_.intruder_samples = node_.intruder_samples();
@@ -701,6 +717,7 @@ class Recorder {
   std::condition_variable wake_;
   std::array<Slot, kSlots> slots_;
   int next_ = 0;            ///< the next trial to write; earlier ones are closed
+  bool learner_done_ = false;  ///< the learner heard that every trial is recorded (its STOPPING heartbeat)
   int latest_summary_ = -1;  ///< the latest trial whose summary arrived
   Clock::time_point latest_summary_at_{};  ///< when it arrived
   Clock::time_point last_received_at_ = Clock::now();  ///< the latest sample used, of any topic

@@ -169,7 +169,8 @@ void Node::heartbeat_loop() {
   status.robot_id(robot_id_);
   status.role(options_.role);
   std::uint64_t sequence = 0;
-  while (!stopping_) {
+  for (bool last = false; !last;) {
+    last = stopping_;  // one more beat after the stop: a beat() just before it is not lost, and peers see STOPPING
     status.trial(counters_.trial);
     status.step(counters_.step);
     status.state(state_);
@@ -179,6 +180,7 @@ void Node::heartbeat_loop() {
     status.samples_rejected(counters_.rejected);
     status.deadline_misses(counters_.deadline_misses);
     status_writer_.write(status);
+    if (last) break;
     std::unique_lock<std::mutex> lock(beat_mutex_);
     beat_cv_.wait_for(lock, std::chrono::milliseconds(250), [this] { return beat_now_ || stopping_; });
     beat_now_ = false;
