@@ -4,6 +4,7 @@ add_library(mrlc_launcher
   deployment.cc
   output.cc
   plan.cc
+  proc_state.cc
   process.cc
   record.cc
   shm.cc

@@ -105,6 +105,8 @@ SIGKILL after --stop-timeout-s. A required role that ends earlier, or a finishes
 non-zero, fails the run (exit 1). SIGINT, SIGTERM or SIGHUP stop every role the same way; a second
 one kills them at once.
 Roles are expected to exit 0 on SIGTERM. DIR/launch.yaml records every process and how it ended.
+A role that is stopped (SIGSTOP, SIGTSTP, a debugger) is no failure to the launcher: it logs "role X
+(pid P) is stopped" once, and "role X resumed after N s" when it runs again.
 
 Fast DDS shared memory: while a role runs, the launcher notes the segments it owns (the
 /dev/shm/fastrtps_<hex> whose lock fastrtps_<hex>_el the process holds open). A role killed by a

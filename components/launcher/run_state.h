@@ -31,6 +31,7 @@ struct RoleRun {
   bool stopped_by_launcher = false;  ///< it ended after the launcher signalled it
   std::string start_error;         ///< fork or exec failure
   std::vector<std::string> shm_segments;  ///< Fast DDS segments it was seen holding (shm.h), sorted
+  std::optional<SteadyTime> stopped_since;  ///< seen stopped (SIGSTOP, a debugger) since then, not yet resumed
 };
 
 enum class Outcome { kRunning, kComplete, kInterrupted, kFailed };

@@ -14,6 +14,7 @@
 #include <exception>
 #include <utility>
 
+#include "proc_state.h"
 #include "record.h"
 
 namespace mrlc::launch {
@@ -301,8 +302,20 @@ void Supervisor::kill_all(const std::string& why) {
 }
 
 void Supervisor::watch_roles() {
+  const SteadyTime now = std::chrono::steady_clock::now();
   for (auto& role : roles_) {
     if (!role.running) continue;  // not reaped yet: the pid is still this role's
+    if (const std::optional<char> state = process_state(role.pid)) {
+      if (is_stopped_state(*state) && !role.stopped_since) {
+        role.stopped_since = now;
+        spdlog::warn("role {} (pid {}) is stopped (process state {}: SIGSTOP, SIGTSTP or a debugger)", role.plan.name,
+                     role.pid, *state);
+      } else if (!is_stopped_state(*state) && role.stopped_since) {
+        spdlog::warn("role {} resumed after {:.1f} s (pid {})", role.plan.name, seconds_between(*role.stopped_since, now),
+                     role.pid);
+        role.stopped_since.reset();
+      }
+    }
     const std::string fd_directory = "/proc/" + std::to_string(role.pid) + "/fd";
     for (const auto& segment : held_segments(fd_directory, options_.shm_directory)) {
       if (std::binary_search(role.shm_segments.begin(), role.shm_segments.end(), segment)) continue;

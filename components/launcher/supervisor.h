@@ -11,6 +11,9 @@
 // - Shared memory (shm.h): every watch_interval, the Fast DDS segments each running role holds are recorded;
 //   when a role ended by a signal (a crash, or the launcher's SIGKILL after the stop timeout), those of its
 //   segments that no live process holds are removed, in one log line. Nothing else in /dev/shm is touched.
+// - Paused roles: at the same pace, each running role's state in /proc/<pid>/stat; a role seen stopped (T or t:
+//   SIGSTOP, SIGTSTP, a debugger) is logged once, "role X (pid P) is stopped", and again when it runs, "role X
+//   resumed after N s" (warnings). The launcher does not treat it as a failure.
 #pragma once
 
 #include <sys/types.h>
@@ -37,6 +40,7 @@ struct SupervisorOptions {
   bool remove_crashed_shm = true;     ///< false: leave a crashed role's segments (--keep-shm)
   std::filesystem::path shm_directory = kFastDdsShmDirectory;
   std::chrono::milliseconds watch_interval{200};  ///< how often the running roles are looked at in /proc
+                                                  ///< (their segments, and whether they are stopped)
 };
 
 class Supervisor {
@@ -64,7 +68,7 @@ class Supervisor {
   void begin_stop();
   /// SIGKILL to every role still running; why says what they did (empty: a second signal).
   void kill_all(const std::string& why);
-  /// Records the shared-memory segments every running role holds.
+  /// Records the shared-memory segments every running role holds, and logs a role that stopped or resumed.
   void watch_roles();
   /// After a role ended by a signal: removes its dead segments (or, with remove_crashed_shm false, says they stay).
   void remove_shared_memory(const RoleRun& role);

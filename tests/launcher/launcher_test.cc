@@ -6,6 +6,8 @@
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <spdlog/sinks/ostream_sink.h>
+#include <spdlog/spdlog.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -14,6 +16,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -22,6 +25,7 @@
 #include "output.h"
 #include "plan.h"
 #include "process.h"
+#include "proc_state.h"
 #include "record.h"
 #include "shm.h"
 #include "supervisor.h"
@@ -988,6 +992,114 @@ TEST(LaunchSupervisor, ASegmentWhoseLockALiveProcessStillHoldsIsKept) {
   EXPECT_TRUE(fixture.has("fastrtps_00aa_el"));
   kill(child, SIGKILL);  // the test's own grandchild, by pid
   EXPECT_TRUE(fixture.others_intact());
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// A stopped role (proc_state.h).
+
+TEST(LaunchProcState, TheStateIsTheFieldAfterTheLastParenthesis) {
+  EXPECT_EQ(parse_stat_state("19121 (mrlc_servo) S 19115 19115 1 0 -1 4194560 1432"), 'S');
+  EXPECT_EQ(parse_stat_state("19121 (mrlc_servo) T 19115 19115"), 'T');
+  EXPECT_EQ(parse_stat_state("19121 (mrlc_servo) t 19115 19115\n"), 't');
+  EXPECT_EQ(parse_stat_state("7 (a (b) c) T 1 2"), 'T');   // a command name with spaces and parentheses
+  EXPECT_EQ(parse_stat_state("7 (x) R (y) S 1 2"), 'S');  // ... even one that looks like the next fields
+  EXPECT_EQ(parse_stat_state("7 (x) Z"), 'Z');
+  EXPECT_EQ(parse_stat_state(""), std::nullopt);
+  EXPECT_EQ(parse_stat_state("7 (x)"), std::nullopt);
+  EXPECT_EQ(parse_stat_state("7 (x) "), std::nullopt);
+  EXPECT_EQ(parse_stat_state("7 (x)T 1"), std::nullopt);
+  EXPECT_EQ(parse_stat_state("7 (x) TT 1"), std::nullopt);
+  EXPECT_EQ(parse_stat_state("7 (x) 1 2"), std::nullopt);
+  EXPECT_EQ(parse_stat_state("(x) S 1"), std::nullopt);
+  EXPECT_EQ(parse_stat_state("x7 (x) S 1"), std::nullopt);
+  EXPECT_TRUE(is_stopped_state('T'));
+  EXPECT_TRUE(is_stopped_state('t'));
+  for (char state : {'R', 'S', 'D', 'Z', 'I', 'X'}) EXPECT_FALSE(is_stopped_state(state)) << state;
+}
+
+/// Polls process_state(pid) for up to 2 s until it satisfies stopped.
+bool wait_for_state(pid_t pid, bool stopped) {
+  for (int i = 0; i < 200; ++i) {
+    const auto state = process_state(pid);
+    if (state && is_stopped_state(*state) == stopped) return true;
+    usleep(10000);
+  }
+  return false;
+}
+
+TEST(LaunchProcState, ReadsAStoppedAndARunningProcess) {
+  EXPECT_EQ(process_state(getpid()), 'R');
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    for (;;) pause();
+  }
+  EXPECT_TRUE(wait_for_state(child, false));
+  kill(child, SIGSTOP);
+  EXPECT_TRUE(wait_for_state(child, true));
+  kill(child, SIGCONT);
+  EXPECT_TRUE(wait_for_state(child, false));
+  kill(child, SIGKILL);
+  int status = 0;
+  waitpid(child, &status, 0);
+  EXPECT_EQ(process_state(child), std::nullopt);
+}
+
+/// Copies what spdlog's default logger writes while it lives.
+class CapturedLog {
+ public:
+  CapturedLog() : previous_(spdlog::default_logger()) {
+    auto logger = std::make_shared<spdlog::logger>("captured", std::make_shared<spdlog::sinks::ostream_sink_mt>(text_));
+    logger->set_pattern("%v");
+    logger->set_level(spdlog::level::trace);
+    spdlog::set_default_logger(logger);
+  }
+  ~CapturedLog() { spdlog::set_default_logger(previous_); }
+  CapturedLog(const CapturedLog&) = delete;
+  CapturedLog& operator=(const CapturedLog&) = delete;
+  std::string text() const { return text_.str(); }
+
+ private:
+  std::shared_ptr<spdlog::logger> previous_;
+  std::ostringstream text_;
+};
+
+TEST(LaunchSupervisor, AStoppedRoleIsLoggedOnceAndItsResumeWithTheTime) {
+  TempDir dir;
+  const std::string pid_file = (dir.path() / "sleeper.pid").string();
+  SignalChannel signals;
+  Captured captured;
+  SupervisorOptions options;
+  options.watch_interval = std::chrono::milliseconds(20);
+  std::string log;
+  pid_t sleeper = 0;
+  {
+    CapturedLog capture;
+    // The sleeper stops itself; the waker lets it run again 0.6 s later; then the sleeper finishes the run.
+    Supervisor supervisor({shell_role("sleeper", "echo $$ >" + pid_file + ".tmp; mv " + pid_file + ".tmp " + pid_file +
+                                                     "; kill -STOP $$; sleep 0.1; exit 0",
+                                      true),
+                           shell_role("waker", "while [ ! -s " + pid_file + " ]; do sleep 0.02; done; sleep 0.6; kill -CONT $(cat " +
+                                                   pid_file + ")",
+                                      false, false)},
+                          options, signals, captured.sink());
+    EXPECT_EQ(supervisor.run(), 0);
+    sleeper = supervisor.roles()[0].pid;
+    EXPECT_FALSE(supervisor.roles()[0].stopped_since);
+    log = capture.text();
+  }
+  const std::string stopped = "role sleeper (pid " + std::to_string(sleeper) + ") is stopped (process state T";
+  const auto first = log.find(stopped);
+  ASSERT_NE(first, std::string::npos) << log;
+  EXPECT_EQ(log.find(stopped, first + 1), std::string::npos) << "logged more than once:\n" << log;
+  const auto resumed = log.find("role sleeper resumed after 0.");
+  ASSERT_NE(resumed, std::string::npos) << log;
+  EXPECT_GT(resumed, first);
+  EXPECT_EQ(log.find("role waker resumed"), std::string::npos);
+  // 0.6 s after the pid file, give or take the watch interval and the shell's start.
+  const double seconds = std::stod(log.substr(resumed + std::string("role sleeper resumed after ").size()));
+  EXPECT_GE(seconds, 0.4);
+  EXPECT_LT(seconds, 2.0);
 }
 
 }  // namespace
