@@ -52,6 +52,7 @@ Supervisor::Supervisor(std::vector<RolePlan> plans, SupervisorOptions options, S
     pipes_.push_back(std::make_unique<Pipes>(role.plan.name, sink_));
     roles_.push_back(std::move(role));
   }
+  next_watch_.resize(roles_.size());
 }
 
 Supervisor::~Supervisor() {
@@ -85,10 +86,7 @@ int Supervisor::run() {
     if (!any_running()) break;
 
     const SteadyTime now = std::chrono::steady_clock::now();
-    if (now >= next_watch_) {
-      watch_roles();
-      next_watch_ = now + options_.watch_interval;
-    }
+    watch_roles(now);
     if (kill_deadline_ && now >= *kill_deadline_) {
       kill_deadline_.reset();
       kill_all(fmt::format("was still running {:g} s after SIGTERM", options_.stop_timeout_s));
@@ -99,7 +97,7 @@ int Supervisor::run() {
       break;
     }
     int timeout_ms = -1;
-    for (const auto& deadline : {kill_deadline_, give_up_deadline_, std::optional<SteadyTime>(next_watch_)}) {
+    for (const auto& deadline : {kill_deadline_, give_up_deadline_, next_watch()}) {
       if (!deadline) continue;
       const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(*deadline - now).count() + 1;
       const int ms = static_cast<int>(std::max<long long>(0, left));
@@ -147,6 +145,7 @@ void Supervisor::start_role(std::size_t index) {
     if (fd >= 0) close(fd);
   role.start_time = std::chrono::system_clock::now();
   role.start_steady = std::chrono::steady_clock::now();
+  next_watch_[index] = role.start_steady;
   if (pid < 0) {
     for (int fd : {out[0], err[0]})
       if (fd >= 0) close(fd);
@@ -301,10 +300,19 @@ void Supervisor::kill_all(const std::string& why) {
   give_up_deadline_ = std::chrono::steady_clock::now() + kGiveUpAfterKill;
 }
 
-void Supervisor::watch_roles() {
-  const SteadyTime now = std::chrono::steady_clock::now();
-  for (auto& role : roles_) {
-    if (!role.running) continue;  // not reaped yet: the pid is still this role's
+std::optional<SteadyTime> Supervisor::next_watch() const {
+  std::optional<SteadyTime> next;
+  for (std::size_t i = 0; i < roles_.size(); ++i)
+    if (roles_[i].running && (!next || next_watch_[i] < *next)) next = next_watch_[i];
+  return next;
+}
+
+void Supervisor::watch_roles(SteadyTime now) {
+  for (std::size_t i = 0; i < roles_.size(); ++i) {
+    RoleRun& role = roles_[i];
+    if (!role.running || now < next_watch_[i]) continue;  // not reaped yet: the pid is still this role's
+    next_watch_[i] = now + (now - role.start_steady < options_.startup_watch_period ? options_.startup_watch_interval
+                                                                                     : options_.watch_interval);
     if (const std::optional<char> state = process_state(role.pid)) {
       if (is_stopped_state(*state) && !role.stopped_since) {
         role.stopped_since = now;

@@ -8,7 +8,8 @@
 // - Stopping: SIGTERM to every remaining role, SIGKILL to those still running stop_timeout_s later; a
 //   second signal while stopping sends SIGKILL at once.
 // - Exit status: 1 when the run failed, or when any role did not end cleanly (ended_cleanly()), else 0.
-// - Shared memory (shm.h): every watch_interval, the Fast DDS segments each running role holds are recorded;
+// - Shared memory (shm.h): every watch_interval (startup_watch_interval in a role's first startup_watch_period,
+//   when its participant is made), the Fast DDS segments each running role holds are recorded;
 //   when a role ended by a signal (a crash, or the launcher's SIGKILL after the stop timeout), those of its
 //   segments that no live process holds are removed, in one log line. Nothing else in /dev/shm is touched.
 // - Paused roles: at the same pace, each running role's state in /proc/<pid>/stat; a role seen stopped (T or t:
@@ -41,6 +42,8 @@ struct SupervisorOptions {
   std::filesystem::path shm_directory = kFastDdsShmDirectory;
   std::chrono::milliseconds watch_interval{200};  ///< how often the running roles are looked at in /proc
                                                   ///< (their segments, and whether they are stopped)
+  std::chrono::milliseconds startup_watch_interval{20};  ///< the same, in a role's first startup_watch_period
+  std::chrono::milliseconds startup_watch_period{3000};  ///< so that a role killed early is seen with its segment
 };
 
 class Supervisor {
@@ -68,8 +71,11 @@ class Supervisor {
   void begin_stop();
   /// SIGKILL to every role still running; why says what they did (empty: a second signal).
   void kill_all(const std::string& why);
-  /// Records the shared-memory segments every running role holds, and logs a role that stopped or resumed.
-  void watch_roles();
+  /// For every running role whose time has come: records the shared-memory segments it holds, and logs it when
+  /// it stopped or resumed.
+  void watch_roles(SteadyTime now);
+  /// When watch_roles has work next (nullopt: no role runs).
+  std::optional<SteadyTime> next_watch() const;
   /// After a role ended by a signal: removes its dead segments (or, with remove_crashed_shm false, says they stay).
   void remove_shared_memory(const RoleRun& role);
   void read_pipe(std::size_t index, Stream stream, bool until_empty);
@@ -88,7 +94,7 @@ class Supervisor {
   bool stopping_ = false;
   std::optional<SteadyTime> kill_deadline_;     ///< SIGKILL the roles still running at this time
   std::optional<SteadyTime> give_up_deadline_;  ///< after SIGKILL: stop waiting at this time
-  SteadyTime next_watch_{};                     ///< watch_roles() at this time
+  std::vector<SteadyTime> next_watch_;          ///< per role: look at it in /proc at this time
 };
 
 }  // namespace mrlc::launch

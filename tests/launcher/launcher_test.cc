@@ -916,9 +916,9 @@ struct ShmRoleFixture {
     for (const char* name : {"fastrtps_0be1", "fastrtps_0be1_el", "fastrtps_port7410", "fastrtps_port7410_el"})
       dir.write(name, "");
   }
-  RolePlan role(const std::string& end, bool finishes_run = false) const {
+  RolePlan role(const std::string& end, bool finishes_run = false, const std::string& before = "") const {
     const std::string d = dir.path().string();
-    return shell_role("servo", ": >" + d + "/fastrtps_00aa; : >" + d + "/fastrtps_00aa_el; exec 3<" + d +
+    return shell_role("servo", before + ": >" + d + "/fastrtps_00aa; : >" + d + "/fastrtps_00aa_el; exec 3<" + d +
                                    "/fastrtps_00aa_el 4<" + d + "/fastrtps_port7410_el; flock -x -n 3 || exit 9; " + end,
                       finishes_run);
   }
@@ -946,6 +946,31 @@ TEST(LaunchSupervisor, ARoleKilledByASignalHasItsOwnSegmentsRemovedAndNothingEls
   EXPECT_FALSE(fixture.has("fastrtps_00aa"));
   EXPECT_FALSE(fixture.has("fastrtps_00aa_el"));
   EXPECT_TRUE(fixture.others_intact());
+}
+
+TEST(LaunchSupervisor, ARoleIsWatchedAtTheStartupPaceFirst) {
+  if (!fs::exists("/usr/bin/flock") && !fs::exists("/bin/flock")) GTEST_SKIP() << "no flock(1)";
+  // Killed 0.3 s after its start, long before the first look at the normal pace: seen at the start-up pace.
+  ShmRoleFixture fixture;
+  SignalChannel signals;
+  Captured captured;
+  SupervisorOptions options = fixture.options();
+  options.watch_interval = std::chrono::seconds(60);
+  options.startup_watch_interval = std::chrono::milliseconds(20);
+  Supervisor supervisor({fixture.role("sleep 0.3; kill -KILL $$")}, options, signals, captured.sink());
+  EXPECT_EQ(supervisor.run(), 1);
+  EXPECT_EQ(supervisor.roles()[0].shm_segments, (std::vector<std::string>{"fastrtps_00aa"}));
+  EXPECT_FALSE(fixture.has("fastrtps_00aa"));
+  EXPECT_TRUE(fixture.others_intact());
+  // Without the start-up pace the only look is at its start, before the segment exists: it stays.
+  ShmRoleFixture slow;
+  options = slow.options();
+  options.watch_interval = std::chrono::seconds(60);
+  options.startup_watch_period = std::chrono::milliseconds(0);
+  Supervisor unseen({slow.role("sleep 0.3; kill -KILL $$", false, "sleep 0.1; ")}, options, signals, captured.sink());
+  EXPECT_EQ(unseen.run(), 1);
+  EXPECT_TRUE(unseen.roles()[0].shm_segments.empty());
+  EXPECT_TRUE(slow.has("fastrtps_00aa"));
 }
 
 TEST(LaunchSupervisor, KeepShmLeavesACrashedRolesSegments) {
