@@ -89,6 +89,11 @@ add_test(NAME e2e.integrity.nan
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/integrity_test.sh $<TARGET_FILE_DIR:mrlc_launch>
                  ${PROJECT_SOURCE_DIR} nan 166)
 set_tests_properties(e2e.integrity.nan PROPERTIES RUN_SERIAL TRUE TIMEOUT 400)
+# Two different chunks for the same steps (a forged identity writing in-range values): an integrity error (225).
+add_test(NAME e2e.integrity.conflict
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/integrity_test.sh $<TARGET_FILE_DIR:mrlc_launch>
+                 ${PROJECT_SOURCE_DIR} conflict 225)
+set_tests_properties(e2e.integrity.conflict PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
 # No trial is lost (domains 222-224): a role SIGKILLed at 20 random moments and resumed, each role paused 10 s,
 # the run directory's filesystem full mid-run and resumed after it grows (root: a tmpfs; else skipped).
 set(mrlc_e2e_domain 222)

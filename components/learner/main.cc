@@ -25,6 +25,7 @@
 #include <map>
 #include <mutex>
 #include <sstream>
+#include <type_traits>
 
 #include "mrlc/component.h"
 #include "mrlc/dds/convert.h"
@@ -158,6 +159,12 @@ class LearnerNode {
       if (verdict != TrialAssembler::Verdict::kAccepted) why = describe(verdict);
     }
     if (why != nullptr) {
+      if (why == describe(TrialAssembler::Verdict::kConflict) && integrity_error_.empty()) {
+        integrity_error_ = std::string(std::is_same_v<Chunk, msg::PlantTrace> ? "plant_trace" : "force_trace") +
+                           ": trial " + std::to_string(chunk.trial()) + ", a chunk from step " +
+                           std::to_string(chunk.step()) + " differs from the one already received for those steps";
+        wake_.notify_all();
+      }
       if (const std::uint64_t n = node_.count_rejected(why); component::worth_logging(n))
         spdlog::warn("trace chunk rejected: trial {} step {} (assembling trial {}): {} ({} so far)", chunk.trial(),
                      chunk.step(), assembler_.trial(), why, n);
@@ -248,6 +255,9 @@ class LearnerNode {
     auto last_missing = missing();
     while (!assembler_.complete()) {
       if (component::stop_requested()) return false;
+      if (!integrity_error_.empty())
+        throw std::runtime_error("integrity error: " + integrity_error_ +
+                                 " (two writers of one topic: stopping, nothing of this trial is used)");
       wake_.wait_for(lock, std::chrono::milliseconds(50));
       last_progress += pause.poll();
       if (missing() != last_missing) {
@@ -294,6 +304,7 @@ class LearnerNode {
   TrialAssembler assembler_;
   std::map<std::string, msg::ComponentState> peer_state_;
   std::uint32_t deadline_misses_ = 0;  // of the trial being assembled
+  std::string integrity_error_;  // a conflicting duplicate: the run stops
   msg::FeedforwardProfile profile_;
   msg::TrialControl control_;
   msg::TrialSummary summary_;

@@ -362,6 +362,9 @@ class Recorder {
         pause.reset();  // writing is not a pause
         continue;
       }
+      if (!integrity_error_.empty())
+        throw std::runtime_error("integrity error: " + integrity_error_ +
+                                 " (two writers of one topic): stopping; the trials recorded before are whole");
       if (const auto gap = pause.poll(); gap > Clock::duration::zero()) leave_out(gap);
       if (give_up_if_hopeless(Clock::now())) continue;
       wake_.wait_for(lock, std::chrono::milliseconds(100));
@@ -405,6 +408,7 @@ class Recorder {
     Slot* slot = slot_for(topic, chunk);
     if (slot == nullptr) return;
     const TrialAssembler::Verdict verdict = add(*slot);
+    if (verdict == TrialAssembler::Verdict::kConflict) note_conflict(topic, chunk);
     if (verdict != TrialAssembler::Verdict::kAccepted) return reject(topic, chunk, describe(verdict));
     note_progress();
     node_.counters().step = chunk.step();
@@ -440,7 +444,10 @@ class Recorder {
     }
     Slot* slot = slot_for(kTopicSummary, summary);
     if (slot == nullptr) return;
-    if (slot->has_summary) return reject(kTopicSummary, summary, "duplicate summary");
+    if (slot->has_summary) {
+      if (!(slot->summary == summary)) note_conflict(kTopicSummary, summary);
+      return reject(kTopicSummary, summary, slot->summary == summary ? "duplicate summary" : "conflicting summary");
+    }
     slot->summary = summary;
     slot->has_summary = true;
     note_progress();
@@ -596,6 +603,16 @@ class Recorder {
     return true;
   }
 
+  /// A second, different sample for what was already received: two writers of one topic. The run stops
+  /// (run() throws); nothing of it is used.
+  template <class Sample>
+  void note_conflict(Topic topic, const Sample& sample) {
+    if (!integrity_error_.empty()) return;
+    integrity_error_ = std::string(kTopicNames[topic]) + ": trial " + std::to_string(sample.trial()) + " step " +
+                       std::to_string(sample.step()) + " differs from the sample already received";
+    wake_.notify_all();
+  }
+
   /// This process did not run for `gap`: its silence timers leave that time out.
   void leave_out(Clock::duration gap) {
     for (Slot& slot : slots_) slot.closing_since += gap;
@@ -717,6 +734,7 @@ class Recorder {
   std::condition_variable wake_;
   std::array<Slot, kSlots> slots_;
   int next_ = 0;            ///< the next trial to write; earlier ones are closed
+  std::string integrity_error_;  ///< a conflicting duplicate: the run stops
   bool learner_done_ = false;  ///< the learner heard that every trial is recorded (its STOPPING heartbeat)
   int latest_summary_ = -1;  ///< the latest trial whose summary arrived
   Clock::time_point latest_summary_at_{};  ///< when it arrived

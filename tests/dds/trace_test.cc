@@ -105,12 +105,44 @@ TEST(TraceChunks, AChunkIsUsedWholeOrNotAtAll) {
   TrialAssembler a = assembler_for(kSteps, 4);
   const std::vector<msg::PlantTrace> chunks = plant_chunks(kSteps, 4);
   ASSERT_EQ(a.add_command(4, 200, Vec3::Constant(7.0), Vec3::Zero()), Verdict::kAccepted);
-  EXPECT_EQ(add_chunk(chunks[1], a, true), Verdict::kDuplicate);
+  EXPECT_EQ(add_chunk(chunks[1], a, true), Verdict::kConflict) << "its command 200 differs from the one received";
   EXPECT_EQ(a.missing(Stream::kJointState), kSteps + 1) << "no state of the refused chunk was used";
   EXPECT_EQ(a.record().command[200], Vec3::Constant(7.0));
   EXPECT_EQ(add_chunk(chunks[1], a, false), Verdict::kAccepted) << "without its commands it fits";
   EXPECT_EQ(add_chunk(plant_chunks(kSteps, 5)[0], a, true), Verdict::kOtherTrial);
   EXPECT_EQ(a.rejected(), 2u);
+}
+
+TEST(TraceChunks, ARepeatedChunkIsADuplicateADifferentOneAConflict) {
+  constexpr int kSteps = 300;
+  TrialAssembler a = assembler_for(kSteps, 2);
+  const std::vector<msg::PlantTrace> chunks = plant_chunks(kSteps, 2);
+  ASSERT_EQ(add_chunk(chunks[0], a, true), Verdict::kAccepted);
+  EXPECT_EQ(add_chunk(chunks[0], a, true), Verdict::kDuplicate) << "the same values again: harmless";
+  // One value changed in each part of the chunk, in turn: a second writer.
+  using Part = std::vector<double>& (*)(msg::PlantTrace&);
+  for (Part part : {Part([](msg::PlantTrace& c) -> std::vector<double>& { return c.measured(); }),
+                    Part([](msg::PlantTrace& c) -> std::vector<double>& { return c.true_state(); }),
+                    Part([](msg::PlantTrace& c) -> std::vector<double>& { return c.force_true(); }),
+                    Part([](msg::PlantTrace& c) -> std::vector<double>& { return c.command(); }),
+                    Part([](msg::PlantTrace& c) -> std::vector<double>& { return c.feedforward(); })}) {
+    msg::PlantTrace forged = chunks[0];
+    std::vector<double>& values = part(forged);
+    values[values.size() - 1] += 1e-12;
+    EXPECT_EQ(add_chunk(forged, a, true), Verdict::kConflict);
+  }
+  msg::PlantTrace forged = chunks[0];
+  forged.command()[0] += 1.0;
+  EXPECT_EQ(add_chunk(forged, a, false), Verdict::kDuplicate) << "a reader without commands does not compare them";
+  EXPECT_EQ(a.record().measured[5], Vec6::Constant(5)) << "the first chunk's values stay";
+
+  msg::ForceTrace force;
+  start_chunk(force, 1, 2, 0);
+  for (int j = 0; j < kTraceChunkSteps; ++j) append_force(force, Vec3::Constant(j));
+  ASSERT_EQ(add_chunk(force, a), Verdict::kAccepted);
+  EXPECT_EQ(add_chunk(force, a), Verdict::kDuplicate);
+  force.force()[7] = -1.0;
+  EXPECT_EQ(add_chunk(force, a), Verdict::kConflict);
 }
 
 }  // namespace

@@ -21,7 +21,7 @@ frame_cleanup() {
 trap frame_cleanup EXIT
 fail() {
   echo "FAIL [$case]: $*" >&2
-  for f in "$tmp"/*.log "$tmp"/*.out; do [ -f "$f" ] && { echo "--- $f (last 30 lines)" >&2; tail -30 "$f" >&2; }; done
+  for f in "$tmp"/*.log "$tmp"/*.out; do [ -f "$f" ] && { echo "--- $f (last ${MRLC_TEST_LOG_LINES:-30} lines)" >&2; tail -"${MRLC_TEST_LOG_LINES:-30}" "$f" >&2; }; done
   exit 1
 }
 check() { echo "check [$case]: $*"; }

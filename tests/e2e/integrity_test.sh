@@ -11,15 +11,20 @@
 #             learner) and force_trace (as the force sensor), every 10 ms: the run exits 0, steps.csv and
 #             summary.csv equal the in-process run and hold no nan or inf, and the plant, the servo, the
 #             learner and the logger logged the non-finite samples they rejected.
+#       conflict  a forger with the run's token, as the force sensor, writes an in-range force_trace chunk of
+#             1 mN forces for trial 25 every 5 ms: the learner and the logger each receive two different chunks for
+#             the same steps, an integrity error: the run stops with exit 1 naming force_trace, the trials
+#             before are recorded whole, and nothing of trial 25 is. (A forged plant_trace would first derail
+#             the force sensor, which takes a chunk at step 0 as the start of a trial: the run would stall
+#             and stop on the learner's silence limit instead. Only DDS Security stops a forged identity.)
 # Everything it starts is stopped by pid, and its scratch directory removed, on exit, pass or fail.
 set -euo pipefail
 
 bin=$1 src=$2 case=$3 domain=$4
 source "$(dirname "${BASH_SOURCE[0]}")/frame.sh"
 
-[ "$case" = nan ] || { echo "integrity_test.sh: unknown case '$case'" >&2; exit 2; }
+case "$case" in nan) trials=40 ;; conflict) trials=30 ;; *) echo "integrity_test.sh: unknown case '$case'" >&2; exit 2 ;; esac
 robot="$src/config/seiko_tt3000.yaml"
-trials=40
 "$bin/mrlc_inprocess" --robot "$robot" --trials "$trials" --out "$tmp/reference" >"$tmp/inprocess.log" 2>&1 ||
   fail "the in-process reference run failed"
 
@@ -40,18 +45,33 @@ for _ in $(seq 300); do
   sleep 0.05
 done
 [ -n "$token" ] || fail "no run token in launch.yaml"
-check "four forgers with the run's token write NaN all through the run"
-forge() {  # forge NAME ROLE TOPIC...
-  local name=$1 role=$2 topics=() t; shift 2
-  for t in "$@"; do topics+=(--forge "$t"); done
-  "$bin/mrlc_intruder" --domain "$domain" --announce "$role" --token "$token" --nan --no-read "${topics[@]}" --duration 200 --period-ms 10 \
+forge() {  # forge NAME ROLE [intruder options...] TOPIC...
+  local name=$1 role=$2 args=() a; shift 2
+  for a in "$@"; do case "$a" in --*) args+=("$a") ;; *) args+=(--forge "$a") ;; esac; done
+  "$bin/mrlc_intruder" --domain "$domain" --announce "$role" --token "$token" --no-read "${args[@]}" --duration 200 \
     >"$tmp/$name.out" 2>"$tmp/$name.log" &
   pids+=("$!")
 }
-forge as_servo servo servo_command
-forge as_plant plant joint_state plant_trace
-forge as_learner learner feedforward
-forge as_sensor force_sensor force_trace
+if [ "$case" = conflict ]; then
+  check "a forger with the run's token writes a force_trace chunk of 1 mN forces for trial 25 every 5 ms"
+  forge as_sensor force_sensor --value=1e-3 --trial=25 --period-ms=5 force_trace
+  status=0
+  timeout 200 tail --pid="$launcher" -f /dev/null || fail "the run did not end within 200 s"
+  wait "$launcher" || status=$?
+  check "the run stopped with exit 1 and an integrity error naming force_trace; trials 0-24 whole, no trial 25"
+  [ "$status" -eq 1 ] || fail "mrlc_launch exited $status"
+  grep -q "integrity error: force_trace: trial 25" "$tmp/launch.log" || fail "no integrity error naming force_trace trial 25"
+  [ "$(($(wc -l <"$tmp/run/summary.csv") - 1))" -eq 25 ] || fail "summary.csv does not hold trials 0-24"
+  cmp <(head -$((1 + 25 * 720)) "$tmp/reference/steps.csv") "$tmp/run/steps.csv" ||
+    fail "steps.csv is not the in-process run's trials 0-24"
+  echo "PASS [$case]"
+  exit 0
+fi
+check "four forgers with the run's token write NaN all through the run"
+forge as_servo servo --nan --period-ms=10 servo_command
+forge as_plant plant --nan --period-ms=10 joint_state plant_trace
+forge as_learner learner --nan --period-ms=10 feedforward
+forge as_sensor force_sensor --nan --period-ms=10 force_trace
 status=0
 timeout 200 tail --pid="$launcher" -f /dev/null || fail "the run did not end within 200 s"
 wait "$launcher" || status=$?

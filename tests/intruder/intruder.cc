@@ -13,7 +13,9 @@
 // --announce ROLE announce itself as the deployment's ROLE, with a run token of its own (peers.h): a
 //                 stranger that knows the protocol but not this launch's token; with --token T, this launch's
 //                 token (read from the run's launch.yaml): a forged identity, which only DDS Security stops,
-//                 and which the value checks of every role still face (--nan: NaN in every forged value).
+//                 and which the value checks of every role still face (--nan: NaN in every forged value;
+//                 --value X: X, e.g. a small one that passes them; --trial K: for trial K, to meet the
+//                 real samples).
 // --keystore DIR --enclave NAME  authenticate with that enclave's identity (e.g. robot0/logger): a valid
 //                 participant of another role; a writer its permissions refuse is reported, not fatal.
 // Prints, at the end: `forged <topic> <n>` per topic (or `refused <topic>` when the writer could not be
@@ -33,6 +35,7 @@
 #include <memory>
 #include <string>
 #include <thread>
+#include <optional>
 #include <vector>
 
 #include "mrlc/dds/participant.h"
@@ -97,6 +100,8 @@ int main(int argc, char** argv) {
   double duration_s = 10, period_ms = 2;
   std::string announce, token = "0123456789abcdef0123456789abcdef", keystore, enclave;
   bool nan = false, no_read = false;
+  std::optional<double> value;
+  std::optional<std::uint32_t> trial;
   bool udp = false;
   CLI::App app{"A stranger on the domain: forges samples on a robot's topics and counts what it reads."};
   app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
@@ -109,7 +114,9 @@ int main(int argc, char** argv) {
   app.add_option("--announce", announce, "announce itself as this role (with a token of its own)");
   app.add_option("--token", token, "the run token it announces (default: one of its own)");
   app.add_flag("--nan", nan, "forge NaN values instead of large ones");
+  app.add_option("--value", value, "forge this value instead of large ones (e.g. 1e-3: in range, it passes every value check)");
   app.add_flag("--no-read", no_read, "read nothing (forged samples then carry trial 0, step 0)");
+  app.add_option("--trial", trial, "stamp forged samples with this trial (with --no-read; default 0)");
   app.add_option("--keystore", keystore, "authenticate with an enclave of this keystore");
   app.add_option("--enclave", enclave, "the enclave, e.g. robot0/logger or observer");
   app.add_flag("--udp", udp, "UDPv4 only (e.g. to be seen by a capture)");
@@ -120,6 +127,8 @@ int main(int argc, char** argv) {
   }
 
   if (nan) g_command = g_state = std::numeric_limits<double>::quiet_NaN();
+  if (value) g_command = g_state = *value;
+  if (trial) g_trial = *trial;
   std::unique_ptr<mdds::Participant> participant;
   try {
     mdds::ParticipantOptions options;

@@ -101,6 +101,11 @@ int TrialAssembler::missing(Stream stream) const {
   return samples(stream) - received_[static_cast<std::size_t>(index(stream))];
 }
 
+bool TrialAssembler::has(Stream stream, std::uint32_t step) const {
+  const auto& seen = seen_[static_cast<std::size_t>(index(stream))];
+  return step < seen.size() && seen[step];
+}
+
 bool TrialAssembler::complete() const {
   if (record_.trial < 0) return false;
   for (Stream s : required_)
@@ -114,6 +119,7 @@ const char* describe(TrialAssembler::Verdict verdict) {
     case TrialAssembler::Verdict::kOtherTrial: return "not the trial being assembled";
     case TrialAssembler::Verdict::kStepOutOfRange: return "step out of range";
     case TrialAssembler::Verdict::kDuplicate: return "duplicate step";
+    case TrialAssembler::Verdict::kConflict: return "integrity error: different values for steps already received";
   }
   return "?";
 }

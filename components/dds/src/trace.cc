@@ -91,16 +91,54 @@ const char* shape_error(const msg::ForceTrace& chunk, int steps) {
   return nullptr;
 }
 
+namespace {
+
+/// A chunk for steps already received: kDuplicate if every such step holds the same values (a repeat,
+/// harmless), kConflict if one differs.
+Verdict compare(const msg::PlantTrace& chunk, const TrialAssembler& assembler, bool with_commands) {
+  const TrialRecord& r = assembler.record();
+  for (std::uint32_t i = 0; i < chunk.measured().size() / kState; ++i) {
+    const std::uint32_t j = chunk.step() + i;
+    const int at = static_cast<int>(i);
+    if (assembler.has(Stream::kJointState, j) && r.measured[j] != row<kState>(chunk.measured(), at))
+      return Verdict::kConflict;
+    if (assembler.has(Stream::kPlantState, j) &&
+        (r.true_state[j] != row<kState>(chunk.true_state(), at) || r.force_true[j] != true_force(chunk, at)))
+      return Verdict::kConflict;
+  }
+  if (with_commands)
+    for (std::uint32_t i = 0; i < chunk.command().size() / kJoints; ++i) {
+      const std::uint32_t j = chunk.step() + i;
+      const int at = static_cast<int>(i);
+      if (assembler.has(Stream::kCommand, j) && (r.command[j] != row<kJoints>(chunk.command(), at) ||
+                                                 r.feedforward[j] != row<kJoints>(chunk.feedforward(), at)))
+        return Verdict::kConflict;
+    }
+  return Verdict::kDuplicate;
+}
+
+Verdict compare(const msg::ForceTrace& chunk, const TrialAssembler& assembler) {
+  for (std::uint32_t i = 0; i < chunk.force().size() / kJoints; ++i) {
+    const std::uint32_t j = chunk.step() + i;
+    if (assembler.has(Stream::kForce, j) &&
+        assembler.record().force_measured[j] != row<kJoints>(chunk.force(), static_cast<int>(i)))
+      return Verdict::kConflict;
+  }
+  return Verdict::kDuplicate;
+}
+
+}  // namespace
+
 TrialAssembler::Verdict add_chunk(const msg::PlantTrace& chunk, TrialAssembler& assembler, bool with_commands) {
   const auto states = static_cast<std::uint32_t>(chunk.measured().size() / kState);
   const auto commands = static_cast<std::uint32_t>(chunk.command().size() / kJoints);
   for (const Stream stream : {Stream::kJointState, Stream::kPlantState})
     if (const Verdict v = assembler.check_chunk(stream, chunk.trial(), chunk.step(), states); v != Verdict::kAccepted)
-      return v;
+      return v == Verdict::kDuplicate ? compare(chunk, assembler, with_commands) : v;
   if (with_commands)
     if (const Verdict v = assembler.check_chunk(Stream::kCommand, chunk.trial(), chunk.step(), commands);
         v != Verdict::kAccepted)
-      return v;
+      return v == Verdict::kDuplicate ? compare(chunk, assembler, with_commands) : v;
   for (std::uint32_t r = 0; r < states; ++r) {
     const std::uint32_t j = chunk.step() + r;
     const int i = static_cast<int>(r);
@@ -118,7 +156,7 @@ TrialAssembler::Verdict add_chunk(const msg::ForceTrace& chunk, TrialAssembler& 
   const auto states = static_cast<std::uint32_t>(chunk.force().size() / kJoints);
   if (const Verdict v = assembler.check_chunk(Stream::kForce, chunk.trial(), chunk.step(), states);
       v != Verdict::kAccepted)
-    return v;
+    return v == Verdict::kDuplicate ? compare(chunk, assembler) : v;
   for (std::uint32_t r = 0; r < states; ++r)
     assembler.add_force(chunk.trial(), chunk.step() + r, row<kJoints>(chunk.force(), static_cast<int>(r)));
   return Verdict::kAccepted;

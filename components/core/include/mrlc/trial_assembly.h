@@ -2,7 +2,9 @@
 //
 // The learner and the logger receive the joint states, forces, true plant states and commands of a trial
 // as separate samples. A sample is accepted only if it belongs to the trial being assembled, its step is
-// in range and it has not been seen yet; anything else is rejected and counted, never used. The record is
+// in range and it has not been seen yet; anything else is rejected and counted, never used. A sample for a
+// step already received is a duplicate if it is the same, a conflict if it differs (two writers: an
+// integrity error the caller stops on, see components/dds trace.h). The record is
 // complete when every step of every stream that is asked for has arrived. Samples that carry a chunk of
 // consecutive steps (the trace topics) are checked whole first (check_chunk), so that a chunk is used
 // entirely or not at all.
@@ -19,7 +21,7 @@ namespace mrlc {
 class TrialAssembler {
  public:
   enum class Stream { kJointState, kForce, kPlantState, kCommand };
-  enum class Verdict { kAccepted, kOtherTrial, kStepOutOfRange, kDuplicate };
+  enum class Verdict { kAccepted, kOtherTrial, kStepOutOfRange, kDuplicate, kConflict };
 
   /// streams: which of them must be complete; steps: N.
   TrialAssembler(int steps, std::vector<Stream> required);
@@ -36,6 +38,8 @@ class TrialAssembler {
   /// Adds nothing; a refusal is counted as one rejection.
   Verdict check_chunk(Stream stream, std::uint32_t trial, std::uint32_t first, std::uint32_t count);
 
+  /// Whether the sample of a stream for a step of the trial being assembled has been received.
+  bool has(Stream stream, std::uint32_t step) const;
   bool complete() const;
   /// How many samples of a stream are still missing.
   int missing(Stream stream) const;

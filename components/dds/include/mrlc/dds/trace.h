@@ -62,7 +62,8 @@ const char* chunk_error(const Chunk& chunk, std::uint32_t robot_id, int steps, c
 
 /// Adds a chunk of the right shape to the trial being assembled: measured and true states, and the
 /// commands with their feedforward if `with_commands`. Nothing is added unless every step is accepted;
-/// the verdict is the first refusal, or kAccepted.
+/// the verdict is the first refusal, or kAccepted. For steps already received: kDuplicate if the chunk
+/// repeats their values, kConflict (an integrity error: the caller stops) if it differs.
 TrialAssembler::Verdict add_chunk(const msg::PlantTrace& chunk, TrialAssembler& assembler, bool with_commands);
 TrialAssembler::Verdict add_chunk(const msg::ForceTrace& chunk, TrialAssembler& assembler);
 
