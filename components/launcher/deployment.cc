@@ -84,10 +84,10 @@ class Parser {
     }
     if (!root.IsDefined() || root.IsNull()) fail("roles", "missing key (the file is empty)");
     if (!root.IsMap()) fail("", "the top level must be a map with the key roles, got " + describe(root));
-    YAML::Node roles, discovery, transport, network, security;
+    YAML::Node roles, discovery, transport, network, security, pause_tolerance;
     bool have_roles = false, have_discovery = false, have_transport = false, have_network = false,
-         have_security = false;
-    for_each_key(root, "", {"roles", "discovery", "transport", "network", "security"},
+         have_security = false, have_pause_tolerance = false;
+    for_each_key(root, "", {"roles", "discovery", "transport", "network", "security", "pause_tolerance_s"},
                  [&](const std::string& key, const std::string&, const YAML::Node& value) {
                    if (key == "roles") {
                      roles = value;
@@ -101,6 +101,9 @@ class Parser {
                    } else if (key == "network") {
                      network = value;
                      have_network = true;
+                   } else if (key == "pause_tolerance_s") {
+                     pause_tolerance = value;
+                     have_pause_tolerance = true;
                    } else {
                      security = value;
                      have_security = true;
@@ -142,6 +145,13 @@ class Parser {
       else fail("network", "expected auto, host or lan, got " + describe(network));
     }
     if (have_security) deployment.security = parse_security(security);
+    if (have_pause_tolerance) {
+      double seconds = 0;
+      if (!pause_tolerance.IsScalar() || !YAML::convert<double>::decode(pause_tolerance, seconds) ||
+          !(seconds >= 1 && seconds <= 3600))
+        fail("pause_tolerance_s", "expected a number of seconds from 1 to 3600, got " + describe(pause_tolerance));
+      deployment.pause_tolerance_s = seconds;
+    }
     return deployment;
   }
 

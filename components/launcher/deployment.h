@@ -11,7 +11,7 @@
 // A host is `local` (this machine), `netns:NAME` (a network namespace of this machine: `ip netns exec NAME`)
 // or an ssh destination `[user@]machine` (key-based ssh; the same paths on that machine).
 //
-// Two optional top-level keys (before or after roles):
+// Optional top-level keys (before or after roles):
 //   discovery:                     # how the participants find each other
 //     mode: multicast              # multicast (default, the DDS Simple Discovery) | server
 //     server: 127.0.0.1:11811      # mode server: the Fast DDS Discovery Server, IPv4:port, the roles its clients
@@ -24,6 +24,9 @@
 //   network: auto                  # auto (default) | host | lan: host = shared memory and the loopback
 //                                  # interface only, so nothing outside this host reaches the run; lan = every
 //                                  # interface; auto = host when every role is local, lan otherwise
+//   pause_tolerance_s: 20          # how long a role may stop (SIGSTOP, a VM pause, a swap storm) without ending
+//                                  # the run: every role's DDS lease (mrlc_<role> --pause-tolerance-s), 1-3600;
+//                                  # default: the roles' own (20 s)
 //   security: {keystore: DIR}      # DDS Security with the keystore DIR (deploy/keys init DIR; relative to this
 //                                  # file's directory): every role authenticates with its own identity and may
 //                                  # write only its own topics; or `security: none`. Roles on more than one host
@@ -31,6 +34,7 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -102,6 +106,7 @@ struct Deployment {
   TransportMode transport = TransportMode::kAuto;
   NetworkMode network = NetworkMode::kAuto;
   SecuritySpec security;
+  std::optional<double> pause_tolerance_s;  ///< passed to every role as --pause-tolerance-s
 };
 
 /// "multicast" / "server", "auto" / "builtin" / "udp".

@@ -261,6 +261,7 @@ int main(int argc, char** argv) {
     common.log_level = options.log_level;
     common.working_directory = info.working_directory;
     common.run_token = random_run_token();
+    common.pause_tolerance_s = deployment.pause_tolerance_s;
     plans = plan_roles(deployment, SearchPaths::current(), common);
   } catch (const DeploymentError& e) {
     spdlog::error("deployment refused: {}", e.what());

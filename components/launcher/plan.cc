@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <set>
+#include <sstream>
 
 namespace mrlc::launch {
 
@@ -15,6 +16,11 @@ std::vector<std::string> common_arguments(const CommonArguments& common, const s
   out.insert(out.end(), {"--run-dir", common.run_directory});
   out.insert(out.end(), {"--log-level", common.log_level});
   out.insert(out.end(), {"--role", role});
+  if (common.pause_tolerance_s) {
+    std::ostringstream seconds;
+    seconds << *common.pause_tolerance_s;
+    out.insert(out.end(), {"--pause-tolerance-s", seconds.str()});
+  }
   return out;
 }
 

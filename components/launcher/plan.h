@@ -2,7 +2,7 @@
 //
 // argv = <host prefix> <command> <args...> then the common arguments, in this order:
 //   --config F... --set k=v... [--set experiment.trials=K] --domain D --robot-id R --run-dir DIR
-//   --log-level L --role NAME
+//   --log-level L --role NAME [--pause-tolerance-s S]
 //
 // Hosts (deployment.h): local runs the command itself; netns:NAME runs `ip netns exec NAME <command...>`;
 // an ssh destination runs `ssh -o BatchMode=yes -tt -- DEST "cd 'CWD' && exec env 'K=V'... '<command>' '<arg>'..."`
@@ -32,6 +32,7 @@ struct CommonArguments {
   std::vector<std::string> configs;    ///< --config F, each, in order
   std::vector<std::string> overrides;  ///< --set k=v, each, in order
   std::optional<int> trials;           ///< adds --set experiment.trials=K after the overrides
+  std::optional<double> pause_tolerance_s;  ///< --pause-tolerance-s S (the deployment's pause_tolerance_s)
   int domain = 0;
   int robot_id = 0;
   std::string run_directory;

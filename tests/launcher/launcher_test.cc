@@ -135,6 +135,27 @@ TEST(LaunchDeployment, NetworkAndSecurityKeys) {
             std::string::npos);
 }
 
+TEST(LaunchDeployment, PauseToleranceIsEveryRolesLease) {
+  EXPECT_FALSE(parse("roles:\n  a: {command: x}\n").pause_tolerance_s.has_value());
+  const Deployment tolerant = parse("pause_tolerance_s: 45.5\nroles:\n  a: {command: x}\n");
+  ASSERT_TRUE(tolerant.pause_tolerance_s.has_value());
+  EXPECT_DOUBLE_EQ(*tolerant.pause_tolerance_s, 45.5);
+  CommonArguments common;
+  common.pause_tolerance_s = tolerant.pause_tolerance_s;
+  const std::vector<std::string> args = common_arguments(common, "servo");
+  const auto at = std::find(args.begin(), args.end(), "--pause-tolerance-s");
+  ASSERT_NE(at, args.end());
+  ASSERT_NE(at + 1, args.end());
+  EXPECT_EQ(*(at + 1), "45.5");
+  const std::vector<std::string> without = common_arguments(CommonArguments{}, "servo");
+  EXPECT_EQ(std::find(without.begin(), without.end(), "--pause-tolerance-s"), without.end());
+  for (const char* bad : {"0", "3601", "soon", "[1]"})
+    EXPECT_NE(parse_error(std::string("pause_tolerance_s: ") + bad + "\nroles:\n  a: {command: x}\n")
+                  .find("pause_tolerance_s: expected a number of seconds from 1 to 3600"),
+              std::string::npos)
+        << bad;
+}
+
 /// The what() of the DeploymentError that check_network_and_security throws, or "".
 std::string security_refusal(const std::string& text) {
   try {
