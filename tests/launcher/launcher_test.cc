@@ -221,7 +221,7 @@ TEST(LaunchDeployment, RefusesUnknownKeysWithTheirKeyPath) {
             "test.yaml: roles.servo.colour: unknown key; the keys here are command, args, host, finishes_run, required");
   EXPECT_EQ(parse_error("roles:\n  servo: {comand: a}\n"), "test.yaml: roles.servo.comand: unknown key; did you mean command?");
   EXPECT_EQ(parse_error("roles:\n  servo: {command: a}\nhosts: []\n"),
-            "test.yaml: hosts: unknown key; the keys here are roles, discovery, transport, network, security");
+            "test.yaml: hosts: unknown key; the keys here are roles, discovery, transport, network, security, pause_tolerance_s");
   EXPECT_EQ(parse_error("roles:\n  servo: {command: a}\ndiscovry: {}\n"), "test.yaml: discovry: unknown key; did you mean discovery?");
 }
 
