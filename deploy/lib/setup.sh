@@ -14,6 +14,8 @@ MRLC_PACKAGES=(
   cyclonedds-dev cyclonedds-tools   # Cyclone DDS and its idlc: tests/interop (another vendor reads the samples)
   tshark   # tests/interop: the RTPS traffic named by topic (installed noninteractively: no debconf question)
   openssl   # deploy/keys: the keys, certificates and signed documents of a secured deployment
+  libzstd-dev liblz4-dev   # components/mcap: the chunk compressions of mrlc_topic record
+  nodejs $(command -v npm >/dev/null || echo npm)   # tests/mcap: Foxglove's readers (a nodejs that bundles npm conflicts with Debian's npm)
 )
 
 mrlc_log() { printf '[deploy] %s\n' "$*" >&2; }

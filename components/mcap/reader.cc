@@ -1,0 +1,146 @@
+#include "mrlc/mcap/reader.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <stdexcept>
+
+#include "mrlc/mcap/compression.h"
+
+namespace mrlc::mcap {
+
+namespace {
+constexpr std::size_t kFooterRecordSize = 1 + 8 + 8 + 8 + 4;
+}
+
+Reader::~Reader() {
+  if (file_ != nullptr) std::fclose(file_);
+}
+
+Bytes Reader::read_at(std::uint64_t offset, std::uint64_t size) {
+  if (offset > file_size_ || size > file_size_ - offset) {
+    throw FormatError(path_ + ": a record past the end of the file");
+  }
+  Bytes out(static_cast<std::size_t>(size));
+  if (fseeko(file_, static_cast<off_t>(offset), SEEK_SET) != 0 ||
+      std::fread(out.data(), 1, out.size(), file_) != out.size()) {
+    throw std::runtime_error("cannot read " + path_ + ": " + std::strerror(errno));
+  }
+  return out;
+}
+
+void Reader::open(const std::string& path) {
+  path_ = path;
+  file_ = std::fopen(path.c_str(), "rb");
+  if (file_ == nullptr) throw std::runtime_error("cannot open " + path + ": " + std::strerror(errno));
+  if (fseeko(file_, 0, SEEK_END) != 0) throw std::runtime_error("cannot read " + path + ": " + std::strerror(errno));
+  file_size_ = static_cast<std::uint64_t>(ftello(file_));
+  if (file_size_ < 2 * sizeof kMagic + kFooterRecordSize) throw FormatError(path + ": too short for an MCAP file");
+
+  const Bytes head = read_at(0, std::min<std::uint64_t>(file_size_, 4096));
+  if (!std::equal(kMagic, kMagic + 8, head.begin())) throw FormatError(path + ": not an MCAP file (no magic)");
+  std::size_t at = sizeof kMagic;
+  summary_.header = parse_header(next_record(head.data(), head.size(), at));
+
+  const Bytes tail = read_at(file_size_ - sizeof kMagic - kFooterRecordSize, sizeof kMagic + kFooterRecordSize);
+  if (!std::equal(kMagic, kMagic + 8, tail.begin() + kFooterRecordSize)) {
+    throw FormatError(path + ": no trailing magic (an interrupted recording?)");
+  }
+  at = 0;
+  const Footer footer = parse_footer(next_record(tail.data(), kFooterRecordSize, at));
+  if (footer.summary_start == 0) throw FormatError(path + ": no summary section");
+  const std::uint64_t footer_start = file_size_ - sizeof kMagic - kFooterRecordSize;
+  if (footer.summary_start > footer_start) throw FormatError(path + ": summary start past the footer");
+  const Bytes summary = read_at(footer.summary_start, footer_start - footer.summary_start);
+  if (footer.summary_crc != 0) {
+    const std::uint32_t crc = crc32(tail.data(), kFooterRecordSize - 4, crc32(summary.data(), summary.size()));
+    if (crc != footer.summary_crc) throw FormatError(path + ": bad summary CRC");
+  }
+  const std::size_t summary_end = footer.summary_offset_start != 0
+                                      ? static_cast<std::size_t>(footer.summary_offset_start - footer.summary_start)
+                                      : summary.size();
+  at = 0;
+  while (at < summary_end) {
+    const RecordView r = next_record(summary.data(), summary_end, at);
+    switch (r.op) {
+      case Op::schema: {
+        Schema s = parse_schema(r);
+        summary_.schemas[s.id] = std::move(s);
+        break;
+      }
+      case Op::channel: {
+        Channel c = parse_channel(r);
+        summary_.channels[c.id] = std::move(c);
+        break;
+      }
+      case Op::statistics:
+        summary_.statistics = parse_statistics(r);
+        summary_.has_statistics = true;
+        break;
+      case Op::chunk_index: summary_.chunk_indexes.push_back(parse_chunk_index(r)); break;
+      case Op::attachment_index: summary_.attachment_indexes.push_back(parse_attachment_index(r)); break;
+      case Op::metadata_index: summary_.metadata_indexes.push_back(parse_metadata_index(r)); break;
+      default: break;  // records of later versions
+    }
+  }
+  std::stable_sort(summary_.chunk_indexes.begin(), summary_.chunk_indexes.end(),
+                   [](const ChunkIndex& a, const ChunkIndex& b) { return a.message_start_time < b.message_start_time; });
+}
+
+std::vector<Metadata> Reader::metadata(const std::string& name) {
+  std::vector<Metadata> out;
+  for (const MetadataIndex& index : summary_.metadata_indexes) {
+    if (index.name != name) continue;
+    const Bytes bytes = read_at(index.offset, index.length);
+    std::size_t at = 0;
+    out.push_back(parse_metadata(next_record(bytes.data(), bytes.size(), at)));
+  }
+  return out;
+}
+
+std::vector<Attachment> Reader::attachments(const std::string& name) {
+  std::vector<Attachment> out;
+  for (const AttachmentIndex& index : summary_.attachment_indexes) {
+    if (index.name != name) continue;
+    const Bytes bytes = read_at(index.offset, index.length);
+    std::size_t at = 0;
+    out.push_back(parse_attachment(next_record(bytes.data(), bytes.size(), at)));
+  }
+  return out;
+}
+
+void Reader::for_each_message(const std::function<bool(const MessageView&)>& f) {
+  Bytes records;
+  for (const ChunkIndex& index : summary_.chunk_indexes) {
+    const Bytes bytes = read_at(index.chunk_start_offset, index.chunk_length);
+    std::size_t at = 0;
+    const Chunk chunk = parse_chunk(next_record(bytes.data(), bytes.size(), at));
+    decompress(chunk.compression, chunk.records, chunk.uncompressed_size, records);
+    if (chunk.uncompressed_crc != 0 && crc32(records.data(), records.size()) != chunk.uncompressed_crc) {
+      throw FormatError(path_ + ": bad chunk CRC at offset " + std::to_string(index.chunk_start_offset));
+    }
+    std::vector<MessageView> messages;
+    at = 0;
+    while (at < records.size()) {
+      const RecordView r = next_record(records.data(), records.size(), at);
+      if (r.op != Op::message) continue;
+      MessageView m;
+      m.fields = parse_message(r, m.data, m.size);
+      const auto channel = summary_.channels.find(m.fields.channel_id);
+      if (channel == summary_.channels.end()) {
+        throw FormatError(path_ + ": a message of channel " + std::to_string(m.fields.channel_id) +
+                          ", which the summary does not list");
+      }
+      m.channel = &channel->second;
+      messages.push_back(m);
+    }
+    std::stable_sort(messages.begin(), messages.end(), [](const MessageView& a, const MessageView& b) {
+      return a.fields.log_time < b.fields.log_time;
+    });
+    for (const MessageView& m : messages) {
+      if (!f(m)) return;
+    }
+  }
+}
+
+}  // namespace mrlc::mcap
