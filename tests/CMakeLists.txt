@@ -1,9 +1,20 @@
 include(GoogleTest)
 
+# The unit tests: gtest executables that need no DDS traffic, no network and no other program of the project.
+# mrlc_unit_test() registers one with the label "unit" (ctest -L unit) and adds it to the target
+# mrlc_unit_tests, which builds them all: deploy/test runs them again under the sanitizers (MRLC_SANITIZE).
+add_custom_target(mrlc_unit_tests)
+function(mrlc_unit_test target)
+  cmake_parse_arguments(ARG "" "" "PROPERTIES" ${ARGN})
+  add_dependencies(mrlc_unit_tests ${target})
+  gtest_discover_tests(${target} ${ARG_UNPARSED_ARGUMENTS} PROPERTIES LABELS unit ${ARG_PROPERTIES})
+endfunction()
+
 # Unit tests of the mathematics: physical identities and closed forms, with named tolerances.
 add_executable(core_tests
   core/analysis_test.cc
   core/experiment_test.cc
+  core/kernels_test.cc
   core/learning_test.cc
   core/measurement_test.cc
   core/plant_test.cc

@@ -4,6 +4,8 @@ add_library(mrlc_core
   src/contact.cc
   src/disturbance.cc
   src/experiment.cc
+  src/kernels/plant_kernel.cc
+  src/kernels/servo_kernel.cc
   src/learning.cc
   src/measurement.cc
   src/plant.cc

@@ -32,13 +32,10 @@
 #include <vector>
 
 #include "mrlc/component.h"
-#include "mrlc/disturbance.h"
 #include "mrlc/dds/convert.h"
 #include "mrlc/dds/node.h"
 #include "mrlc/dds/trace.h"
-#include "mrlc/measurement.h"
-#include "mrlc/plant.h"
-#include "mrlc/reference_trajectory.h"
+#include "mrlc/kernels/plant_kernel.h"
 #include "mrlc/run_files.h"
 #include "mrlc/sample_checks.h"
 
@@ -51,10 +48,7 @@ class PlantNode {
       : config_(config),
         checks_(config.plant),
         node_(node),
-        plant_(config.plant, config.surface, config.task.control_period_s()),
-        encoders_(config.measurement, config.task.control_period_s()),
-        fluctuation_(config.disturbance.fluctuation_bound),
-        x0_(ReferenceTrajectory(config.task).at(0.0).state()),
+        kernel_(config),
         realtime_(config.timing.mode == TimingConfig::Mode::kRealtime),
         rate_Hz_(config.timing.realtime_rate_Hz),
         slow_deliveries_(config.timing, "command"),
@@ -110,10 +104,7 @@ class PlantNode {
     if (trial_ >= 0 && static_cast<int>(control.trial()) <= trial_)
       return node_.reject("START of a trial not after the last one");
     trial_ = static_cast<int>(control.trial());
-    const TrialConditions conditions = draw_trial_conditions(config_, x0_, trial_);
-    plant_.reset(conditions.initial_state, conditions.surface_height);
-    encoders_.reset();
-    fluctuation_.reset(config_.experiment.seed, trial_);
+    kernel_.start_trial(trial_);  // the reset sequence of trial k, as in the in-process run
     next_command_ = 0;
     last_command_.setZero();
     last_feedforward_.setZero();
@@ -121,7 +112,7 @@ class PlantNode {
     deadline_misses_ = 0;
     new_trial_ = true;
     node_.counters().trial = control.trial();
-    spdlog::info("trial {}: reset (surface at {:.4f} m)", trial_, conditions.surface_height);
+    spdlog::info("trial {}: reset (surface at {:.4f} m)", trial_, kernel_.surface_height());
     dds::start_chunk(trace_, node_.robot_id(), control.trial(), 0);
     publish(0);
   }
@@ -148,8 +139,8 @@ class PlantNode {
   /// One period under the last command (held: the step's own command came late), then the next state.
   void advance(bool held = false) {
     dds::append_command(trace_, last_command_, last_feedforward_, held);
-    plant_.step(last_command_, fluctuation_.next());
-    if (const char* why = non_finite_error(plant_.state().data(), kState)) {
+    kernel_.step(last_command_);
+    if (const char* why = kernel_.non_finite()) {
       failure_ = "trial " + std::to_string(trial_) + " step " + std::to_string(next_command_) +
                  ": the integration of the plant produced " + why + "; stopping, nothing of it published";
       spdlog::error("{}", failure_);
@@ -255,12 +246,12 @@ class PlantNode {
     if (j > 0 && period_us_.size() < period_us_.capacity())
       period_us_.push_back(std::chrono::duration<double, std::micro>(now - published_at_).count());
     published_at_ = now;
-    const Vec6 measured = encoders_.measure(plant_.state()).state();
+    const PlantOutput& out = kernel_.output();
     dds::stamp(joint_state_, node_.robot_id(), trial, step);
-    dds::from_state(measured, joint_state_);
+    dds::from_state(out.measured, joint_state_);
     joint_state_writer_.write(joint_state_);
     dds::stamp(plant_state_, node_.robot_id(), trial, step);
-    dds::from_state(plant_.state(), plant_.contact_force(), j * plant_.dt(), plant_state_);
+    dds::from_state(out.true_state, out.force_true, j * kernel_.dt(), plant_state_);
     plant_state_.deadline_misses(deadline_misses_);
     plant_state_writer_.write(plant_state_);
     node_.counters().published += 2;
@@ -269,7 +260,7 @@ class PlantNode {
       write_trace();
       dds::start_chunk(trace_, node_.robot_id(), trial, step);
     }
-    dds::append_state(trace_, measured, plant_.state(), plant_.contact_force());
+    dds::append_state(trace_, out.measured, out.true_state, out.force_true);
     if (j == config_.task.steps) write_trace();
   }
 
@@ -314,10 +305,7 @@ class PlantNode {
   std::string failure_;  // under mutex_
   dds::Node& node_;
   std::mutex mutex_;
-  Plant plant_;
-  JointSensor encoders_;
-  Fluctuation fluctuation_;
-  const Vec6 x0_;
+  PlantKernel kernel_;  // the arm, its encoders and fluctuation: the step code of the in-process run
   int trial_ = -1;
   int next_command_ = 0;
   const bool realtime_;

@@ -17,9 +17,8 @@
 #include "mrlc/component.h"
 #include "mrlc/dds/convert.h"
 #include "mrlc/dds/node.h"
-#include "mrlc/reference_trajectory.h"
+#include "mrlc/kernels/servo_kernel.h"
 #include "mrlc/sample_checks.h"
-#include "mrlc/servo.h"
 
 namespace mrlc {
 namespace {
@@ -31,7 +30,7 @@ class ServoNode {
         checks_(config.plant),
         slow_deliveries_(config.timing, "joint state"),
         node_(node),
-        servo_(config.servo),
+        kernel_(config),
         command_writer_(node.writer<msg::ServoCommandPubSubType>(
             dds::topics::kServoCommand, dds::command_deadline<dds::fdds::DataWriterQos>(config.timing))),
         joint_state_reader_(node.reader<msg::JointStatePubSubType>(
@@ -42,8 +41,7 @@ class ServoNode {
             })),
         profile_reader_(node.reader<msg::FeedforwardProfilePubSubType>(
             dds::topics::kFeedforward, [this](const msg::FeedforwardProfile& p, const auto&) { on_profile(p); })) {
-    const ReferenceTrajectory trajectory(config.task);
-    for (int j = 0; j <= steps_; ++j) desired_.push_back(trajectory.at_step(j).state());
+    incoming_.reserve(static_cast<std::size_t>(steps_));
     command_.robot_id(node.robot_id());
     pending_.reserve(static_cast<std::size_t>(steps_) + 1);
   }
@@ -65,10 +63,9 @@ class ServoNode {
     }
     dds::to_profile(profile, incoming_);
     if (const char* why = checks_.profile(incoming_)) return node_.reject(why);
-    profile_trial_ = static_cast<int>(profile.trial());
-    feedforward_.swap(incoming_);
+    kernel_.take_profile(static_cast<int>(profile.trial()), incoming_);
     for (const msg::JointState& state : pending_)
-      if (static_cast<int>(state.trial()) == profile_trial_) respond(state);
+      if (static_cast<int>(state.trial()) == kernel_.profile_trial()) respond(state);
     pending_.clear();
   }
 
@@ -82,7 +79,7 @@ class ServoNode {
     if (state.robot_id() != node_.robot_id()) return node_.reject("joint state of another robot");
     if (const char* why = checks_.measured_state(dds::to_state(state))) return node_.reject(why);
     if (static_cast<int>(state.step()) >= steps_) return;  // x_hat(N) closes the trial; no command for it
-    if (static_cast<int>(state.trial()) != profile_trial_) {
+    if (static_cast<int>(state.trial()) != kernel_.profile_trial()) {
       // Its profile is on its way. In lockstep one state waits; in realtime the plant goes on ticking.
       if (pending_.size() < pending_.capacity()) pending_.push_back(state);
       else node_.reject("joint state waiting for its feedforward profile: queue full");
@@ -92,11 +89,10 @@ class ServoNode {
   }
 
   void respond(const msg::JointState& state) {
-    const auto j = static_cast<std::size_t>(state.step());
-    const Vec3 u = servo_.command(desired_[j], dds::to_state(state), feedforward_[j]);
+    const ServoOutput out = kernel_.command(static_cast<int>(state.step()), dds::to_state(state));
     dds::stamp(command_, node_.robot_id(), state.trial(), state.step());
-    dds::from_vec3(u, command_.command());
-    dds::from_vec3(feedforward_[j], command_.feedforward());
+    dds::from_vec3(out.command, command_.command());
+    dds::from_vec3(out.feedforward, command_.feedforward());
     command_writer_.write(command_);
     node_.counters().published++;
     node_.counters().trial = state.trial();
@@ -107,11 +103,8 @@ class ServoNode {
   const SampleChecks checks_;
   dds::SlowDeliveries slow_deliveries_;
   dds::Node& node_;
-  ServoLaw servo_;
-  std::vector<Vec6> desired_;
+  ServoKernel kernel_;  // the servo law (44) on m_k: the step code of the in-process run
   std::mutex mutex_;
-  int profile_trial_ = -1;
-  FeedforwardProfile feedforward_;
   FeedforwardProfile incoming_;  // a received profile, used only once checked
   std::vector<msg::JointState> pending_;  // capacity N + 1, reserved once
   msg::ServoCommand command_;

@@ -20,39 +20,33 @@ void TrialRecord::resize(int steps) {
 Experiment::Experiment(const Config& config)
     : config_(config),
       reference_model_(ReferenceModel::make(config.reference_model, config.task.control_period_s())),
-      plant_(config.plant, config.surface, config.task.control_period_s()),
-      joint_sensor_(config.measurement, config.task.control_period_s()),
+      plant_(config),
       force_noise_(config.force_noise, config.task.control_period_s()),
-      fluctuation_(config.disturbance.fluctuation_bound),
-      servo_(config.servo),
-      learning_(config.learning, plant_.model(), config.task.control_period_s(), config.task.steps) {
-  const ReferenceTrajectory trajectory(config.task);
-  desired_.resize(static_cast<std::size_t>(config.task.steps) + 1);
-  for (std::size_t j = 0; j < desired_.size(); ++j) desired_[j] = trajectory.at_step(static_cast<int>(j)).state();
-}
+      servo_(config),
+      learning_(config.learning, plant_.plant().model(), config.task.control_period_s(), config.task.steps),
+      desired_(servo_.desired()) {}
 
 void Experiment::run_trial(int trial, const FeedforwardProfile& feedforward, TrialRecord& record) {
   const int N = steps();
   record.resize(N);
   record.trial = trial;
-  const TrialConditions conditions = draw_trial_conditions(config_, nominal_initial_state(), trial);
-  record.surface_height = conditions.surface_height;
-  plant_.reset(conditions.initial_state, conditions.surface_height);
-  joint_sensor_.reset();
+  const PlantOutput* out = &plant_.start_trial(trial);
+  record.surface_height = plant_.surface_height();
   force_noise_.reset(config_.experiment.seed, trial);
-  fluctuation_.reset(config_.experiment.seed, trial);
+  servo_.set_profile(trial, feedforward);
 
   for (int j = 0; j <= N; ++j) {
     const auto s = static_cast<std::size_t>(j);
     record.desired[s] = desired_[s];
-    record.true_state[s] = plant_.state();
-    record.force_true[s] = plant_.contact_force();
-    record.measured[s] = joint_sensor_.measure(plant_.state()).state();
+    record.true_state[s] = out->true_state;
+    record.force_true[s] = out->force_true;
+    record.measured[s] = out->measured;
     record.force_measured[s] = force_noise_.apply(record.force_true[s]);
     if (j == N) break;  // x(N) closes the last impedance error; no command at N
-    record.feedforward[s] = feedforward[s];
-    record.command[s] = servo_.command(desired_[s], record.measured[s], feedforward[s]);
-    plant_.step(record.command[s], fluctuation_.next());
+    const ServoOutput command = servo_.command(j, record.measured[s]);
+    record.feedforward[s] = command.feedforward;
+    record.command[s] = command.command;
+    out = &plant_.step(command.command);
   }
   compute_impedance_error(record);
 }

@@ -1,13 +1,16 @@
 // One MRLC experiment in a single process: the plant, its sensors, the servo and the learner of one robot,
-// trial after trial, with no middleware. The distributed components run the same per-step calls
-// (Plant::step, JointSensor::measure, ForceNoise::apply, ServoLaw::command, LearningLaw::update) in the same
-// order, which is what makes their results comparable bit for bit.
+// trial after trial, with no middleware. The plant and the servo are the role kernels the DDS processes
+// run (kernels/plant_kernel.h, kernels/servo_kernel.h), and the force noise and the learning law the same
+// objects: the in-process and the distributed run execute the same step code in the same order, which is
+// what makes their results equal bit for bit.
 #pragma once
 
 #include <vector>
 
 #include "mrlc/config.h"
 #include "mrlc/disturbance.h"
+#include "mrlc/kernels/plant_kernel.h"
+#include "mrlc/kernels/servo_kernel.h"
 #include "mrlc/learning.h"
 #include "mrlc/measurement.h"
 #include "mrlc/plant.h"
@@ -63,8 +66,8 @@ class Experiment {
   /// x^0: the reference's initial state theta_d(0), at rest.
   Vec6 nominal_initial_state() const { return desired_.front(); }
   const Config& config() const { return config_; }
-  const Plant& plant() const { return plant_; }
-  const ServoLaw& servo() const { return servo_; }
+  const Plant& plant() const { return plant_.plant(); }
+  const ServoLaw& servo() const { return servo_.law(); }
   const ReferenceModel& reference_model() const { return reference_model_; }
   const LearningLaw& learning_law() const { return learning_; }
   const std::vector<Vec6>& desired() const { return desired_; }
@@ -73,11 +76,9 @@ class Experiment {
  private:
   Config config_;
   ReferenceModel reference_model_;
-  Plant plant_;
-  JointSensor joint_sensor_;
+  PlantKernel plant_;
   ForceNoise force_noise_;
-  Fluctuation fluctuation_;
-  ServoLaw servo_;
+  ServoKernel servo_;
   LearningLaw learning_;
   std::vector<Vec6> desired_;
 };
