@@ -128,6 +128,13 @@ std::optional<types::TypeObject> DiscoveryListener::type_object(const std::strin
   return it->second;
 }
 
+std::optional<types::TypeIdentifier> DiscoveryListener::type_identifier(const std::string& type_name) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const auto it = type_identifiers_.find(type_name);
+  if (it == type_identifiers_.end()) return std::nullopt;
+  return it->second;
+}
+
 types::DynamicType_ptr DiscoveryListener::dynamic_type(const std::string& type_name) const {
   std::lock_guard<std::mutex> lock(mutex_);
   const auto it = dynamic_types_.find(type_name);
@@ -183,6 +190,10 @@ void DiscoveryListener::on_publisher_discovery(fdds::DomainParticipant*, rtps::W
   e.qos.data_sharing = static_cast<int>(data.m_qos.data_sharing.kind());
   e.qos.asynchronous_publish = data.m_qos.m_publishMode.kind == fdds::ASYNCHRONOUS_PUBLISH_MODE;
   remember_type(e.type_name, data.has_type(), data.has_type() ? data.type().m_type_object : types::TypeObject());
+  if (data.has_type_id() && data.type_id().m_type_identifier._d() == types::EK_COMPLETE &&
+      type_identifiers_.count(e.type_name) == 0) {
+    type_identifiers_.emplace(e.type_name, data.type_id().m_type_identifier);
+  }
 }
 
 void DiscoveryListener::on_subscriber_discovery(fdds::DomainParticipant*, rtps::ReaderDiscoveryInfo&& info) {

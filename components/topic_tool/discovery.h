@@ -70,6 +70,8 @@ class DiscoveryListener : public eprosima::fastdds::dds::DomainParticipantListen
   DiscoverySnapshot snapshot() const;
   /// The complete TypeObject a writer (or reader) announced for `type_name`, if any.
   std::optional<eprosima::fastrtps::types::TypeObject> type_object(const std::string& type_name) const;
+  /// The identifier (complete hash) a writer announced with that TypeObject, if any.
+  std::optional<eprosima::fastrtps::types::TypeIdentifier> type_identifier(const std::string& type_name) const;
   /// The DynamicType Fast DDS built from it (on_type_discovery), if any.
   eprosima::fastrtps::types::DynamicType_ptr dynamic_type(const std::string& type_name) const;
 
@@ -94,6 +96,7 @@ class DiscoveryListener : public eprosima::fastdds::dds::DomainParticipantListen
   std::map<std::string, ParticipantInfo> participants_;
   std::map<std::string, EndpointInfo> endpoints_;  ///< by GUID
   std::map<std::string, eprosima::fastrtps::types::TypeObject> type_objects_;
+  std::map<std::string, eprosima::fastrtps::types::TypeIdentifier> type_identifiers_;
   std::map<std::string, eprosima::fastrtps::types::DynamicType_ptr> dynamic_types_;
 };
 

@@ -1,4 +1,5 @@
-// mrlc_topic: the topics of any Fast DDS domain, like `ros2 topic`: list, echo, hz, info.
+// mrlc_topic: the topics of any Fast DDS domain, like `ros2 topic`: list, echo, hz, info; record to MCAP and
+// play a recording back (record.cc).
 //
 // It joins the domain with one participant that only reads (no writer of its own), learns the topics
 // and their endpoints from discovery, and the types from the TypeObjects the writers announce: it links
@@ -51,250 +52,16 @@
 #include "type_text.h"
 #include "value.h"
 
+#include "record.h"
+#include "session.h"
+
 namespace {
 
+using namespace mrlc::topic_tool;
 namespace fdds = eprosima::fastdds::dds;
 namespace types = eprosima::fastrtps::types;
 using eprosima::fastrtps::types::ReturnCode_t;
-using mrlc::topic_tool::DiscoveryListener;
-using mrlc::topic_tool::DiscoverySnapshot;
-using mrlc::topic_tool::EndpointInfo;
-using mrlc::topic_tool::Value;
 using Clock = std::chrono::steady_clock;
-
-constexpr int kExitNotFound = 1;
-
-// Stop on SIGINT/SIGTERM (mrlc/stop.h), or when a subcommand is done (request_stop).
-using mrlc::component::request_stop;
-using mrlc::component::start_signal_thread;
-using mrlc::component::stop_requested;
-using mrlc::component::wait_for_stop_until;
-
-[[noreturn]] void fail(int status, const std::string& message) {
-  std::cerr << "mrlc_topic: " << message << '\n';
-  std::exit(status);
-}
-
-// ---------------------------------------------------------------------------------------------------
-// Options
-
-struct ReaderChoice {
-  std::string reliability = "auto";  // auto | reliable | best_effort
-  std::string durability = "auto";   // auto | volatile | transient_local
-  int depth = 1000;
-};
-
-struct Options {
-  int domain = 0;
-  std::string profiles;  // Fast DDS XML; its default participant profile replaces Fast DDS's defaults
-  std::string transport = "builtin";
-  std::string keystore;  // DDS Security: join as the keystore's observer (reads every topic, writes none)
-  double discovery_s = 2.0;
-  bool verbose = false;
-  std::string topic;
-  bool json = false;
-  std::vector<std::string> filters;
-  std::uint64_t count = 0;  // 0: no limit
-  double duration_s = 0.0;  // 0: no limit
-  std::size_t window = 10000;
-  double period_s = 1.0;
-  bool source_time = false;
-  ReaderChoice echo_reader;
-  // Like `ros2 topic hz`: best effort, so a slow tool never makes a reliable writer resend or wait.
-  ReaderChoice hz_reader{"best_effort", "volatile", 1000};
-};
-
-// ---------------------------------------------------------------------------------------------------
-// The participant: reader only.
-
-/// $MRLC_DDS_DISCOVERY_SERVER=IPv4:port[;...]: the domain discovers through Fast DDS Discovery Servers,
-/// not multicast. A super client, because a plain client hears only of the topics it uses itself.
-void use_discovery_server_if_set(fdds::DomainParticipantQos& qos) {
-  const char* env = std::getenv("MRLC_DDS_DISCOVERY_SERVER");
-  if (env == nullptr || *env == '\0') return;
-  eprosima::fastdds::rtps::RemoteServerList_t servers;
-  if (!eprosima::fastdds::rtps::load_environment_server_info(env, servers) || servers.empty()) {
-    fail(2, std::string("MRLC_DDS_DISCOVERY_SERVER='") + env + "': expected IPv4:port of a Fast DDS Discovery Server");
-  }
-  auto& discovery = qos.wire_protocol().builtin.discovery_config;
-  discovery.discoveryProtocol = eprosima::fastrtps::rtps::DiscoveryProtocol_t::SUPER_CLIENT;
-  discovery.m_DiscoveryServers = servers;
-}
-
-/// One participant per run, destroyed before the listeners it calls.
-class Session {
- public:
-  Session(const Options& o, DiscoveryListener& listener) {
-    fdds::DomainParticipantFactory* factory = fdds::DomainParticipantFactory::get_instance();
-    fdds::DomainParticipantQos qos = fdds::PARTICIPANT_QOS_DEFAULT;
-    if (!o.profiles.empty()) {
-      // E.g. the deployment's discovery settings (servers, no multicast) in its participant profile.
-      if (factory->load_XML_profiles_file(o.profiles) != ReturnCode_t::RETCODE_OK) {
-        fail(2, "cannot load Fast DDS profiles '" + o.profiles + "'");
-      }
-      qos = factory->get_default_participant_qos();
-    }
-    qos.name("mrlc_topic");
-    use_discovery_server_if_set(qos);
-    if (o.transport == "udp") {
-      // Fast DDS's builtin transports by default: to a writer on the same host, one more reader costs less
-      // over shared memory than over UDP (reader_overhead.sh on joint_state, lockstep: x1.08-x1.15 against
-      // x1.21-x1.22 of the run's wall time). UDPv4 only shares no memory segment with the writers: a
-      // shared-memory port left in a bad state by crashed participants cannot hide them (seen with Fast
-      // DDS 2.9 after SIGSEGVs: with the builtin transports a new participant discovered no endpoint).
-      qos.transport().use_builtin_transports = false;
-      qos.transport().user_transports.clear();
-      qos.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
-    }
-    if (!o.keystore.empty()) {
-      try {
-        mrlc::dds::apply_security(mrlc::dds::keystore_files(o.keystore, std::string(mrlc::dds::kObserverRole)), qos);
-      } catch (const std::exception& e) {
-        fail(2, e.what());
-      }
-    }
-    const int domain = o.domain;
-    participant_ = factory->create_participant(
-        static_cast<fdds::DomainId_t>(domain), qos, &listener, fdds::StatusMask::none());
-    if (participant_ == nullptr)
-      fail(kExitNotFound, "cannot join DDS domain " + std::to_string(domain) +
-                              (o.keystore.empty() ? std::string()
-                                                  : " with the observer identity of " + o.keystore +
-                                                        " (refused by DDS Security: expired or not signed by its CA? "
-                                                        "--verbose shows Fast DDS's reason)"));
-    std::ostringstream prefix;
-    prefix << participant_->guid().guidPrefix;
-    listener.set_own_prefix(prefix.str());
-  }
-  ~Session() {
-    participant_->delete_contained_entities();
-    fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
-  }
-  Session(const Session&) = delete;
-  Session& operator=(const Session&) = delete;
-
-  /// A reader of `topic`, whose type `type` gets registered under its own name.
-  /// `partitions`: those of the writers (a subscriber matches a publisher only if they share one).
-  fdds::DataReader* create_reader(const std::string& topic, fdds::TypeSupport type, const fdds::DataReaderQos& qos,
-                                  const std::vector<std::string>& partitions, fdds::DataReaderListener* listener) {
-    if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
-      fail(kExitNotFound, "cannot register type '" + type.get_type_name() + "'");
-    }
-    fdds::SubscriberQos subscriber_qos = fdds::SUBSCRIBER_QOS_DEFAULT;
-    for (const std::string& p : partitions) subscriber_qos.partition().push_back(p.c_str());
-    subscriber_ = participant_->create_subscriber(subscriber_qos);
-    fdds::Topic* t = subscriber_ == nullptr
-                         ? nullptr
-                         : participant_->create_topic(topic, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
-    fdds::DataReader* reader =
-        t == nullptr ? nullptr : subscriber_->create_datareader(t, qos, listener, fdds::StatusMask::data_available());
-    if (reader == nullptr) fail(kExitNotFound, "cannot create a reader of '" + topic + "'");
-    reader_ = reader;
-    return reader;
-  }
-
-  /// Deletes the reader, after which its listener is called no more.
-  void delete_reader() {
-    if (reader_ != nullptr) subscriber_->delete_datareader(reader_);
-    reader_ = nullptr;
-  }
-
- private:
-  fdds::DomainParticipant* participant_ = nullptr;
-  fdds::Subscriber* subscriber_ = nullptr;
-  fdds::DataReader* reader_ = nullptr;
-};
-
-// ---------------------------------------------------------------------------------------------------
-// Discovery
-
-/// Polls discovery until `ready` holds or the discovery time passes; the last snapshot either way.
-template <class Ready>
-DiscoverySnapshot discover(const DiscoveryListener& listener, double discovery_s, Ready ready) {
-  const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                           std::chrono::duration<double>(discovery_s));
-  for (;;) {
-    DiscoverySnapshot snapshot = listener.snapshot();
-    if (ready(snapshot) || wait_for_stop_until(std::min(deadline, Clock::now() + std::chrono::milliseconds(50))) ||
-        Clock::now() >= deadline) {
-      return snapshot;
-    }
-  }
-}
-
-bool has_writer(const DiscoverySnapshot& snapshot, const std::string& topic) {
-  for (const EndpointInfo& e : snapshot.endpoints) {
-    if (e.topic == topic && e.is_writer) return true;
-  }
-  return false;
-}
-
-/// The topic's endpoints; exits 1 naming the topics seen when there are none.
-/// What an empty domain may mean.
-constexpr const char* kSecuredHint =
-    "A domain secured with DDS Security shows nothing to a participant without an identity: give the "
-    "deployment's keystore, --keystore DIR, to join as its observer.";
-
-std::vector<EndpointInfo> require_topic(const DiscoverySnapshot& snapshot, const Options& o) {
-  std::vector<EndpointInfo> endpoints = snapshot.endpoints_of(o.topic);
-  if (!endpoints.empty()) return endpoints;
-  if (stop_requested()) std::exit(0);  // interrupted while discovering: not an error
-  std::ostringstream message;
-  char seconds[32];
-  std::snprintf(seconds, sizeof seconds, "%.1f", o.discovery_s);
-  message << "no topic '" << o.topic << "' on domain " << o.domain << " after " << seconds << " s of discovery";
-  const std::vector<std::string> topics = snapshot.topics();
-  if (topics.empty()) {
-    message << " (no topic at all: is anything running on this domain? " << kSecuredHint;
-    if (o.transport == "builtin") message << " If its participants crashed before, try --transport udp.";
-    message << ")";
-  } else {
-    message << "; topics seen:";
-    for (const std::string& t : topics) message << "\n  " << t;
-  }
-  fail(kExitNotFound, message.str());
-}
-
-std::string type_name_of(const std::vector<EndpointInfo>& endpoints) {
-  return endpoints.front().type_name;  // writers first: the type the samples have
-}
-
-struct ReaderSetup {
-  fdds::DataReaderQos qos;
-  std::vector<std::string> partitions;
-};
-
-/// The reader QoS that matches every writer discovered so far (unless the user chose otherwise).
-ReaderSetup reader_setup(const std::vector<EndpointInfo>& endpoints, const ReaderChoice& choice) {
-  bool all_reliable = true, all_durable = true, any_writer = false, exclusive = false;
-  std::vector<std::string> partitions;
-  for (const EndpointInfo& e : endpoints) {
-    if (!e.is_writer) continue;
-    any_writer = true;
-    all_reliable = all_reliable && e.qos.reliable;
-    all_durable = all_durable && e.qos.durability >= 1;
-    exclusive = exclusive || e.qos.exclusive_ownership;
-    for (const std::string& p : e.qos.partitions) {
-      if (std::find(partitions.begin(), partitions.end(), p) == partitions.end()) partitions.push_back(p);
-    }
-  }
-  fdds::DataReaderQos qos = fdds::DATAREADER_QOS_DEFAULT;
-  const bool reliable = choice.reliability == "auto" ? any_writer && all_reliable : choice.reliability == "reliable";
-  qos.reliability().kind = reliable ? fdds::RELIABLE_RELIABILITY_QOS : fdds::BEST_EFFORT_RELIABILITY_QOS;
-  const bool durable = choice.durability == "auto" ? any_writer && all_durable : choice.durability == "transient_local";
-  qos.durability().kind = durable ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS : fdds::VOLATILE_DURABILITY_QOS;
-  qos.ownership().kind = exclusive ? fdds::EXCLUSIVE_OWNERSHIP_QOS : fdds::SHARED_OWNERSHIP_QOS;
-  qos.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
-  qos.history().depth = choice.depth;
-  qos.resource_limits().max_samples = choice.depth;
-  qos.resource_limits().max_instances = 1;
-  qos.resource_limits().max_samples_per_instance = choice.depth;
-  qos.resource_limits().allocated_samples = std::min(choice.depth, 64);
-  qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
-  // Never read a writer's shared-memory pool in place: a slow tool must not hold the writer's samples.
-  qos.data_sharing().off();
-  return {qos, partitions};
-}
 
 // ---------------------------------------------------------------------------------------------------
 // list
@@ -689,8 +456,39 @@ int main(int argc, char** argv) {
   hz->add_flag("--source-time", o.source_time, "periods between the writers' source timestamps, not arrivals");
   add_reader_options(hz, o.hz_reader);
 
-  CLI::App* info = app.add_subcommand("info", "the type definition of a topic and the QoS of its endpoints");
-  info->add_option("topic", o.topic, "topic name")->required();
+  CLI::App* info = app.add_subcommand("info", "the type definition of a topic and the QoS of its endpoints; "
+                                              "or, given FILE.mcap, the recording's topics, counts and drops");
+  info->add_option("topic", o.topic, "topic name, or a recording FILE.mcap")->required();
+  info->add_flag("--json", o.json, "FILE.mcap: one JSON object");
+
+  mrlc::topic_tool::RecordOptions record_options;
+  CLI::App* record = app.add_subcommand("record", "write every sample of the matched topics to an MCAP file "
+                                                  "(Foxglove Studio, PlotJuggler, mrlc_topic play read it)");
+  record->add_option("--topics", record_options.patterns, "topic patterns (shell globs: 'mrlc/robot0/*')")
+      ->expected(1, -1);
+  record->add_option("--out", record_options.out, "the MCAP file to write");
+  record->add_option("--duration", record_options.duration_s, "stop after S seconds (0: at SIGINT/SIGTERM)")
+      ->check(CLI::NonNegativeNumber);
+  record->add_option("--compression", record_options.compression, "chunk compression")
+      ->check(CLI::IsMember({"zstd", "lz4", "none"}));
+  record->add_option("--idl", record_options.idl_files,
+                     "IDL file(s) declaring the types whose writers announce no complete TypeObject (enum members, "
+                     "other vendors): their schema")
+      ->check(CLI::ExistingFile);
+  record->add_option("--progress-s", record_options.progress_s, "a progress report every S seconds (0: none)")
+      ->check(CLI::NonNegativeNumber);
+
+  mrlc::topic_tool::PlayOptions play_options;
+  CLI::App* play = app.add_subcommand("play", "publish the samples of an MCAP recording again, with their types "
+                                              "and QoS, at the recorded timing scaled by --rate");
+  play->add_option("file", play_options.file, "the recording")->required()->check(CLI::ExistingFile);
+  play->add_option("--rate", play_options.rate, "speed factor (2: twice as fast; 0: as fast as possible)")
+      ->check(CLI::NonNegativeNumber);
+  play->add_option("--topics", play_options.patterns, "only these topic patterns (shell globs)")->expected(1, -1);
+  play->add_flag("--loop", play_options.loop, "start again at the end, until SIGINT/SIGTERM");
+  play->add_option("--match-timeout-s", play_options.match_timeout_s,
+                   "wait up to S seconds for a subscriber on every topic before the first sample")
+      ->check(CLI::NonNegativeNumber);
 
   app.footer("Exit status: 0 done or interrupted, 1 unknown topic after the discovery time or an undecodable "
              "type, 2 bad command line.");
@@ -706,5 +504,10 @@ int main(int argc, char** argv) {
   if (list->parsed()) return run_list(o);
   if (echo->parsed()) return run_echo(o);
   if (hz->parsed()) return run_hz(o);
+  if (record->parsed()) return mrlc::topic_tool::run_record(o, record_options);
+  if (play->parsed()) return mrlc::topic_tool::run_play(o, play_options);
+  if (o.topic.size() > 5 && o.topic.compare(o.topic.size() - 5, 5, ".mcap") == 0) {
+    return mrlc::topic_tool::run_file_info(o.topic, o.json);
+  }
   return run_info(o);
 }

@@ -105,13 +105,22 @@ TypeDescription describe_type(const std::string& type_name, const types::TypeObj
     return out;
   }
   out.is_struct = true;
+  // IDL declares a scoped name inside its modules: mrlc::msg::JointState is struct JointState in module msg
+  // of module mrlc (what IDL parsers, Foxglove's among them, accept).
+  std::vector<std::string> scopes;
+  std::string leaf = type_name;
+  for (std::size_t at; (at = leaf.find("::")) != std::string::npos;) {
+    scopes.push_back(leaf.substr(0, at));
+    leaf = leaf.substr(at + 2);
+  }
+  for (const std::string& scope : scopes) out.idl += "module " + scope + " {\n";
   bool base_unresolved = false;
   const types::CompleteStructType& structure = complete.struct_type();
   const types::StructTypeFlag& flags = structure.struct_flags();
   if (flags.IS_FINAL()) out.idl += "@final\n";
   if (flags.IS_APPENDABLE()) out.idl += "@appendable\n";
   if (flags.IS_MUTABLE()) out.idl += "@mutable\n";
-  out.idl += "struct " + type_name;
+  out.idl += "struct " + leaf;
   if (structure.header().base_type()._d() != 0) {
     bool resolved = true;
     std::string after;
@@ -136,6 +145,7 @@ TypeDescription describe_type(const std::string& type_name, const types::TypeObj
     out.member_names.push_back(member.detail().name());
   }
   out.idl += "};\n";
+  for (std::size_t i = scopes.size(); i-- > 0;) out.idl += "};  // module " + scopes[i] + "\n";
   return out;
 }
 

@@ -16,7 +16,7 @@
 namespace mrlc::topic_tool {
 
 struct TypeDescription {
-  std::string idl;                              ///< "@final\nstruct a::B {\n    uint32 x;\n};\n"
+  std::string idl;  ///< "module a {\n@final\nstruct B {\n    uint32 x;\n};\n};  // module a\n"
   std::vector<std::string> unresolved_members;  ///< members whose type is only a hash
   bool is_struct = false;
   std::vector<std::string> member_names;        ///< in declaration order

@@ -7,3 +7,11 @@ if(COMMAND mrlc_unit_test)  # the unit-test set that deploy/test also runs under
 else()
   gtest_discover_tests(mcap_tests TEST_PREFIX mcap.)
 endif()
+
+# A foreign writer: Cyclone DDS with a type of its own (foreign.idl), for the recording test below.
+enable_language(C)
+find_package(CycloneDDS REQUIRED)
+idlc_generate(TARGET mrlc_mcap_foreign_idl FILES "${CMAKE_CURRENT_SOURCE_DIR}/foreign.idl")
+add_executable(mrlc_cyclone_foreign_writer cyclone_foreign_writer.c)
+set_target_properties(mrlc_cyclone_foreign_writer PROPERTIES C_STANDARD 11 C_STANDARD_REQUIRED ON)
+target_link_libraries(mrlc_cyclone_foreign_writer PRIVATE mrlc_mcap_foreign_idl CycloneDDS::ddsc)

@@ -190,7 +190,7 @@ topic hz mrlc/robot0/status/plant --count 3 --json --discovery-s 5 >"$tmp/hz_sta
 check "info: the type as IDL and the QoS as the endpoints announce it"
 topic info mrlc/robot0/joint_state --discovery-s 3 >"$tmp/info.out"
 [ "$status" -eq 0 ] || fail "info exited $status"
-for expected in "^@final$" "^struct mrlc::msg::JointState {$" "^    uint32 robot_id;$" "^    double position\[3\];$" \
+for expected in "^@final$" "^module msg {$" "^struct JointState {$" "^    uint32 robot_id;$" "^    double position\[3\];$" \
                 "^writers: 1$" "^readers: 1$" "mrlc_plant (pid $plant_pid on $(hostname))" \
                 "reliability: RELIABLE, max_blocking_time 0.1 s" "durability: VOLATILE" "publish_mode: SYNCHRONOUS"; do
   grep -q -- "$expected" "$tmp/info.out" || fail "info joint_state lacks '$expected'"
