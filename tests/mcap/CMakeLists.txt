@@ -15,3 +15,15 @@ idlc_generate(TARGET mrlc_mcap_foreign_idl FILES "${CMAKE_CURRENT_SOURCE_DIR}/fo
 add_executable(mrlc_cyclone_foreign_writer cyclone_foreign_writer.c)
 set_target_properties(mrlc_cyclone_foreign_writer PROPERTIES C_STANDARD 11 C_STANDARD_REQUIRED ON)
 target_link_libraries(mrlc_cyclone_foreign_writer PRIVATE mrlc_mcap_foreign_idl CycloneDDS::ddsc)
+
+# End to end, with Foxglove's readers under Node (npm packages from package-lock.json, node_setup.sh; exit 77
+# only when npm cannot reach its registry): a foreign Cyclone writer recorded (domain 230), a 5-trial run
+# recorded, checked against steps.csv and played back (231). One at a time: five processes on 2 cores.
+set(mrlc_mcap_domain 230)
+foreach(case foreign run)
+  add_test(NAME mcap.recording.${case}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/recording_test.sh $<TARGET_FILE_DIR:mrlc_topic> ${PROJECT_SOURCE_DIR}
+                   ${case} ${mrlc_mcap_domain})
+  set_tests_properties(mcap.recording.${case} PROPERTIES RUN_SERIAL TRUE TIMEOUT 400 SKIP_RETURN_CODE 77)
+  math(EXPR mrlc_mcap_domain "${mrlc_mcap_domain} + 1")
+endforeach()

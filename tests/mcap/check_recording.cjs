@@ -187,9 +187,9 @@ function checkSteps(args, decoded) {
       }
     }
   };
-  const x_hat = ["x_hat_1", "x_hat_2", "x_hat_3", "x_hat_4", "x_hat_5", "x_hat_6"];
-  const x = ["x_1", "x_2", "x_3", "x_4", "x_5", "x_6"];
-  const f = ["f_1", "f_2", "f_3"];
+  // steps.csv: theta and theta_dot are the measured state x_hat (joint_state), f_true the true force.
+  const x_hat = ["theta_1", "theta_2", "theta_3", "theta_dot_1", "theta_dot_2", "theta_dot_3"];
+  const f = ["f_true_1", "f_true_2", "f_true_3"];
   const u = ["u_1", "u_2", "u_3"];
   const m = ["m_1", "m_2", "m_3"];
   const seen = (topic) => {
@@ -221,14 +221,13 @@ function checkSteps(args, decoded) {
   n = 0;
   const covered = new Set();
   for (const c of decoded.get("mrlc/robot0/plant_trace") || []) {
-    const count = c.measured.length / 6;
+    const count = c.measured.length / 6;  // true_state has no column in steps.csv
     for (let i = 0; i < count; ++i) {
       const j = c.step + i;
       const row = rows.get(c.trial + "," + j);
       if (!row) continue;
       const where = "plant_trace trial " + c.trial + " step " + j;
       same(Array.from(c.measured.slice(6 * i, 6 * i + 6)), row, x_hat, where);
-      same(Array.from(c.true_state.slice(6 * i, 6 * i + 6)), row, x, where);
       same(Array.from(c.force_true.slice(3 * i, 3 * i + 3)), row, f, where);
       if (3 * i < c.command.length) {
         same(Array.from(c.command.slice(3 * i, 3 * i + 3)), row, u, where);
