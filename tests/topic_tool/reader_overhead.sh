@@ -9,7 +9,9 @@
 #
 # TOPIC: joint_state (default) or any leaf of mrlc/robot0/, e.g. plant_trace (off the closed loop).
 # MRLC_TOOL_ARGS adds options to the tool (e.g. --reliability best_effort), MRLC_TOOL_PREFIX a command
-# before it (e.g. nice -n 19).
+# before it (e.g. nice -n 19). MRLC_CONDITIONS chooses the conditions (default "none echo hz"); "record" is
+# `mrlc_topic record --topics mrlc/robot0/TOPIC` to an MCAP file, TOPIC then a glob: '*_trace' records both
+# traces, e.g. MRLC_CONDITIONS="none record" tests/topic_tool/reader_overhead.sh build/bin . 191 5 60 '*_trace'.
 #
 # Per run: experiment_wall_s (learner_timing.yaml: START of trial 0 to the end of the last trial), the
 # CPU time of the five roles (user + system, from the launcher's reaped children), the tool's own CPU
@@ -19,8 +21,10 @@
 set -uo pipefail
 
 bin=$1 src=$2 domain=${3:-191} repeats=${4:-5} trials=${5:-60} topic=${6:-joint_state}
+conditions=${MRLC_CONDITIONS:-none echo hz}
 case $topic in
   plant_trace|force_trace) per_trial=6 ;;  # chunks of 128 of the 721 states
+  '*_trace') per_trial=12 ;;               # both traces (record only)
   *) per_trial=721 ;;
 esac
 tmp=$(mktemp -d)
@@ -35,10 +39,13 @@ trap cleanup EXIT
 
 ticks=$(getconf CLK_TCK)
 for rep in $(seq "$repeats"); do
-  for cond in none echo hz; do
+  for cond in $conditions; do
     run="$tmp/$cond-$rep" tool_pid=""
     case $cond in
       echo) ${MRLC_TOOL_PREFIX:-} "$bin/mrlc_topic" echo "mrlc/robot0/$topic" --json ${MRLC_TOOL_ARGS:-} --domain "$domain" --discovery-s 30 >"$run.out" 2>&1 &
+            tool_pid=$! ;;
+      record) ${MRLC_TOOL_PREFIX:-} "$bin/mrlc_topic" --domain "$domain" --discovery-s 30 record --topics "mrlc/robot0/$topic" \
+              --out "$run.mcap" --progress-s 0 ${MRLC_TOOL_ARGS:-} >"$run.out" 2>&1 &
             tool_pid=$! ;;
       hz)   ${MRLC_TOOL_PREFIX:-} "$bin/mrlc_topic" hz "mrlc/robot0/$topic" --json ${MRLC_TOOL_ARGS:-} --domain "$domain" --discovery-s 30 >"$run.out" 2>&1 &
             tool_pid=$! ;;
@@ -60,6 +67,7 @@ print("%.2f %d" % (r.ru_utime + r.ru_stime, rc))' \
       wait "$tool_pid"
       tool_pid=""
       if [ "$cond" = echo ]; then samples=$(grep -c '^{' "$run.out")
+      elif [ "$cond" = record ]; then samples=$(awk '$2 ~ /^[0-9]+$/ && $3 == "samples," { n += $2 } END { print n + 0 }' "$run.out")
       else samples=$(grep '^{' "$run.out" | tail -1 | python3 -c 'import json, sys; print(json.loads(sys.stdin.read() or "{}").get("samples", 0))')
       fi
     fi
@@ -72,7 +80,7 @@ print("%.2f %d" % (r.ru_utime + r.ru_stime, rc))' \
   done
 done
 
-python3 - "$tmp/runs.txt" <<'EOF'
+python3 - "$tmp/runs.txt" $conditions <<'EOF'
 import statistics, sys
 runs = {}
 for line in open(sys.argv[1]):
@@ -86,7 +94,7 @@ def medians(cond):
         return len(done), float("nan"), float("nan")
     return len(done), statistics.median(r[1] for r in done), statistics.median(r[2] for r in done)
 _, base_wall, base_cpu = medians("none")
-for cond in ("none", "echo", "hz"):
+for cond in sys.argv[2:]:
     n, wall, cpu = medians(cond)
     print("%-5s %d/%d counted: median wall %.2f s (x%.2f), roles' CPU %.2f s (x%.2f)"
           % (cond, n, len(runs[cond]), wall, wall / base_wall, cpu, cpu / base_cpu))
