@@ -33,6 +33,18 @@ target_compile_options(mrlc_warnings INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Wunused
   -Woverloaded-virtual -Wformat=2 -Wimplicit-fallthrough -Werror)
 
+# AddressSanitizer and UndefinedBehaviorSanitizer for every target (deploy/test builds the unit tests so in a
+# second tree, build-sanitize): a report ends the process with a non-zero status, undefined behaviour included.
+# _GLIBCXX_ASSERTIONS adds the bounds checks of the standard containers that ASan cannot see (an index past
+# size() but within capacity()).
+option(MRLC_SANITIZE "Compile and link with -fsanitize=address,undefined" OFF)
+if(MRLC_SANITIZE)
+  set(mrlc_sanitize_flags -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_compile_options(${mrlc_sanitize_flags})
+  add_compile_definitions(_GLIBCXX_ASSERTIONS)
+  add_link_options(${mrlc_sanitize_flags})
+endif()
+
 add_subdirectory(idl)
 add_subdirectory(components)
 

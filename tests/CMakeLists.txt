@@ -25,13 +25,13 @@ add_executable(core_tests
 )
 target_link_libraries(core_tests PRIVATE mrlc_core mrlc_config mrlc_runio GTest::gtest_main mrlc_warnings)
 target_compile_definitions(core_tests PRIVATE MRLC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-gtest_discover_tests(core_tests DISCOVERY_TIMEOUT 30)
+mrlc_unit_test(core_tests DISCOVERY_TIMEOUT 30)
 
 # Configuration loading and validation.
 add_executable(config_tests config/config_loader_test.cc)
 target_link_libraries(config_tests PRIVATE mrlc_config GTest::gtest_main mrlc_warnings)
 target_compile_definitions(config_tests PRIVATE MRLC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-gtest_discover_tests(config_tests)
+mrlc_unit_test(config_tests)
 # Configuration fuzzing: several hundred mutations of the robot file through mrlc_inprocess --check, each
 # under a memory and a CPU cap; only exit 2, or 0/1 with a message, is acceptable (~40 s of CPU).
 add_test(NAME config.fuzz
@@ -41,7 +41,7 @@ set_tests_properties(config.fuzz PROPERTIES TIMEOUT 400)
 # The components' shared lifecycle: realtime helpers.
 add_executable(component_tests common/keep_cpus_awake_test.cc)
 target_link_libraries(component_tests PRIVATE mrlc_component GTest::gtest_main mrlc_warnings)
-gtest_discover_tests(component_tests)
+mrlc_unit_test(component_tests)
 
 # The command line of the in-process runner: exit statuses, messages, run directory contents.
 add_test(NAME cli.inprocess

@@ -3,7 +3,7 @@
 add_executable(launcher_tests launcher_test.cc)
 target_link_libraries(launcher_tests PRIVATE mrlc_launcher yaml-cpp GTest::gtest_main mrlc_warnings)
 target_compile_definitions(launcher_tests PRIVATE MRLC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-gtest_discover_tests(launcher_tests PROPERTIES TIMEOUT 20)
+mrlc_unit_test(launcher_tests PROPERTIES TIMEOUT 20)
 
 foreach(case output complete role_fails killed sigint ctrl_c launcher_killed sigint_twice ignore_term bad_deployment no_config
              arguments resolution out_refused shm_crash hosts discovery)

@@ -2,7 +2,7 @@
 # five real processes on a private domain (190; 191-195 are free for more cases).
 add_executable(topic_tool_tests format_test.cc)
 target_link_libraries(topic_tool_tests PRIVATE mrlc_topic_format GTest::gtest_main mrlc_warnings)
-gtest_discover_tests(topic_tool_tests TEST_PREFIX topic_tool.)
+mrlc_unit_test(topic_tool_tests TEST_PREFIX topic_tool.)
 
 add_test(NAME topic_tool.e2e
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/topic_tool_test.sh $<TARGET_FILE_DIR:mrlc_topic> ${PROJECT_SOURCE_DIR} 190)
