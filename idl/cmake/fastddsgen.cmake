@@ -7,8 +7,9 @@
 #
 # For every IDL file, runs
 #     fastddsgen -typeobject -replace -I <idl dir> -t <tmp> -d <out> <file.idl>
-# as a build step (re-run only when the IDL changes), then builds a static
-# library <target> from the generated .cxx files.
+# as a build step (re-run only when the IDL changes), then builds the static
+# libraries <target>_types (the structs, <name>.cxx) and <target> (the rest,
+# linking <target>_types) from the generated .cxx files.
 #
 # * Generated files live only in the build tree:
 #       ${CMAKE_CURRENT_BINARY_DIR}/generated/<INCLUDE_SUBDIR>/
@@ -48,7 +49,8 @@ function(mrlc_add_idl_library target)
     set(gen_root "${CMAKE_CURRENT_BINARY_DIR}/generated")
     set(gen_dir "${gen_root}/${ARG_INCLUDE_SUBDIR}")
 
-    set(all_sources)
+    set(struct_sources)
+    set(support_sources)
     set(all_headers)
     foreach(idl IN LISTS ARG_IDL_FILES)
         get_filename_component(idl_abs "${idl}" ABSOLUTE)
@@ -86,17 +88,26 @@ function(mrlc_add_idl_library target)
             COMMENT "fastddsgen: generating type support for ${name}.idl"
             VERBATIM)
 
-        list(APPEND all_sources ${sources})
+        list(GET sources 0 struct_source)
+        list(APPEND struct_sources "${struct_source}")
+        list(REMOVE_AT sources 0)
+        list(APPEND support_sources ${sources})
         list(APPEND all_headers ${headers})
     endforeach()
 
-    add_library(${target} STATIC ${all_sources} ${all_headers})
-    target_include_directories(${target} SYSTEM PUBLIC "${gen_root}")
-    # The generated headers include each other with "name.h".
-    target_include_directories(${target} PRIVATE "${gen_dir}")
-    target_link_libraries(${target} PUBLIC fastrtps fastcdr)
-    target_compile_features(${target} PUBLIC cxx_std_17)
-    # Relaxed warnings for generated code only.
-    target_compile_options(${target} PRIVATE -w)
-    set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+    # <target>_types: the structs alone (<name>.cxx), for code that fills samples without DDS (the trace
+    # chunks and their unit tests build without compiling the TopicDataTypes and TypeObjects). <target>: all.
+    add_library(${target}_types STATIC ${struct_sources} ${all_headers})
+    target_include_directories(${target}_types SYSTEM PUBLIC "${gen_root}")
+    target_link_libraries(${target}_types PUBLIC fastcdr)
+    add_library(${target} STATIC ${support_sources})
+    target_link_libraries(${target} PUBLIC ${target}_types fastrtps fastcdr)
+    foreach(library ${target}_types ${target})
+        # The generated headers include each other with "name.h".
+        target_include_directories(${library} PRIVATE "${gen_dir}")
+        target_compile_features(${library} PUBLIC cxx_std_17)
+        # Relaxed warnings for generated code only.
+        target_compile_options(${library} PRIVATE -w)
+        set_target_properties(${library} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+    endforeach()
 endfunction()

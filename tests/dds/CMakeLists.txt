@@ -34,5 +34,5 @@ mrlc_dds_test(dds.exchange.late_joiner_max_shm 4
 
 # The trace chunks (no DDS traffic): boundaries, shape checks, whole-or-nothing assembly.
 add_executable(dds_trace_tests trace_test.cc)
-target_link_libraries(dds_trace_tests PRIVATE mrlc_dds GTest::gtest_main mrlc_warnings)
+target_link_libraries(dds_trace_tests PRIVATE mrlc_dds_trace GTest::gtest_main mrlc_warnings)
 mrlc_unit_test(dds_trace_tests TEST_PREFIX dds.)
