@@ -47,20 +47,15 @@ class ForceSensorNode {
 
   /// The common main of every force-sensor executable.
   static int run(const component::Options& options, const Config& config, NoiseModel noise) {
-    try {
-      return dds::run_with_pairing_retries(options, [&](dds::Node& node) {
-        ForceSensorNode sensor(NoiseModel(noise), config, node);  // a copy: a new attempt starts afresh
-        if (!sensor.wait_for_peers()) return 0;
-        component::wait_until_stopped();
-        dds::flush_at_stop(sensor.trace_writer_, sensor.force_writer_);
-        spdlog::info("stopped: {} forces published, {} rejected", node.counters().published.load(),
-                     node.counters().rejected.load());
-        return 0;
-      });
-    } catch (const std::exception& e) {
-      spdlog::error("{}", e.what());
-      return 1;
-    }
+    return dds::run_role(options, [&](dds::Node& node) {
+      ForceSensorNode sensor(NoiseModel(noise), config, node);  // a copy: a new attempt starts afresh
+      if (!sensor.wait_for_peers()) return 0;
+      component::wait_until_stopped();
+      dds::flush_at_stop(sensor.trace_writer_, sensor.force_writer_);
+      spdlog::info("stopped: {} forces published, {} rejected", node.counters().published.load(),
+                   node.counters().rejected.load());
+      return 0;
+    });
   }
 
  private:
@@ -82,11 +77,12 @@ class ForceSensorNode {
       const Vec3 measured = noise_.measure(dds::true_force(chunk, r), k, j);
       dds::stamp(force_, node_.robot_id(), chunk.trial(), static_cast<std::uint32_t>(j));
       dds::from_vec3(measured, force_.force());
-      force_writer_.write(force_);
+      (void)node_.publish(force_writer_, force_);  // a tap for tools: counted if refused
       dds::append_force(trace_, measured);
     }
     next_step_ = first + states;
-    trace_writer_.write(trace_);
+    node_.publish_required(trace_writer_, trace_);  // the learner and the logger wait on it
+    node_.set_state(msg::COMPONENT_RUNNING);
     node_.counters().published += static_cast<std::uint64_t>(states) + 1;
     node_.counters().trial = chunk.trial();
     node_.counters().step = static_cast<std::uint32_t>(next_step_ - 1);

@@ -235,7 +235,7 @@ class LearnerNode {
     }
     dds::stamp(profile_, node_.robot_id(), static_cast<std::uint32_t>(k), 0);
     dds::from_profile(m, profile_);
-    profile_writer_.write(profile_);
+    node_.publish_required(profile_writer_, profile_);
     publish_control(k, msg::TRIAL_START, "");
     node_.counters().trial = static_cast<std::uint32_t>(k);
   }
@@ -284,7 +284,7 @@ class LearnerNode {
     control_.command(command);
     control_.num_steps(static_cast<std::uint32_t>(config_.task.steps));
     control_.reason(reason);
-    control_writer_.write(control_);
+    node_.publish_required(control_writer_, control_);
   }
 
   void publish_summary(const TrialSummary& summary) {
@@ -292,7 +292,7 @@ class LearnerNode {
                static_cast<std::uint32_t>(config_.task.steps));
     dds::from_summary(summary, summary_);
     summary_.deadline_misses(deadline_misses_);  // the plant's count (realtime mode), complete with step N
-    summary_writer_.write(summary_);
+    node_.publish_required(summary_writer_, summary_);
   }
 
   const Config config_;
@@ -324,13 +324,8 @@ int main(int argc, char** argv) {
   const auto options = mrlc::component::parse_command_line(
       argc, argv, "learner", "MRLC learner: the learning law (11)/(51)-(52) between trials, and the trial supervisor.");
   const mrlc::LoadedConfig loaded = mrlc::component::load_configuration(options);
-  try {
-    return mrlc::dds::run_with_pairing_retries(options, [&](mrlc::dds::Node& node) {
-      mrlc::LearnerNode learner(loaded.config, node);
-      return learner.run();
-    });
-  } catch (const std::exception& e) {
-    spdlog::error("{}", e.what());
-    return 1;
-  }
+  return mrlc::dds::run_role(options, [&](mrlc::dds::Node& node) {
+    mrlc::LearnerNode learner(loaded.config, node);
+    return learner.run();
+  });
 }

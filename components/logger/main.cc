@@ -624,6 +624,7 @@ class Recorder {
   /// once it is k, so that this logger never falls the 9 trials behind that the trace writers'
   /// KEEP_LAST 64 history would cost it chunks. Published at once, not at the next period.
   void report_progress() {
+    node_.set_state(msg::COMPONENT_RUNNING);
     node_.counters().trial = static_cast<std::uint32_t>(next_);
     node_.beat();
   }
@@ -790,10 +791,15 @@ int main(int argc, char** argv) {
     metadata->write_start();
     mrlc::RunFiles files(dir, resuming);
     spdlog::info("recording robot {} into {}", options.robot_id, dir.string());
-    const int status = mrlc::dds::run_with_pairing_retries(options, [&](mrlc::dds::Node& node) {
+    const int status = mrlc::dds::run_role(options, [&](mrlc::dds::Node& node) {
       report = mrlc::Report{};  // a new attempt starts afresh
-      mrlc::Recorder recorder(loaded.config, node, files, report, first_trial);
-      return recorder.run();
+      try {
+        mrlc::Recorder recorder(loaded.config, node, files, report, first_trial);
+        return recorder.run();
+      } catch (const std::exception& e) {
+        report.status = std::string("failed: ") + e.what();
+        throw;  // run_role: logged, FAILED in the heartbeat, exit 1
+      }
     });  // readers gone: the report is no longer touched
     metadata->write_end(report);
     return status;

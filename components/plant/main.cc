@@ -72,12 +72,6 @@ class PlantNode {
   /// At a stop: lets the readers receive the last states and chunks (dds::flush_at_stop).
   void flush() { dds::flush_at_stop(joint_state_writer_, plant_state_writer_, trace_writer_); }
 
-  /// Why the plant stopped on its own (a non-finite state), or empty.
-  std::string failure() {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return failure_;
-  }
-
   bool wait_for_peers() {
     // joint_state: servo; plant_trace: force sensor, learner, logger (plant_state has no required reader).
     return node_.wait_for_peers({{&joint_state_writer_, 1},
@@ -112,6 +106,7 @@ class PlantNode {
     deadline_misses_ = 0;
     new_trial_ = true;
     node_.counters().trial = control.trial();
+    node_.set_state(msg::COMPONENT_RUNNING);
     spdlog::info("trial {}: reset (surface at {:.4f} m)", trial_, kernel_.surface_height());
     dds::start_chunk(trace_, node_.robot_id(), control.trial(), 0);
     publish(0);
@@ -143,9 +138,7 @@ class PlantNode {
     if (const char* why = kernel_.non_finite()) {
       failure_ = "trial " + std::to_string(trial_) + " step " + std::to_string(next_command_) +
                  ": the integration of the plant produced " + why + "; stopping, nothing of it published";
-      spdlog::error("{}", failure_);
-      node_.set_state(msg::COMPONENT_FAILED);
-      component::request_stop();
+      node_.fail(failure_);
       return;
     }
     publish(++next_command_);
@@ -249,11 +242,11 @@ class PlantNode {
     const PlantOutput& out = kernel_.output();
     dds::stamp(joint_state_, node_.robot_id(), trial, step);
     dds::from_state(out.measured, joint_state_);
-    joint_state_writer_.write(joint_state_);
+    node_.publish_required(joint_state_writer_, joint_state_);  // the servo waits on it
     dds::stamp(plant_state_, node_.robot_id(), trial, step);
     dds::from_state(out.true_state, out.force_true, j * kernel_.dt(), plant_state_);
     plant_state_.deadline_misses(deadline_misses_);
-    plant_state_writer_.write(plant_state_);
+    (void)node_.publish(plant_state_writer_, plant_state_);  // a tap for tools: counted if refused
     node_.counters().published += 2;
     node_.counters().step = step;
     if (j > 0 && j % dds::kTraceChunkSteps == 0) {
@@ -266,7 +259,7 @@ class PlantNode {
 
   void write_trace() {
     trace_.deadline_misses(deadline_misses_);
-    trace_writer_.write(trace_);
+    node_.publish_required(trace_writer_, trace_);
     node_.counters().published++;
   }
 
@@ -343,27 +336,22 @@ int main(int argc, char** argv) {
   const auto options = mrlc::component::parse_command_line(
       argc, argv, "plant", "MRLC plant: the simulated SCARA arm with its surface and encoders (lockstep).");
   const mrlc::LoadedConfig loaded = mrlc::component::load_configuration(options);
-  try {
-    const mrlc::component::KeepCpusAwake awake(loaded.config.timing);  // before SCHED_FIFO: never inherits it
-    mrlc::component::use_realtime_scheduling(loaded.config.timing);
-    return mrlc::dds::run_with_pairing_retries(options, [&](mrlc::dds::Node& node) {
-      mrlc::PlantNode plant(loaded.config, node);
-      if (!plant.wait_for_peers()) return 0;
-      if (loaded.config.timing.mode == mrlc::TimingConfig::Mode::kRealtime) {
-        spdlog::info("realtime: {} steps per second of wall clock", loaded.config.timing.realtime_rate_Hz);
-        plant.run_realtime();
-      } else {
-        mrlc::component::wait_until_stopped();
-      }
-      mrlc::write_text_file(std::filesystem::path(options.run_dir) / "plant_timing.yaml", plant.timing_report());
-      plant.flush();
-      spdlog::info("stopped: {} samples published, {} commands received, {} rejected",
-                   node.counters().published.load(), node.counters().received.load(),
-                   node.counters().rejected.load());
-      return plant.failure().empty() ? 0 : 1;
-    });
-  } catch (const std::exception& e) {
-    spdlog::error("{}", e.what());
-    return 1;
-  }
+  const mrlc::component::KeepCpusAwake awake(loaded.config.timing);  // before SCHED_FIFO: never inherits it
+  mrlc::component::use_realtime_scheduling(loaded.config.timing);
+  return mrlc::dds::run_role(options, [&](mrlc::dds::Node& node) {
+    mrlc::PlantNode plant(loaded.config, node);
+    if (!plant.wait_for_peers()) return 0;
+    if (loaded.config.timing.mode == mrlc::TimingConfig::Mode::kRealtime) {
+      spdlog::info("realtime: {} steps per second of wall clock", loaded.config.timing.realtime_rate_Hz);
+      plant.run_realtime();
+    } else {
+      mrlc::component::wait_until_stopped();
+    }
+    mrlc::write_text_file(std::filesystem::path(options.run_dir) / "plant_timing.yaml", plant.timing_report());
+    plant.flush();
+    spdlog::info("stopped: {} samples published, {} commands received, {} rejected",
+                 node.counters().published.load(), node.counters().received.load(),
+                 node.counters().rejected.load());
+    return 0;
+  });
 }

@@ -93,7 +93,8 @@ class ServoNode {
     dds::stamp(command_, node_.robot_id(), state.trial(), state.step());
     dds::from_vec3(out.command, command_.command());
     dds::from_vec3(out.feedforward, command_.feedforward());
-    command_writer_.write(command_);
+    node_.publish_required(command_writer_, command_);  // the plant waits on it
+    node_.set_state(msg::COMPONENT_RUNNING);
     node_.counters().published++;
     node_.counters().trial = state.trial();
     node_.counters().step = state.step();
@@ -120,21 +121,16 @@ int main(int argc, char** argv) {
   const auto options =
       mrlc::component::parse_command_line(argc, argv, "servo", "MRLC servo: PD law (44) plus the learned feedforward.");
   const mrlc::LoadedConfig loaded = mrlc::component::load_configuration(options);
-  try {
-    const mrlc::component::KeepCpusAwake awake(loaded.config.timing);  // before SCHED_FIFO: never inherits it
-    mrlc::component::use_realtime_scheduling(loaded.config.timing);
-    return mrlc::dds::run_with_pairing_retries(options, [&](mrlc::dds::Node& node) {
-      mrlc::ServoNode servo(loaded.config, node);
-      if (!servo.wait_for_peers()) return 0;
-      mrlc::component::wait_until_stopped();
-      servo.flush();
-      spdlog::info("stopped: {} commands, {} joint states received ({} delivered slowly), {} rejected",
-                   node.counters().published.load(), node.counters().received.load(), servo.slow_deliveries(),
-                   node.counters().rejected.load());
-      return 0;
-    });
-  } catch (const std::exception& e) {
-    spdlog::error("{}", e.what());
-    return 1;
-  }
+  const mrlc::component::KeepCpusAwake awake(loaded.config.timing);  // before SCHED_FIFO: never inherits it
+  mrlc::component::use_realtime_scheduling(loaded.config.timing);
+  return mrlc::dds::run_role(options, [&](mrlc::dds::Node& node) {
+    mrlc::ServoNode servo(loaded.config, node);
+    if (!servo.wait_for_peers()) return 0;
+    mrlc::component::wait_until_stopped();
+    servo.flush();
+    spdlog::info("stopped: {} commands, {} joint states received ({} delivered slowly), {} rejected",
+                 node.counters().published.load(), node.counters().received.load(), servo.slow_deliveries(),
+                 node.counters().rejected.load());
+    return 0;
+  });
 }

@@ -156,7 +156,7 @@ int run_pong(const Options& o)
     auto reader = participant.template create_reader<PubSubT>(
         ping_topic(o), o.profile + "_reader",
         [&](const Sample& s, const fdds::SampleInfo&) {
-            writer.write(s);   // echo unchanged, from the reception thread
+            (void)writer.write(s);   // echo unchanged, from the reception thread (a lost echo: a lost round trip)
             answered.fetch_add(1, std::memory_order_relaxed);
             last_rx_ns.store(clock_type::now().time_since_epoch().count(),
                              std::memory_order_relaxed);
@@ -343,7 +343,7 @@ int run_ping(const Options& o)
     {
         sample.trial(kPhaseStop);
         sample.step(static_cast<std::uint32_t>(i));
-        writer.write(sample);
+        (void)writer.write(sample);  // repeated: one of the three is enough
     }
     writer.wait_for_acknowledgments(std::chrono::seconds(1));
 

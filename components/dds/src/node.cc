@@ -54,13 +54,21 @@ Node::Node(const component::Options& options)
 }
 
 Node::~Node() {
-  state_ = msg::COMPONENT_STOPPING;
+  set_state(msg::COMPONENT_STOPPING);  // a FAILED role says so in its last beat
   {
     std::lock_guard<std::mutex> lock(beat_mutex_);
     stopping_ = true;
   }
   beat_cv_.notify_all();
   if (heartbeat_.joinable()) heartbeat_.join();
+}
+
+void Node::fail(const std::string& reason) {
+  const bool first = !failed();
+  state_ = msg::COMPONENT_FAILED;
+  if (first) spdlog::error("failed: {}", reason);
+  beat();
+  component::request_stop();
 }
 
 void Node::beat() {
@@ -179,7 +187,7 @@ void Node::heartbeat_loop() {
     status.samples_received(counters_.received);
     status.samples_rejected(counters_.rejected);
     status.deadline_misses(counters_.deadline_misses);
-    status_writer_.write(status);
+    (void)status_writer_.write(status);  // best effort: the next beat repeats it
     if (last) break;
     std::unique_lock<std::mutex> lock(beat_mutex_);
     beat_cv_.wait_for(lock, std::chrono::milliseconds(250), [this] { return beat_now_ || stopping_; });

@@ -160,7 +160,32 @@ class Node {
   /// that write or read the topic, peers.h: a stranger does not count); throws DdsError naming the missing
   /// ones after the peer timeout, or returns false if a stop was requested meanwhile. Then reports READY.
   bool wait_for_peers(const std::vector<std::pair<const Endpoint*, int>>& needs);
-  void set_state(msg::ComponentState state) { state_ = state; }
+  /// STARTING, READY, RUNNING, STOPPING; FAILED only through fail(), and never left.
+  void set_state(msg::ComponentState state) {
+    if (state_ != msg::COMPONENT_FAILED) state_ = state;
+  }
+
+  /// Publishes a sample. A write Fast DDS refuses (a reliable reader held the writer for longer than its
+  /// max_blocking_time, or the writer is gone) is counted and logged, and false is returned: the caller says
+  /// what it means for its loop.
+  template <class PubSubT>
+  [[nodiscard]] bool publish(Writer<PubSubT>& writer, const typename PubSubT::type& sample) {
+    if (writer.write(sample)) return true;
+    const std::uint64_t n = ++write_failures_;
+    if (component::worth_logging(n))
+      spdlog::error("write to {} refused by Fast DDS ({} so far)", writer.topic(), n);
+    return false;
+  }
+  /// publish() of a sample the run cannot go on without: a refusal fails the role (fail()).
+  template <class PubSubT>
+  void publish_required(Writer<PubSubT>& writer, const typename PubSubT::type& sample) {
+    if (!publish(writer, sample)) fail("a sample the run needs could not be written to " + writer.topic());
+  }
+  /// The role failed: the reason logged, FAILED in the heartbeat (sent at once), a stop requested. The
+  /// role's exit status is then 1 (run_role).
+  void fail(const std::string& reason);
+  bool failed() const { return state_ == msg::COMPONENT_FAILED; }
+  std::uint64_t write_failures() const { return write_failures_; }
   /// Publishes a heartbeat now instead of at the next period: for progress a peer waits on.
   void beat();
   /// Counts a sample that was not used, and says why (the first ten times of each reason, then every 1000th).
@@ -223,6 +248,7 @@ class Node {
   std::mutex intruder_mutex_;
   std::vector<eprosima::fastrtps::rtps::GUID_t> intruders_;  // writers already logged
   std::atomic<std::uint64_t> intruder_samples_{0};
+  std::atomic<std::uint64_t> write_failures_{0};
 };
 
 /// Runs body(node) on a new Node for `options` and returns its result; when the pairing stalled
@@ -238,6 +264,31 @@ int run_with_pairing_retries(const component::Options& options, Body&& body) {
       if (attempt >= kPairingAttempts) throw;
       spdlog::warn("{}; again with a new participant (attempt {} of {})", e.what(), attempt + 1, kPairingAttempts);
     }
+  }
+}
+
+/// The lifecycle every role shares, after its command line and configuration (component.h): a Node for
+/// `options` (a new one when the secure pairing stalled), body(node), which creates the role's endpoints,
+/// waits for its peers, runs and flushes, and one exit status: body's, 1 if the role failed (Node::fail), or
+/// 1 after an exception, which is logged and sent as FAILED in the heartbeat before the node goes.
+template <class Body>
+int run_role(const component::Options& options, Body&& body) {
+  try {
+    return run_with_pairing_retries(options, [&](Node& node) {
+      int status = 0;
+      try {
+        status = body(node);
+      } catch (const PairingStalled&) {
+        throw;
+      } catch (const std::exception& e) {
+        node.fail(e.what());
+        return 1;
+      }
+      return node.failed() ? 1 : status;
+    });
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 1;
   }
 }
 

@@ -317,8 +317,9 @@ public:
     }
 
     /// Publish one sample. False when Fast DDS refused it (e.g. reliable
-    /// writer blocked longer than max_blocking_time).
-    bool write(const Sample& sample)
+    /// writer blocked longer than max_blocking_time): the caller must say
+    /// what that means for its loop (Node::publish counts and logs it).
+    [[nodiscard]] bool write(const Sample& sample)
     {
         // DataWriter::write takes void* but does not modify the sample.
         return writer_->write(const_cast<Sample*>(&sample));
