@@ -67,9 +67,15 @@ private:
     //   (spurious, eProsima/Fast-DDS#6206); shows up at start-up.
     // * RTPS_READER on deleting a participant whose remote writers are still
     //   matched (teardown order, harmless).
+    // * SHM: a port segment of a process that was killed (its lock free, so
+    //   "NOT Healthy"), which Fast DDS removes and opens afresh: the recovery
+    //   tests SIGKILL roles, and port segments are shared, so nobody else may
+    //   remove them (components/launcher/shm.h).
     static constexpr const char* kBenign[] = {
         "Buffer is being invalidated, segment_size may be insufficient",
         "Automatically unmatching on ~WriterProxy",
+        "NOT Healthy.",
+        ") Removed.",
     };
 
     class Consumer : public eprosima::fastdds::dds::LogConsumer
