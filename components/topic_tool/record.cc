@@ -144,6 +144,7 @@ struct TopicCounts {
   std::uint64_t samples = 0;
   std::uint64_t bytes = 0;
   std::uint64_t lost = 0;  ///< sequence gaps, over every writer
+  std::uint64_t before_first = 0;  ///< samples its writers sent before the first one received (joined late)
   std::map<std::string, std::int64_t> last_sequence;  ///< per writer GUID
 };
 
@@ -172,7 +173,9 @@ class Recording {
     guid << info.sample_identity.writer_guid();
     TopicCounts& counts = topics_[channel];
     const auto [it, first] = counts.last_sequence.emplace(guid.str(), sequence);
-    if (!first) {
+    if (first) {
+      counts.before_first += sequence > 1 ? static_cast<std::uint64_t>(sequence - 1) : 0;
+    } else {
       if (sequence > it->second + 1) counts.lost += static_cast<std::uint64_t>(sequence - it->second - 1);
       it->second = std::max(it->second, sequence);
     }
@@ -264,7 +267,7 @@ int run_record(const Options& o, const RecordOptions& r) {
                                       : Clock::time_point::max();
   const auto type_wait = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.discovery_s));
   const auto progress_period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(r.progress_s));
-  auto next_progress = start + progress_period;
+  auto next_progress = r.progress_s > 0.0 ? start + progress_period : Clock::time_point::max();
   std::cerr << "mrlc_topic: recording domain " << o.domain << " to " << r.out << " (" << r.compression << ")"
             << std::endl;
 
@@ -321,6 +324,7 @@ int run_record(const Options& o, const RecordOptions& r) {
     for (const auto& [channel, c] : counts) {
       out << "  " << recording.names().at(channel) << ": " << c.samples << " samples, " << bytes_text(c.bytes);
       if (c.lost != 0 || final_line) out << ", " << c.lost << " lost";
+      if (c.before_first != 0) out << " (and " << c.before_first << " sent before the first received)";
       out << '\n';
     }
     std::cerr << out.str() << std::flush;
@@ -351,6 +355,7 @@ int run_record(const Options& o, const RecordOptions& r) {
     metadata["samples." + topic] = std::to_string(c.samples);
     metadata["lost." + topic] = std::to_string(c.lost);
     metadata["writers." + topic] = std::to_string(c.last_sequence.size());
+    metadata["sent_before_first." + topic] = std::to_string(c.before_first);
   }
   try {
     std::lock_guard<std::mutex> lock(recording.mutex());

@@ -75,19 +75,32 @@ case $case in
 
   run)
     check "record every topic of robot 0 during a 5-trial lockstep run"
-    "$topic_tool" --domain "$domain" record --topics 'mrlc/robot0/*' --out "$tmp/run.mcap" --idl "$src/idl/mrlc.idl" \
-      --discovery-s 1 >"$tmp/record.log" 2>&1 &
-    recorder=$!
-    pids+=("$recorder")
-    sleep 1
-    "$bin/mrlc_launch" --deployment "$src/deploy/local.yaml" --config "$src/config/seiko_tt3000.yaml" \
-      --trials 5 --domain "$domain" --out "$tmp/run" >"$tmp/launch.log" 2>&1 || fail "the run failed"
-    sleep 1
-    stop "$recorder"
-    [ "$status" -eq 0 ] || fail "record exited $status"
+    # Every reliable topic whole (the status heartbeats are best effort: a drop there is allowed, and counted).
+    lockstep='joint_state|servo_command|plant_trace|force_trace|plant_state|force|feedforward|trial_control|trial_summary'
+    # The recorder is a volatile reader that joins a run it does not hold up: when a reader of it matches only
+    # after a writer's first samples (the lockstep run takes 2-3 s, discovery under load can take as long), it
+    # says so ("sent before the first received", or no sample of a topic). Such a run is run again, up to 3
+    # times; what the recorder did receive must be right every time (checked below for the last run).
+    for attempt in 1 2 3; do
+      rm -rf "$tmp/run" "$tmp/run.mcap"
+      "$topic_tool" --domain "$domain" record --topics 'mrlc/robot0/*' --out "$tmp/run.mcap" --idl "$src/idl/mrlc.idl" \
+        --discovery-s 1 >"$tmp/record.log" 2>&1 &
+      recorder=$!
+      pids+=("$recorder")
+      sleep 1
+      "$bin/mrlc_launch" --deployment "$src/deploy/local.yaml" --config "$src/config/seiko_tt3000.yaml" \
+        --trials 5 --domain "$domain" --out "$tmp/run" >"$tmp/launch.log" 2>&1 || fail "the run failed"
+      sleep 1
+      stop "$recorder"
+      [ "$status" -eq 0 ] || fail "record exited $status"
+      late=$(grep -E "^  mrlc/robot0/($lockstep): (0 samples|.*sent before the first received)" "$tmp/record.log" || true)
+      [ -z "$late" ] && break
+      echo "  attempt $attempt: the recorder joined late:"; echo "$late"
+      [ "$attempt" -lt 3 ] || fail "the recorder joined every run late"
+    done
     [ "$(($(wc -l <"$tmp/run/steps.csv") - 1))" -eq 3600 ] || fail "steps.csv has not 5 x 720 rows"
     grep -q "mrlc/robot0/plant_trace: .*, 0 lost" "$tmp/record.log" || fail "record does not report plant_trace, 0 lost"
-    if grep -E "^  mrlc/robot0/.*, [1-9][0-9]* lost" "$tmp/record.log"; then fail "samples lost"; fi
+    if grep -E "^  mrlc/robot0/($lockstep): .*, [1-9][0-9]* lost" "$tmp/record.log"; then fail "samples lost"; fi
 
     check "Foxglove's readers: valid file, every schema parses, every message decodes, values equal steps.csv"
     js "$tmp/run.mcap" --steps "$tmp/run/steps.csv" --trials 5 \
@@ -111,7 +124,7 @@ import json, sys
 info = json.load(sys.stdin)
 topics = {t["topic"]: t for t in info["topics"]}
 assert topics["mrlc/robot0/servo_command"]["messages"] == 3600, topics["mrlc/robot0/servo_command"]
-assert all(t["lost"] == 0 for t in topics.values()), topics
+assert all(t["lost"] == 0 for n, t in topics.items() if "/status/" not in n), topics
 assert info["messages"] == sum(t["messages"] for t in topics.values())
 ' || fail "info --json disagrees"
 
