@@ -68,6 +68,15 @@ learning:                          # learning law (11) with the gain L(x) = [L1(
   rho: 0.5                         # gain scale of inertia_scaled, in (0, 10); (50) needs rho < 2 [-]
   forgetting_factor_psi: 0.0       # psi of (11), in [0, 1) [-]
   bias_m0: [0.0, 0.0, 0.0]         # m_0(j), constant over the trial; also the feedforward of trial 0 [u]
+  model_based:                     # law model_based: the learner's own model of the closed loop and its update
+    update: norm_optimal           # norm_optimal (argmin |w_k+1|^2 + lambda |m_k+1 - m_k|^2) | gradient (m_k - gamma P'Q w_k)
+    lambda: 1.0e-3                 # norm_optimal: weight of |m_k+1 - m_k|^2 against |w_k+1|^2, w as force M_ii w / Delta [-], > 0
+    step: 1.0                      # beta in (0, 2): m_k+1 = m_k + beta (m_opt - m_k); gradient: gamma = beta / |Q^1/2 P|^2 [-]
+    model_iterations: 1            # norm_optimal: Gauss-Newton iterations on the model per update, 1-50 [-]
+    model_substeps: 3              # RK4 steps per Delta in the learner's model, 1-1000 [-]
+    contact: measured              # measured (height, stiffness fitted to the last trial's f_hat, z_hat) | configured
+    model_mass_scale: 1.0          # the model's link masses and rotor inertia = the plant's x this, in [0.1, 10] [-]
+    model_stiffness_scale: 1.0     # the model's configured surface stiffness = surface.stiffness x this, in [0.01, 100] [-]
 
 measurement:                       # measurement models (A6)
   encoder_quantisation: false      # quantise joint positions to encoder counts: true | false

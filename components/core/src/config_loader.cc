@@ -720,6 +720,22 @@ void read_servo(Section& s, ServoConfig& c) {
   s.vec3("kv", c.kv, kGain);
 }
 
+void read_model_based(Section& s, ModelBasedConfig& c) {
+  using C = ModelBasedConfig::Contact;
+  using U = ModelBasedConfig::Update;
+  s.choice("update", c.update, {{"norm_optimal", U::kNormOptimal}, {"gradient", U::kGradient}});
+  // 0 would be the exact inverse of the model (no step penalty): singular where a drive saturates.
+  s.number("lambda", c.lambda, left_open(0.0, 1.0e6));
+  s.number("step", c.step, open(0.0, 2.0));  // for (0, 2) the linear model's error cannot grow, under either law
+  // Each iteration is one model trial with its Jacobians and a Riccati solve (~ms at N = 720).
+  s.integer("model_iterations", c.model_iterations, {1, 50});
+  s.integer("model_substeps", c.model_substeps, {1, 1000});
+  s.choice("contact", c.contact, {{"measured", C::kMeasured}, {"configured", C::kConfigured}});
+  // A deliberately wrong model: a tenth to ten times the plant's masses, a hundredth to a hundred times its surface.
+  s.number("model_mass_scale", c.model_mass_scale, closed(0.1, 10.0));
+  s.number("model_stiffness_scale", c.model_stiffness_scale, closed(0.01, 100.0));
+}
+
 void read_learning(Section& s, LearningConfig& c) {
   using G = LearningConfig::Gain;
   using L = LearningConfig::Law;
@@ -730,6 +746,7 @@ void read_learning(Section& s, LearningConfig& c) {
   s.number("rho", c.rho, open(0.0, 10.0));  // (50) needs rho < 2; larger is a design --check flags
   s.number("forgetting_factor_psi", c.forgetting_factor_psi, closed_open(0.0, 1.0));
   s.vec3("bias_m0", c.bias_m0, closed(-1.0e6, 1.0e6));
+  s.map("model_based", [&](Section& t) { read_model_based(t, c.model_based); });
 }
 
 void read_measurement(Section& s, MeasurementConfig& c) {

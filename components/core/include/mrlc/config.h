@@ -74,6 +74,27 @@ struct ServoConfig {
   Vec3 kv = Vec3(60.0, 6.0, 1.4);     ///< K_v [u s/m, u s/rad, u s/rad].
 };
 
+/// Model-based MRLC (learning.law: model_based, model_based_law.h): the learner's own model of the closed
+/// loop and how it chooses m_{k+1} from it.
+struct ModelBasedConfig {
+  enum class Update {
+    kNormOptimal,  ///< argmin |w_{k+1}|_Q^2 + lambda |m_{k+1} - m_k|^2 on the learner's model (Amann, Owens, Rogers)
+    kGradient,     ///< m_k - gamma P' Q w_k on the lifted map P along the last trial
+  };
+  enum class Contact {
+    kMeasured,    ///< surface height and stiffness fitted to the last trial's f_hat and z_hat
+    kConfigured,  ///< surface.height_m and surface.stiffness x model_stiffness_scale
+  };
+  Update update = Update::kNormOptimal;
+  double lambda = 1.0e-3;            ///< norm_optimal: weight of |m_{k+1} - m_k|^2 against |w_{k+1}|_Q^2 [-].
+  double step = 1.0;                 ///< beta in (0, 2): m_k + beta (m_opt - m_k); gradient: gamma = beta / |Q^(1/2) P|^2 [-].
+  int model_iterations = 1;          ///< norm_optimal: Gauss-Newton iterations on the model per update, after its inverse [-].
+  int model_substeps = 3;            ///< RK4 steps per Delta in the learner's model [-].
+  Contact contact = Contact::kMeasured;
+  double model_mass_scale = 1.0;     ///< the model's link masses and rotor inertia: the plant's x this [-].
+  double model_stiffness_scale = 1.0;  ///< the model's configured surface stiffness: surface.stiffness x this [-].
+};
+
 /// Learning law (11) with the gain L(x) = [L1(x), L2(x)].
 struct LearningConfig {
   enum class Gain {
@@ -92,6 +113,7 @@ struct LearningConfig {
   double rho = 0.5;                   ///< gain scale for kInertiaScaled [-].
   double forgetting_factor_psi = 0.0; ///< psi in [0, 1) of (11).
   Vec3 bias_m0 = Vec3::Zero();        ///< m_0(j), constant over the trial [u]; also the feedforward of trial 0.
+  ModelBasedConfig model_based;       ///< norm_optimal, gradient: the learner's model and update
 };
 
 /// Measurement models (A6): encoders, velocity estimate, force sensor noise.
