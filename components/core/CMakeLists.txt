@@ -6,8 +6,11 @@ add_library(mrlc_core
   src/experiment.cc
   src/kernels/plant_kernel.cc
   src/kernels/servo_kernel.cc
+  src/learner_model.cc
   src/learning.cc
+  src/lifted_system.cc
   src/measurement.cc
+  src/model_based_law.cc
   src/plant.cc
   src/reference_model.cc
   src/reference_trajectory.cc
