@@ -1,0 +1,324 @@
+// mrlc_learner: the learning law between trials, and the trial supervisor.
+//
+// Topics of robot r:
+//   reads   mrlc/robot<r>/plant_trace      PlantTrace          trace        x_hat_k(j), j = 0..N, and
+//                                                                           x_k(j), f_k(j) (summary only) <- plant
+//           mrlc/robot<r>/force_trace      ForceTrace          trace        f_hat_k(j)             <- force_sensor
+//           mrlc/robot<r>/status/<role>    ComponentStatus     status       READY before trial 0   <- plant, servo, force_sensor, logger
+//   writes  mrlc/robot<r>/feedforward      FeedforwardProfile  feedforward  m_k (late joiners get it) -> servo, logger
+//           mrlc/robot<r>/trial_control    TrialControl        control      START(k), END(k), ABORT   -> plant, logger
+//           mrlc/robot<r>/trial_summary    TrialSummary        control      per-trial figures          -> logger
+// For each trial k: publish m_k, START(k); once every sample of the trial is in, compute w_hat (48) from
+// the measured signals, m_{k+1} by (11), the summary with p_bar; save {k + 1, m_{k+1}} as the pending state
+// <run-dir>/learner_state.next.csv; publish the summary and END(k). Once the logger reports trial k
+// recorded, the pending state is committed (learner_state.csv), and trial k + 1 starts: until then the
+// committed state keeps m_k, so that a crash of any role at any moment leaves a run that --resume completes
+// (LearnerState, prepare_resume in run_files.h). The true plant state enters the summary's true-error and
+// contact columns only, never the learning.
+//
+// The role's DDS node (the trial supervisor and the learning update are not a kernel of their own yet);
+// main.cc runs it (dds::run_role).
+#pragma once
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <charconv>
+#include <condition_variable>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <type_traits>
+
+#include "mrlc/component.h"
+#include "mrlc/dds/convert.h"
+#include "mrlc/dds/node.h"
+#include "mrlc/dds/trace.h"
+#include "mrlc/experiment.h"
+#include "mrlc/run_files.h"
+#include "mrlc/sample_checks.h"
+#include "mrlc/trial_assembly.h"
+
+namespace mrlc {
+
+namespace fs = std::filesystem;
+
+class LearnerNode {
+ public:
+  LearnerNode(const Config& config, dds::Node& node)
+      : config_(config),
+        checks_(config.plant),
+        node_(node),
+        experiment_(config),
+        assembler_(config.task.steps, {TrialAssembler::Stream::kJointState, TrialAssembler::Stream::kForce,
+                                        TrialAssembler::Stream::kPlantState}),
+        profile_writer_(node.writer<msg::FeedforwardProfilePubSubType>(dds::topics::kFeedforward)),
+        control_writer_(node.writer<msg::TrialControlPubSubType>(dds::topics::kTrialControl)),
+        summary_writer_(node.writer<msg::TrialSummaryPubSubType>(dds::topics::kTrialSummary)),
+        plant_trace_reader_(node.reader<msg::PlantTracePubSubType>(
+            dds::topics::kPlantTrace,
+            [this](const msg::PlantTrace& chunk, const auto&) {
+              add(chunk, [&] {
+                const auto verdict = dds::add_chunk(chunk, assembler_, /*with_commands=*/false);
+                if (verdict == TrialAssembler::Verdict::kAccepted)
+                  deadline_misses_ = std::max(deadline_misses_, chunk.deadline_misses());
+                return verdict;
+              });
+            })),
+        force_trace_reader_(node.reader<msg::ForceTracePubSubType>(
+            dds::topics::kForceTrace,
+            [this](const msg::ForceTrace& chunk, const auto&) {
+              add(chunk, [&] { return dds::add_chunk(chunk, assembler_); });
+            })) {
+    for (const char* role : {"plant", "servo", "force_sensor", "logger"}) {
+      status_readers_.push_back(node.status_reader(role, [this](const msg::ComponentStatus& s, const auto&) {
+            std::lock_guard<std::mutex> lock(mutex_);
+            peer_state_[s.role().to_string()] = s.state();
+            if (s.role().to_string() == "logger") logger_done_ = static_cast<int>(s.trial());
+            wake_.notify_all();
+          }));
+    }
+  }
+
+  int run() {
+    std::vector<std::pair<const dds::Endpoint*, int>> needs = {
+        {&profile_writer_, 2}, {&control_writer_, 2}, {&summary_writer_, 1},
+        {&plant_trace_reader_, 1}, {&force_trace_reader_, 1}};
+    for (const auto& reader : status_readers_) needs.push_back({&reader, 1});
+    if (!node_.wait_for_peers(needs)) return 0;
+    if (!wait_until_peers_ready()) return component::stop_requested() ? 0 : 1;
+
+    FeedforwardProfile m = experiment_.learning_law().initial_profile(), next;
+    int first = 0;
+    const fs::path run_dir(node_.options().run_dir);
+    // The run's files must agree (mrlc_launch --resume makes them): this only checks, and throws if not.
+    prepare_resume(run_dir, config_.task.steps, /*with_steps=*/false, /*repair=*/false);
+    LearnerState saved;
+    if (saved.load(run_dir)) {
+      first = saved.next_trial;
+      m = saved.feedforward;
+      spdlog::info("resuming from {}: trial {} is next", LearnerState::path_in(run_dir).string(), first);
+    }
+    node_.set_state(msg::COMPONENT_RUNNING);
+    const auto experiment_start = std::chrono::steady_clock::now();
+    double logger_wait_s = 0, trials_s = 0;  // where the wall time goes: waiting for the logger, running trials
+    for (int k = first; k < config_.experiment.trials; ++k) {
+      const auto waiting = std::chrono::steady_clock::now();
+      if (!wait_for_logger(k, run_dir)) return 0;
+      const auto started = std::chrono::steady_clock::now();
+      logger_wait_s += std::chrono::duration<double>(started - waiting).count();
+      start_trial(k, m);
+      if (!wait_for_trial(k)) return component::stop_requested() ? 0 : 1;
+      const auto complete = std::chrono::steady_clock::now();
+      trials_s += std::chrono::duration<double>(complete - started).count();
+      TrialRecord& record = assembler_.record();
+      experiment_.compute_impedance_error(record);
+      const TrialSummary summary = experiment_.summarise(record);
+      if (const char* why = checks_.summary(summary))
+        throw std::runtime_error("trial " + std::to_string(k) + ": its summary holds " + why +
+                                 ", computed from finite samples: stopping before it is published");
+      experiment_.learn(record, m, next);
+      if (const char* why = checks_.profile(next))
+        throw std::runtime_error("trial " + std::to_string(k) + ": the learning update (11) produced " + why +
+                                 " in m_" + std::to_string(k + 1) + ": stopping; it is never published or saved");
+      LearnerState{k + 1, next}.save_pending(run_dir);  // committed once the logger has recorded trial k
+      publish_summary(summary);
+      publish_control(k, msg::TRIAL_END, "");
+      m.swap(next);
+    }
+    if (first < config_.experiment.trials && !wait_for_logger(config_.experiment.trials, run_dir)) return 0;
+    // Every trial recorded and the last state committed: the logger waits for this before it exits.
+    node_.counters().trial = static_cast<std::uint32_t>(config_.experiment.trials);
+    node_.set_state(msg::COMPONENT_STOPPING);
+    node_.beat();
+    const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - experiment_start).count();
+    const double simulated_s = (config_.experiment.trials - first) * config_.task.steps * config_.task.control_period_s();
+    write_text_file(fs::path(node_.options().run_dir) / "learner_timing.yaml",
+                    "# from START of the first trial to the end of the last, this learner's trials only\ntrials: " +
+                        std::to_string(config_.experiment.trials - first) + "\nexperiment_wall_s: " +
+                        std::to_string(wall_s) + "\nsimulated_s: " + std::to_string(simulated_s) +
+                        "\nrealtime_factor: " + std::to_string(simulated_s / wall_s) +
+                        "\n# of the wall time: START(k) to the trial's last sample, and waiting for the logger "
+                        "before START(k)\ntrials_s: " + std::to_string(trials_s) +
+                        "\nlogger_wait_s: " + std::to_string(logger_wait_s) + "\n");
+    spdlog::info("{:.1f} s simulated in {:.2f} s ({:.0f}x real time)", simulated_s, wall_s, simulated_s / wall_s);
+    // Let the logger and the plant acknowledge the last samples before the participant goes away.
+    summary_writer_.wait_for_acknowledgments(std::chrono::seconds(5));
+    control_writer_.wait_for_acknowledgments(std::chrono::seconds(5));
+    spdlog::info("{} trials done; {} samples rejected", config_.experiment.trials, node_.counters().rejected.load());
+    return 0;
+  }
+
+ private:
+  /// A trace chunk: checked, then added to the trial whole, or rejected and counted.
+  template <class Chunk, class Add>
+  void add(const Chunk& chunk, Add&& add_to_assembler) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    node_.counters().received++;
+    const char* why = dds::chunk_error(chunk, node_.robot_id(), config_.task.steps, checks_);
+    if (why == nullptr) {
+      const TrialAssembler::Verdict verdict = add_to_assembler();
+      if (verdict != TrialAssembler::Verdict::kAccepted) why = describe(verdict);
+    }
+    if (why != nullptr) {
+      if (why == describe(TrialAssembler::Verdict::kConflict) && integrity_error_.empty()) {
+        integrity_error_ = std::string(std::is_same_v<Chunk, msg::PlantTrace> ? "plant_trace" : "force_trace") +
+                           ": trial " + std::to_string(chunk.trial()) + ", a chunk from step " +
+                           std::to_string(chunk.step()) + " differs from the one already received for those steps";
+        wake_.notify_all();
+      }
+      if (const std::uint64_t n = node_.count_rejected(why); component::worth_logging(n))
+        spdlog::warn("trace chunk rejected: trial {} step {} (assembling trial {}): {} ({} so far)", chunk.trial(),
+                     chunk.step(), assembler_.trial(), why, n);
+      return;
+    }
+    if (assembler_.complete()) wake_.notify_all();
+  }
+
+  bool wait_until_peers_ready() {
+    const auto deadline = std::chrono::steady_clock::now() +
+                          std::chrono::milliseconds(static_cast<long>(node_.options().peer_timeout_s * 1000));
+    std::unique_lock<std::mutex> lock(mutex_);
+    while (!component::stop_requested()) {
+      std::string waiting;
+      for (const char* role : {"plant", "servo", "force_sensor", "logger"}) {
+        const auto it = peer_state_.find(role);
+        if (it == peer_state_.end() || it->second != msg::COMPONENT_READY) waiting += std::string(" ") + role;
+      }
+      if (waiting.empty()) return true;
+      if (std::chrono::steady_clock::now() > deadline) {
+        spdlog::error("not ready after {} s:{}", node_.options().peer_timeout_s, waiting);
+        return false;
+      }
+      wake_.wait_for(lock, std::chrono::milliseconds(50));
+    }
+    return false;
+  }
+
+  /// Trial k starts only once the logger has written (or given up) every trial before it. So the logger,
+  /// the slowest reader, holds one trial in flight, well within the trace writers' KEEP_LAST 64 history
+  /// (7 chunks a trial of 720 steps), and a completed trial is a recorded one: a role that dies (its
+  /// unsent samples with it) can cost the trial in flight only. Once the logger reports trial k - 1
+  /// recorded, the pending state {k, m_k} is committed. Waiting for the logger's (immediate) heartbeat costs
+  /// a few ms a trial. A logger that makes no progress for the silence limit (30 s, or the pause tolerance
+  /// + 10 s) is not waited for any longer, and the pending state stays pending (a resume runs trial k - 1
+  /// again). False on a stop request.
+  bool wait_for_logger(int k, const fs::path& run_dir) {
+    const auto give_up = component::silence_limit(node_.options());
+    std::unique_lock<std::mutex> lock(mutex_);
+    auto start = std::chrono::steady_clock::now();
+    auto last_warning = start;
+    component::PauseDetector pause;
+    while (logger_done_ < k) {
+      if (component::stop_requested()) return false;
+      wake_.wait_for(lock, std::chrono::milliseconds(50));
+      start += pause.poll();
+      const auto now = std::chrono::steady_clock::now();
+      if (now - start > give_up) {
+        spdlog::error("trial {}: the logger recorded {} trials and made no progress for {:.0f} s; going on", k,
+                      logger_done_, std::chrono::duration<double>(give_up).count());
+        return true;
+      }
+      if (now - last_warning > std::chrono::seconds(5)) {
+        spdlog::warn("trial {} waits for the logger: {} trials recorded so far", k, logger_done_);
+        last_warning = now;
+      }
+    }
+    lock.unlock();
+    if (LearnerState::commit_pending(run_dir)) spdlog::debug("state before trial {} committed", k);
+    return true;
+  }
+
+  void start_trial(int k, const FeedforwardProfile& m) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      assembler_.begin(k, experiment_.desired(), m);
+      deadline_misses_ = 0;
+    }
+    dds::stamp(profile_, node_.robot_id(), static_cast<std::uint32_t>(k), 0);
+    dds::from_profile(m, profile_);
+    node_.publish_required(profile_writer_, profile_);
+    publish_control(k, msg::TRIAL_START, "");
+    node_.counters().trial = static_cast<std::uint32_t>(k);
+  }
+
+  /// Waits until the trial is complete. A trial that makes no progress (no step of it accepted) for the stall
+  /// timeout is aborted.
+  bool wait_for_trial(int k) {
+    const auto stall = component::silence_limit(node_.options());
+    std::unique_lock<std::mutex> lock(mutex_);
+    auto last_progress = std::chrono::steady_clock::now();
+    component::PauseDetector pause;
+    // Progress is what the trial still lacks getting smaller: samples that were rejected are none.
+    auto missing = [this] {
+      return assembler_.missing(TrialAssembler::Stream::kJointState) + assembler_.missing(TrialAssembler::Stream::kForce) +
+             assembler_.missing(TrialAssembler::Stream::kPlantState);
+    };
+    auto last_missing = missing();
+    while (!assembler_.complete()) {
+      if (component::stop_requested()) return false;
+      if (!integrity_error_.empty())
+        throw std::runtime_error("integrity error: " + integrity_error_ +
+                                 " (two writers of one topic: stopping, nothing of this trial is used)");
+      wake_.wait_for(lock, std::chrono::milliseconds(50));
+      last_progress += pause.poll();
+      if (missing() != last_missing) {
+        last_missing = missing();
+        last_progress = std::chrono::steady_clock::now();
+      } else if (std::chrono::steady_clock::now() - last_progress > stall) {
+        const std::string reason =
+            "no samples for " + std::to_string(std::chrono::duration_cast<std::chrono::seconds>(stall).count()) +
+            " s; missing " +
+            std::to_string(assembler_.missing(TrialAssembler::Stream::kJointState)) + " joint states, " +
+            std::to_string(assembler_.missing(TrialAssembler::Stream::kForce)) + " forces, " +
+            std::to_string(assembler_.missing(TrialAssembler::Stream::kPlantState)) + " plant states";
+        spdlog::error("trial {} aborted: {}", k, reason);
+        lock.unlock();
+        publish_control(k, msg::TRIAL_ABORT, reason.substr(0, 64));
+        return false;
+      }
+    }
+    return true;
+  }
+
+  void publish_control(int k, msg::TrialCommand command, const std::string& reason) {
+    dds::stamp(control_, node_.robot_id(), static_cast<std::uint32_t>(k), 0);
+    control_.command(command);
+    control_.num_steps(static_cast<std::uint32_t>(config_.task.steps));
+    control_.reason(reason);
+    node_.publish_required(control_writer_, control_);
+  }
+
+  void publish_summary(const TrialSummary& summary) {
+    dds::stamp(summary_, node_.robot_id(), static_cast<std::uint32_t>(summary.trial),
+               static_cast<std::uint32_t>(config_.task.steps));
+    dds::from_summary(summary, summary_);
+    summary_.deadline_misses(deadline_misses_);  // the plant's count (realtime mode), complete with step N
+    node_.publish_required(summary_writer_, summary_);
+  }
+
+  const Config config_;
+  const SampleChecks checks_;
+  dds::Node& node_;
+  Experiment experiment_;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  TrialAssembler assembler_;
+  std::map<std::string, msg::ComponentState> peer_state_;
+  std::uint32_t deadline_misses_ = 0;  // of the trial being assembled
+  std::string integrity_error_;  // a conflicting duplicate: the run stops
+  msg::FeedforwardProfile profile_;
+  msg::TrialControl control_;
+  msg::TrialSummary summary_;
+  dds::Writer<msg::FeedforwardProfilePubSubType> profile_writer_;
+  dds::Writer<msg::TrialControlPubSubType> control_writer_;
+  dds::Writer<msg::TrialSummaryPubSubType> summary_writer_;
+  dds::Reader<msg::PlantTracePubSubType> plant_trace_reader_;
+  dds::Reader<msg::ForceTracePubSubType> force_trace_reader_;
+  std::vector<dds::Reader<msg::ComponentStatusPubSubType>> status_readers_;
+  int logger_done_ = 0;  // trials the logger has written or given up (its heartbeat's trial)
+};
+
+}  // namespace mrlc

@@ -1,0 +1,336 @@
+// mrlc_plant: the simulated SCARA arm, its surface and its encoders. It owns simulated time.
+//
+// Topics of robot r (QoS profiles in config/dds_profiles.xml):
+//   writes  mrlc/robot<r>/joint_state   JointState   lockstep   encoder measurement x_hat(j)   -> servo
+//           mrlc/robot<r>/plant_state   PlantState   lockstep   true x(j), f(j)               -> any tool that listens
+//           mrlc/robot<r>/plant_trace   PlantTrace   trace      128 steps of x_hat, x, f, u, m  -> force_sensor,
+//                                                                                               learner, logger
+//   reads   mrlc/robot<r>/servo_command ServoCommand lockstep   u(j)                          <- servo
+//           mrlc/robot<r>/trial_control TrialControl control    START(k)                      <- learner
+// Lockstep: START(k) resets the arm to x^0 + sigma_k (7) with the surface of trial k and publishes step 0;
+// the command of step j advances the arm one period Delta and publishes step j + 1, until N. A command
+// for any other trial or step is rejected and counted, never applied. What was published and applied is
+// also collected into chunks of 128 steps (mrlc/dds/trace.h), written after the state that follows them.
+// Realtime mode (timing.mode: realtime): the steps advance on the wall clock at timing.realtime_rate_Hz
+// instead; a command that has not arrived by its step's tick is replaced by the last one (held), counted
+// in PlantState.deadline_misses, flagged in plant_trace and logged; the servo_command topic then carries a
+// DDS deadline of about 1.5 periods (dds::command_deadline), and the end of each trial logs Fast DDS's own count of
+// missed deadlines beside ours. With timing.realtime_priority > 0 the plant runs under SCHED_FIFO, with
+// timing.keep_cpus_awake it keeps its CPUs from halting (component::KeepCpusAwake).
+// The step period (from one state going out to the next: the whole cost of a lockstep step) and the command
+// latency (from a state going out to its command coming in: two DDS hops and the servo law) go, as median,
+// p99 and max, to <run-dir>/plant_timing.yaml at exit.
+//
+// The DDS adapter of the plant kernel (mrlc/kernels/plant_kernel.h): it binds the kernel to these topics
+// and adds what only a process has (realtime ticking, the timing report); main.cc runs it (dds::run_role).
+#pragma once
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "mrlc/component.h"
+#include "mrlc/dds/convert.h"
+#include "mrlc/dds/node.h"
+#include "mrlc/dds/trace.h"
+#include "mrlc/kernels/plant_kernel.h"
+#include "mrlc/run_files.h"
+#include "mrlc/sample_checks.h"
+
+namespace mrlc {
+
+class PlantNode {
+ public:
+  PlantNode(const Config& config, dds::Node& node)
+      : config_(config),
+        checks_(config.plant),
+        node_(node),
+        kernel_(config),
+        realtime_(config.timing.mode == TimingConfig::Mode::kRealtime),
+        rate_Hz_(config.timing.realtime_rate_Hz),
+        slow_deliveries_(config.timing, "command"),
+        joint_state_writer_(node.writer<msg::JointStatePubSubType>(dds::topics::kJointState)),
+        plant_state_writer_(node.writer<msg::PlantStatePubSubType>(dds::topics::kPlantState)),
+        trace_writer_(node.writer<msg::PlantTracePubSubType>(dds::topics::kPlantTrace)),
+        command_reader_(node.reader<msg::ServoCommandPubSubType>(
+            dds::topics::kServoCommand,
+            [this](const msg::ServoCommand& c, const auto& info) {
+              slow_deliveries_.note(c, info);
+              on_command(c);
+            },
+            dds::command_deadline<dds::fdds::DataReaderQos>(config.timing))),
+        control_reader_(node.reader<msg::TrialControlPubSubType>(
+            dds::topics::kTrialControl, [this](const msg::TrialControl& c, const auto&) { on_control(c); })) {
+    const auto steps = static_cast<std::size_t>(config.experiment.trials) * static_cast<std::size_t>(config.task.steps);
+    latency_us_.reserve(steps);
+    period_us_.reserve(steps);
+  }
+
+  /// At a stop: lets the readers receive the last states and chunks (dds::flush_at_stop).
+  void flush() { dds::flush_at_stop(joint_state_writer_, plant_state_writer_, trace_writer_); }
+
+  bool wait_for_peers() {
+    // joint_state: servo; plant_trace: force sensor, learner, logger (plant_state has no required reader).
+    return node_.wait_for_peers({{&joint_state_writer_, 1},
+                                 {&trace_writer_, 3},
+                                 {&command_reader_, 1},
+                                 {&control_reader_, 1}});
+  }
+
+ private:
+  void on_control(const msg::TrialControl& control) {
+    if (control.robot_id() != node_.robot_id()) return node_.reject("trial control for another robot");
+    if (control.command() != msg::TRIAL_START) return;
+    std::lock_guard<std::mutex> lock(mutex_);
+    // Only the START the plant can follow: the next trial, between trials, of the configured length.
+    if (control.trial() >= static_cast<std::uint32_t>(config_.experiment.trials))
+      return node_.reject("START of a trial beyond the configured trials");
+    if (static_cast<int>(control.num_steps()) != config_.task.steps)
+      return node_.reject("START with another number of steps");
+    if (trial_ >= 0 && next_command_ < config_.task.steps) {
+      spdlog::warn("START of trial {} refused: trial {} is at step {} of {}", control.trial(), trial_, next_command_,
+                   config_.task.steps);
+      return node_.reject("START while a trial is in progress");
+    }
+    if (trial_ >= 0 && static_cast<int>(control.trial()) <= trial_)
+      return node_.reject("START of a trial not after the last one");
+    trial_ = static_cast<int>(control.trial());
+    kernel_.start_trial(trial_);  // the reset sequence of trial k, as in the in-process run
+    next_command_ = 0;
+    last_command_.setZero();
+    last_feedforward_.setZero();
+    command_ready_ = false;
+    deadline_misses_ = 0;
+    new_trial_ = true;
+    node_.counters().trial = control.trial();
+    node_.set_state(msg::COMPONENT_RUNNING);
+    spdlog::info("trial {}: reset (surface at {:.4f} m)", trial_, kernel_.surface_height());
+    dds::start_chunk(trace_, node_.robot_id(), control.trial(), 0);
+    publish(0);
+  }
+
+  void on_command(const msg::ServoCommand& command) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    node_.counters().received++;
+    if (const char* why = checks_.command(dds::to_vec3(command.command()), dds::to_vec3(command.feedforward())))
+      return node_.reject(why);
+    if (command.robot_id() != node_.robot_id() || static_cast<int>(command.trial()) != trial_ ||
+        static_cast<int>(command.step()) != next_command_ || next_command_ >= config_.task.steps)
+      return node_.reject("command out of order");
+    if (latency_us_.size() < latency_us_.capacity())
+      latency_us_.push_back(std::chrono::duration<double, std::micro>(Clock::now() - published_at_).count());
+    last_command_ = dds::to_vec3(command.command());
+    last_feedforward_ = dds::to_vec3(command.feedforward());
+    if (realtime_) {
+      command_ready_ = true;  // applied at the next tick
+      return;
+    }
+    advance();
+  }
+
+  /// One period under the last command (held: the step's own command came late), then the next state.
+  void advance(bool held = false) {
+    dds::append_command(trace_, last_command_, last_feedforward_, held);
+    kernel_.step(last_command_);
+    if (const char* why = kernel_.non_finite()) {
+      failure_ = "trial " + std::to_string(trial_) + " step " + std::to_string(next_command_) +
+                 ": the integration of the plant produced " + why + "; stopping, nothing of it published";
+      node_.fail(failure_);
+      return;
+    }
+    publish(++next_command_);
+    if (realtime_ && next_command_ == config_.task.steps) {
+      finished_trial_ = trial_;
+      finished_late_ = deadline_misses_;
+      report_pending_ = true;
+    }
+  }
+
+  /// Fast DDS's count of requested-deadline misses on servo_command (realtime only; 0 in lockstep).
+  std::uint32_t dds_deadline_misses() const {
+    dds::fdds::RequestedDeadlineMissedStatus status;
+    command_reader_.native()->get_requested_deadline_missed_status(status);
+    return static_cast<std::uint32_t>(status.total_count);
+  }
+
+  /// End of a realtime trial: our count of held commands beside the DDS deadline QoS's. Called by the
+  /// realtime thread without mutex_ held: Fast DDS takes the reader's lock, which on_command holds while it
+  /// waits for mutex_. The DDS count can be one or two higher: its period also runs out while step 0 waits
+  /// for the first command, and in the millisecond before this report.
+  void report_trial_deadlines(int trial, std::uint32_t late, std::uint32_t dds_at_start) {
+    const std::uint32_t dds_misses = dds_deadline_misses() - dds_at_start;
+    dds_deadline_misses_total_ += dds_misses;
+    deadline_misses_total_ += late;
+    auto level = late > 0 || dds_misses > 0 ? spdlog::level::warn : spdlog::level::info;
+    spdlog::log(level, "trial {}: {} commands late (held); DDS deadline QoS: {} requested-deadline misses", trial,
+                late, dds_misses);
+  }
+
+ public:
+  /// Realtime mode: ticks at the configured rate while a trial runs; returns when stop is requested.
+  void run_realtime() {
+    const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / rate_Hz_));
+    Clock::time_point tick = Clock::now();
+    std::uint32_t dds_at_start = 0;
+    while (!component::stop_requested()) {
+      bool report = false, between_trials = false, starting = false;
+      int finished_trial = 0;
+      std::uint32_t finished_late = 0;
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        std::swap(report, report_pending_);
+        finished_trial = finished_trial_;
+        finished_late = finished_late_;
+        between_trials = trial_ < 0 || next_command_ >= config_.task.steps;
+        if (!between_trials && new_trial_) {  // the first tick is one period after step 0 was published
+          tick = published_at_ + period;
+          new_trial_ = false;
+          starting = true;
+        }
+      }
+      if (report) report_trial_deadlines(finished_trial, finished_late, dds_at_start);
+      if (between_trials) {  // wait for START
+        component::wait_for_stop(std::chrono::milliseconds(1));
+        tick = Clock::now() + period;
+        continue;
+      }
+      if (starting) dds_at_start = dds_deadline_misses();
+      std::this_thread::sleep_until(tick);
+      const auto due = tick, woke = Clock::now();
+      tick += period;
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (trial_ < 0 || next_command_ >= config_.task.steps) continue;
+      if (tick - woke < period / 2) {
+        // The plant itself woke late: keeping the schedule would give the servo less than half a period
+        // for the next command (after a long delay, none: a burst of late commands). Start it afresh.
+        tick = woke + period;
+        if (component::worth_logging(++overruns_))
+          spdlog::warn("trial {} step {}: the plant woke {:.0f} us after its tick; schedule restarted ({} so far)",
+                       trial_, next_command_,
+                       std::chrono::duration<double, std::micro>(woke - due).count(), overruns_);
+      }
+      const bool held = !command_ready_;
+      if (held) {
+        ++deadline_misses_;
+        node_.counters().deadline_misses++;
+        if (component::worth_logging(deadline_misses_))
+          spdlog::warn("trial {} step {}: command late, holding the last one ({} late this trial; woke {:.0f} us "
+                       "after the tick, {:.0f} us after x(j) went out)",
+                       trial_, next_command_, deadline_misses_,
+                       std::chrono::duration<double, std::micro>(woke - due).count(),
+                       std::chrono::duration<double, std::micro>(woke - published_at_).count());
+      }
+      command_ready_ = false;
+      advance(held);
+    }
+  }
+
+ private:
+
+  /// Publishes the measured and the true state of step j. The servo waits on the first: it goes first.
+  /// Then the trace: the chunk that ended with command j - 1, and at j = N the last one.
+  void publish(int j) {
+    const auto step = static_cast<std::uint32_t>(j);
+    const auto trial = static_cast<std::uint32_t>(trial_);
+    const auto now = Clock::now();
+    if (j > 0 && period_us_.size() < period_us_.capacity())
+      period_us_.push_back(std::chrono::duration<double, std::micro>(now - published_at_).count());
+    published_at_ = now;
+    const PlantOutput& out = kernel_.output();
+    dds::stamp(joint_state_, node_.robot_id(), trial, step);
+    dds::from_state(out.measured, joint_state_);
+    node_.publish_required(joint_state_writer_, joint_state_);  // the servo waits on it
+    dds::stamp(plant_state_, node_.robot_id(), trial, step);
+    dds::from_state(out.true_state, out.force_true, j * kernel_.dt(), plant_state_);
+    plant_state_.deadline_misses(deadline_misses_);
+    (void)node_.publish(plant_state_writer_, plant_state_);  // a tap for tools: counted if refused
+    node_.counters().published += 2;
+    node_.counters().step = step;
+    if (j > 0 && j % dds::kTraceChunkSteps == 0) {
+      write_trace();
+      dds::start_chunk(trace_, node_.robot_id(), trial, step);
+    }
+    dds::append_state(trace_, out.measured, out.true_state, out.force_true);
+    if (j == config_.task.steps) write_trace();
+  }
+
+  void write_trace() {
+    trace_.deadline_misses(deadline_misses_);
+    node_.publish_required(trace_writer_, trace_);
+    node_.counters().published++;
+  }
+
+ public:
+  /// The step period and the command latency (median, p99, max), and in realtime mode the deadline counts,
+  /// as YAML.
+  std::string timing_report() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto figures = [](std::vector<double> v, const std::string& prefix) {
+      if (v.empty()) return prefix + "median_us: .nan\n";
+      std::sort(v.begin(), v.end());
+      auto at = [&](double q) { return std::to_string(v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))]); };
+      return prefix + "median_us: " + at(0.5) + "\n" + prefix + "p99_us: " + at(0.99) + "\n" + prefix +
+             "max_us: " + std::to_string(v.back()) + "\n";
+    };
+    std::string text = "# step period: from x(j) going out to x(j + 1) going out, the whole cost of a step in\n"
+                       "# lockstep (in realtime mode the tick) [us]\nsteps: " + std::to_string(period_us_.size()) +
+                       "\n" + figures(period_us_, "step_") +
+                       "# command latency: from x(j) going out to u(j) coming in [us]\n" +
+                       figures(latency_us_, "latency_");
+    if (realtime_)
+      text += "# realtime: commands held for being late, and Fast DDS's requested-deadline misses\n"
+              "deadline_misses: " + std::to_string(deadline_misses_total_) +
+              "\ndds_deadline_misses: " + std::to_string(dds_deadline_misses_total_) +
+              "\n# ticks the plant itself woke too late for (schedule restarted, not counted as misses)\n"
+              "tick_overruns: " + std::to_string(overruns_) +
+              "\n# commands that took more than half a period from the servo's write() to the plant\n"
+              "slow_command_deliveries: " + std::to_string(slow_deliveries_.count()) + "\n";
+    return text;
+  }
+
+ private:
+
+  const Config config_;
+  const SampleChecks checks_;
+  std::string failure_;  // under mutex_
+  dds::Node& node_;
+  std::mutex mutex_;
+  PlantKernel kernel_;  // the arm, its encoders and fluctuation: the step code of the in-process run
+  int trial_ = -1;
+  int next_command_ = 0;
+  const bool realtime_;
+  const double rate_Hz_;
+  Vec3 last_command_ = Vec3::Zero();
+  Vec3 last_feedforward_ = Vec3::Zero();  // m(j) that came with last_command_
+  bool command_ready_ = false;
+  std::uint32_t deadline_misses_ = 0;            // this trial
+  bool report_pending_ = false;                  // a realtime trial ended: report_trial_deadlines is due
+  int finished_trial_ = 0;
+  std::uint32_t finished_late_ = 0;
+  std::uint64_t deadline_misses_total_ = 0;      // every trial, for plant_timing.yaml
+  std::uint64_t dds_deadline_misses_total_ = 0;
+  std::uint64_t overruns_ = 0;                   // realtime ticks the plant woke too late for
+  dds::SlowDeliveries slow_deliveries_;  // realtime: commands that took over half a period to come
+  bool new_trial_ = false;
+  using Clock = std::chrono::steady_clock;
+  Clock::time_point published_at_{};
+  std::vector<double> latency_us_;  // reserved once: the per-step path does not allocate
+  std::vector<double> period_us_;   // x(j - 1) out to x(j) out, j > 0, within a trial
+  msg::JointState joint_state_;
+  msg::PlantState plant_state_;
+  msg::PlantTrace trace_;  // the chunk being filled
+  dds::Writer<msg::JointStatePubSubType> joint_state_writer_;
+  dds::Writer<msg::PlantStatePubSubType> plant_state_writer_;
+  dds::Writer<msg::PlantTracePubSubType> trace_writer_;
+  dds::Reader<msg::ServoCommandPubSubType> command_reader_;
+  dds::Reader<msg::TrialControlPubSubType> control_reader_;
+};
+
+}  // namespace mrlc
