@@ -60,6 +60,7 @@ servo:                             # PD part of the servo law (44)
 
 learning:                          # learning law (11) with the gain L(x) = [L1(x), L2(x)]
   law: model_reference             # model_reference (MRLC, on w_hat) | trajectory (baseline ILC on x_d - x_hat) | none (PD only)
+                                   # | model_based (model-based MRLC on w_hat: the keys of model_based below)
   gain: constant                   # constant (L1, L2 below) | inertia_scaled (L2 = rho K_drive^-1 M(theta) / Delta, L1 = 0)
   L1: [0.0, 0.0, 0.0]              # diag(L1), on the position rows of w [u/m, u/rad, u/rad]
   # Paper (54): L2 = diag(80, 80, 4000), in the paper's hardware units (DAC counts), not SI;

@@ -739,7 +739,8 @@ void read_model_based(Section& s, ModelBasedConfig& c) {
 void read_learning(Section& s, LearningConfig& c) {
   using G = LearningConfig::Gain;
   using L = LearningConfig::Law;
-  s.choice("law", c.law, {{"model_reference", L::kModelReference}, {"trajectory", L::kTrajectory}, {"none", L::kNone}});
+  s.choice("law", c.law, {{"model_reference", L::kModelReference}, {"trajectory", L::kTrajectory}, {"none", L::kNone},
+                          {"model_based", L::kModelBased}});
   s.choice("gain", c.gain, {{"constant", G::kConstant}, {"inertia_scaled", G::kInertiaScaled}});
   s.vec3("L1", c.L1, kGain);
   s.vec3("L2", c.L2, kGain);

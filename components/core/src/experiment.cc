@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "mrlc/model_based_law.h"
+
 namespace mrlc {
 
 void TrialRecord::resize(int steps) {
@@ -94,6 +96,11 @@ void Experiment::learn(const TrialRecord& record, const FeedforwardProfile& curr
     }
     case LearningConfig::Law::kNone:
       next = current;
+      break;
+    case LearningConfig::Law::kModelBased:
+      // The learner's own model of the closed loop chooses m_{k+1} (model_based_law.h); if it finds no
+      // finite update, m stays as it is.
+      if (!ModelBasedLaw(config_).update(record, current, next)) next = current;
       break;
   }
 }

@@ -105,6 +105,7 @@ struct LearningConfig {
     kModelReference,  ///< MRLC: (11) on the impedance error w_hat (48)
     kTrajectory,      ///< baseline: a conventional ILC, (11) on the tracking error x_d(j+1) - x_hat(j+1)
     kNone,            ///< baseline: no learning, m_k = m_0 (the PD law of trial 0 throughout)
+    kModelBased,      ///< model-based MRLC on w_hat (48): the learner's model chooses m_{k+1} (model_based_law.h)
   };
   Law law = Law::kModelReference;
   Gain gain = Gain::kConstant;
