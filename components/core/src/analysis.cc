@@ -4,8 +4,11 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <string>
+
+#include "mrlc/model_based_law.h"
 
 namespace mrlc {
 
@@ -102,9 +105,12 @@ ConvergenceAnalysis analyse_convergence(const Experiment& experiment, const Tria
   result.p_bar = learning.p_bar(record.measured);
   if (!std::isfinite(result.p_bar)) return numerically_unstable("p_bar of (16) is not finite along the trial");
 
-  // Rows of w that the learning law reads: the velocity rows when L1 = 0 (the impedance form (51)).
+  // Rows of w that the learning law reads: the velocity rows when L1 = 0 (the impedance form (51)), and
+  // always for the model-based law (w_hat_2 of (52)).
+  const LearningConfig::Law law = experiment.config().learning.law;
+  const bool model_based = law == LearningConfig::Law::kModelBased;
   bool uses_position_rows = false;
-  for (int j = 0; j < N && !uses_position_rows; ++j)
+  for (int j = 0; j < N && !uses_position_rows && !model_based; ++j)
     uses_position_rows = !learning.gain()(record.measured[static_cast<std::size_t>(j)]).leftCols<kJoints>().isZero();
   const int r = uses_position_rows ? kState : kJoints;
   result.lifted_dimension = r * N;
@@ -112,14 +118,13 @@ ConvergenceAnalysis analyse_convergence(const Experiment& experiment, const Tria
   // The error the law learns from: the impedance error (48), whose perturbation is
   // dw(j) = -dx(j+1) + (G_m - H_m F_j) dx(j); for the trajectory-ILC baseline, x_d(j+1) - x(j+1), whose
   // perturbation is -dx(j+1) (output map zero); without learning T = (1 - psi) I.
-  const LearningConfig::Law law = experiment.config().learning.law;
   std::vector<StepJacobians> jacobians(static_cast<std::size_t>(N));
   std::vector<Mat6> output_map(static_cast<std::size_t>(N), Mat6::Zero());
   for (int j = 0; j < N; ++j) {
     const auto s = static_cast<std::size_t>(j);
     jacobians[s] = linearise_step(experiment, record.true_state[s], record.desired[s], record.feedforward[s],
                                   record.surface_height);
-    if (law == LearningConfig::Law::kModelReference) output_map[s] = model.G_m - model.H_m * jacobians[s].F;
+    if (law == LearningConfig::Law::kModelReference || model_based) output_map[s] = model.G_m - model.H_m * jacobians[s].F;
     if (!jacobians[s].A.allFinite() || !jacobians[s].B.allFinite() || !output_map[s].allFinite()) {
       return numerically_unstable("the linearisation of the closed loop at step " + std::to_string(j) + " of " +
                                   std::to_string(N) + " is not finite");
@@ -139,20 +144,68 @@ ConvergenceAnalysis analyse_convergence(const Experiment& experiment, const Tria
     }
   }
 
+  // The model-based law's update is not causal (it solves for the whole profile at once), so its map is
+  // applied rather than formed: T w = w + P dm(w), with dm(w) the law's own linear step on the learner's
+  // lifted map P_m along the same trial (its model, contact fitted to the trial): for norm_optimal
+  // T = I - beta P (P_m' Q P_m + lambda I)^-1 P_m' Q, for gradient T = I - gamma P P_m' Q. With an exact
+  // model (P_m = P) every eigenvalue of T is in [1 - beta, 1) (norm_optimal) or in (1 - beta, 1]; the
+  // difference between the two maps is what the model gets wrong, and what the prediction measures.
+  std::optional<ModelBasedLaw> model_law;
+  LiftedSystem model_map;
+  if (model_based) {
+    if (!P.allFinite())
+      return numerically_unstable("the lifted map P (response of w to m, products of the step Jacobians) is not finite");
+    model_law.emplace(experiment.config());
+    model_map = model_law->linearise(record);
+  }
+  const double beta = experiment.config().learning.model_based.step;
+  const bool norm_optimal = experiment.config().learning.model_based.update == ModelBasedConfig::Update::kNormOptimal;
+  // The learner's dm for an error w (zero, for no finite step), then w + P dm.
+  auto apply_model_based = [&](const Eigen::VectorXd& v, Eigen::VectorXd& out) {
+    Profile profile(static_cast<std::size_t>(N)), dm;
+    for (int j = 0; j < N; ++j) profile[static_cast<std::size_t>(j)] = v.segment<kJoints>(kJoints * j);
+    Eigen::VectorXd step = Eigen::VectorXd::Zero(kJoints * N);
+    if (model_law->linear_step(model_map, profile, dm)) {
+      for (int j = 0; j < N; ++j) step.segment<kJoints>(kJoints * j) = dm[static_cast<std::size_t>(j)];
+      if (norm_optimal) step *= beta;
+    } else {
+      step.setConstant(std::numeric_limits<double>::quiet_NaN());
+    }
+    out.noalias() = P * step;
+    out += v;
+  };
+
   // T = (1 - psi) I + P L.
   const double psi = learning.forgetting_factor();
-  Matrix T = Matrix::Zero(r * N, r * N);
-  for (int j = 0; j < N && law != LearningConfig::Law::kNone; ++j) {
+  Matrix T = Matrix::Zero(model_based ? 0 : r * N, model_based ? 0 : r * N);
+  for (int j = 0; j < N && law != LearningConfig::Law::kNone && !model_based; ++j) {
     const Eigen::Matrix<double, kJoints, Eigen::Dynamic> Lj =
         learning.gain()(record.measured[static_cast<std::size_t>(j)]).rightCols(r);
     T.block(r * j, r * j, r * (N - j), r).noalias() = P.block(r * j, kJoints * j, r * (N - j), kJoints) * Lj;
   }
-  T.diagonal().array() += 1.0 - psi;
+  if (!model_based) T.diagonal().array() += 1.0 - psi;
   // Products of the step Jacobians over the trial can overflow although each one is finite.
   if (law != LearningConfig::Law::kNone && !P.allFinite())
     return numerically_unstable("the lifted map P (response of w to m, products of the step Jacobians) is not finite");
   if (!T.allFinite()) return numerically_unstable("the lifted trial-to-trial map T is not finite");
 
+  if (model_based) {
+    // Not formed (3N applications of the map): reported as not available. The spectral radius is
+    // estimated by power iteration, |T^k v|^(1/k) from a fixed start, k = kPowerIterations.
+    result.lifted_inf_norm = std::numeric_limits<double>::quiet_NaN();
+    result.lifted_inf_norm_formed = false;
+    constexpr int kPowerIterations = 40;
+    Eigen::VectorXd v = Eigen::VectorXd::Ones(kJoints * N), image(kJoints * N);
+    double log_growth = 0.0;
+    for (int k = 0; k < kPowerIterations; ++k) {
+      v /= v.norm();
+      apply_model_based(v, image);
+      log_growth += std::log(image.norm());
+      v.swap(image);
+      if (!v.allFinite()) return numerically_unstable("the model-based learning map applied to a unit error is not finite");
+    }
+    result.lifted_spectral_radius = std::exp(log_growth / kPowerIterations);
+  } else {
   result.lifted_inf_norm = T.cwiseAbs().rowwise().sum().maxCoeff();
   // The eigenvalues of T's diagonal block (1 - psi) I_r + P_jj L_j are those of the input-space block
   // (1 - psi) I_3 + L_j P_jj plus, when r = 6, three equal to 1 - psi: the rows of w that m(j) cannot move
@@ -167,6 +220,7 @@ ConvergenceAnalysis analyse_convergence(const Experiment& experiment, const Tria
         std::max(result.lifted_spectral_radius, block.eigenvalues().cwiseAbs().maxCoeff());
     if (!std::isfinite(result.lifted_spectral_radius))
       return numerically_unstable("the eigenvalues of the diagonal block of T at step " + std::to_string(j) + " are not finite");
+  }
   }
 
   // Iterate the observed error under T; measure each joint's velocity row (w_hat_2 of (52)) on its own,
@@ -189,7 +243,11 @@ ConvergenceAnalysis analyse_convergence(const Experiment& experiment, const Tria
   // the iteration stops there (its NaNs would otherwise compare as no growth at all).
   int overflow_trial = -1;
   for (int k = 1; k <= config.horizon_trials; ++k) {
-    next.noalias() = T * w;
+    if (model_based) {
+      apply_model_based(w, next);
+    } else {
+      next.noalias() = T * w;
+    }
     w.swap(next);
     if (!w.allFinite()) {
       overflow_trial = k;
@@ -219,7 +277,7 @@ ConvergenceAnalysis analyse_convergence(const Experiment& experiment, const Tria
   std::ostringstream verdict;
   if (law == LearningConfig::Law::kNone) {
     verdict << "no learning (learning.law: none): every trial repeats trial 0";
-  } else if (!(result.p_bar < 1.0)) {
+  } else if (!model_based && !(result.p_bar < 1.0)) {  // (16) is the condition of (11), not of the model-based law
     verdict << "condition (16) violated: p_bar = " << result.p_bar << " >= 1";
   } else if (!(result.lifted_spectral_radius < 1.0)) {
     verdict << "lifted map unstable: spectral radius " << result.lifted_spectral_radius << " >= 1";
@@ -233,7 +291,13 @@ ConvergenceAnalysis analyse_convergence(const Experiment& experiment, const Tria
     verdict << "no decrease within " << config.horizon_trials << " trials (ratio " << result.horizon_ratio << ")";
   } else {
     result.converges = true;
-    verdict << "convergence predicted: p_bar = " << result.p_bar << " < 1, error x" << result.horizon_ratio
+    if (model_based) {
+      verdict << "convergence predicted: model-based " << (norm_optimal ? "norm_optimal" : "gradient")
+              << ", spectral radius ~" << result.lifted_spectral_radius << ", error x" << result.horizon_ratio;
+    } else {
+      verdict << "convergence predicted: p_bar = " << result.p_bar << " < 1, error x" << result.horizon_ratio;
+    }
+    verdict
             << " after " << config.horizon_trials << " trials, peak growth x" << result.peak_growth;
   }
   result.verdict = verdict.str();

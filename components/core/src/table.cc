@@ -38,7 +38,13 @@ std::string format_analysis(const ConvergenceAnalysis& a, int every_nth_trial) {
       << "  p_bar, left side of (16)/(50) along the trajectory : " << a.p_bar << (a.p_bar < 1 ? "  (< 1)\n" : "  (>= 1!)\n")
       << "  lifted trial-to-trial map T of w, dimension        : " << a.lifted_dimension << " x " << a.lifted_dimension
       << "\n"
-      << "  ||T||_inf (induced infinity-norm)                  : " << a.lifted_inf_norm << "\n"
+      << "  ||T||_inf (induced infinity-norm)                  : ";
+  if (a.lifted_inf_norm_formed) {
+    out << a.lifted_inf_norm << "\n";
+  } else {
+    out << "not formed (the model-based update is not causal; T is applied)\n";
+  }
+  out
       << "  spectral radius of T                               : " << a.lifted_spectral_radius << "\n"
       << "  predicted sup_j |w_2(j)| under T^k, per joint, from the observed w:\n"
       << "    " << std::setw(4) << "k" << std::setw(17) << "joint 1 [m/s]" << std::setw(17) << "joint 2 [rad/s]"

@@ -32,8 +32,9 @@ namespace mrlc {
 
 struct ConvergenceAnalysis {
   double p_bar = 0.0;                   ///< (16) along the visited states
-  double lifted_inf_norm = 0.0;         ///< ||T||_inf, induced infinity-norm
-  double lifted_spectral_radius = 0.0;  ///< max |eig| of the diagonal blocks, in input space
+  double lifted_inf_norm = 0.0;         ///< ||T||_inf, induced infinity-norm (NaN when not formed)
+  bool lifted_inf_norm_formed = true;   ///< false for the model-based law, whose T is applied, not formed
+  double lifted_spectral_radius = 0.0;  ///< max |eig| of the diagonal blocks, in input space; model-based: power iteration
   int lifted_dimension = 0;             ///< rows of T (3N or 6N)
   std::vector<Vec3> predicted_sup;      ///< sup_j |(T^k w_0)_2(j)| per joint, k = 0..horizon (0: observed)
   double peak_growth = 0.0;             ///< max over joints and k of predicted_sup[k] / predicted_sup[0]
