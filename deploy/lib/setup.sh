@@ -1,8 +1,10 @@
 # Shared set-up of the deploy/ commands: install what is missing, configure and build incrementally.
-# Sourced, not run. Defines MRLC_ROOT, MRLC_BUILD and the functions below.
+# Sourced, not run. Defines MRLC_ROOT, MRLC_BUILD, MRLC_SANITIZE_BUILD and the functions below.
 
 MRLC_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 MRLC_BUILD="${MRLC_BUILD:-$MRLC_ROOT/build}"
+# The second tree, beside the first: the unit tests under AddressSanitizer and UBSan (mrlc_build_sanitize).
+MRLC_SANITIZE_BUILD="${MRLC_SANITIZE_BUILD:-$MRLC_BUILD-sanitize}"
 
 # Debian 12 packages the project needs to build, test and run.
 MRLC_PACKAGES=(
@@ -43,22 +45,41 @@ mrlc_install_packages() {
   fi
 }
 
+# Configures the build tree $1 once (cmake arguments up to --, printed as $2) and builds it incrementally:
+# the targets after --, or everything.
+mrlc_build_tree() {
+  local dir=$1 what=$2 configure=() targets=()
+  shift 2
+  while (($#)) && [ "$1" != -- ]; do configure+=("$1"); shift; done
+  (($#)) && shift
+  (($#)) && targets=(--target "$@")
+  if [ ! -f "$dir/build.ninja" ]; then
+    mrlc_log "configuring $dir ($what)"
+    cmake -S "$MRLC_ROOT" -B "$dir" -G Ninja "${configure[@]}" >/dev/null || mrlc_die "cmake configure failed"
+  fi
+  mrlc_log "building $dir (incremental)"
+  local status=0
+  cmake --build "$dir" "${targets[@]}" -- -j"$(nproc)" >"$dir/build.log" 2>&1 || status=$?
+  grep -v '^\[[0-9/]*\] \(Building\|Linking\|Generating\)\|^ninja: no work to do' "$dir/build.log" >&2 || true
+  [ "$status" -eq 0 ] || mrlc_die "build failed (full log: $dir/build.log)"
+}
+
 # Configures (once) and builds (incrementally) the project in $MRLC_BUILD, Release by default: everything, or
 # only the given targets (mrlc_build mrlc_keys). MRLC_NO_BUILD=1: neither, $MRLC_BUILD/bin is used as it is
 # (the tests of the deploy scripts, with programs of their own there).
 mrlc_build() {
   [ -z "${MRLC_NO_BUILD:-}" ] || return 0
-  local targets=()
-  (($#)) && targets=(--target "$@")
   mrlc_install_packages "${MRLC_PACKAGES[@]}"
-  if [ ! -f "$MRLC_BUILD/build.ninja" ]; then
-    mrlc_log "configuring $MRLC_BUILD (${MRLC_BUILD_TYPE:-Release})"
-    cmake -S "$MRLC_ROOT" -B "$MRLC_BUILD" -G Ninja -DCMAKE_BUILD_TYPE="${MRLC_BUILD_TYPE:-Release}" >/dev/null ||
-      mrlc_die "cmake configure failed"
-  fi
-  mrlc_log "building (incremental)"
-  local status=0
-  cmake --build "$MRLC_BUILD" "${targets[@]}" -- -j"$(nproc)" >"$MRLC_BUILD/build.log" 2>&1 || status=$?
-  grep -v '^\[[0-9/]*\] \(Building\|Linking\|Generating\)\|^ninja: no work to do' "$MRLC_BUILD/build.log" >&2 || true
-  [ "$status" -eq 0 ] || mrlc_die "build failed (full log: $MRLC_BUILD/build.log)"
+  mrlc_build_tree "$MRLC_BUILD" "${MRLC_BUILD_TYPE:-Release}" -DCMAKE_BUILD_TYPE="${MRLC_BUILD_TYPE:-Release}" -- "$@"
+}
+
+# The unit tests alone (target mrlc_unit_tests: no role, no participant, of the generated code the IDL structs
+# only) with AddressSanitizer and UBSan (MRLC_SANITIZE) in $MRLC_SANITIZE_BUILD. -O1 -g1, assertions on: line
+# tables are enough for file:line in a report and compile far faster than -g; at -O0 Eigen is not inlined
+# and the core tests would crawl.
+mrlc_build_sanitize() {
+  [ -z "${MRLC_NO_BUILD:-}" ] || return 0
+  mrlc_install_packages "${MRLC_PACKAGES[@]}"
+  mrlc_build_tree "$MRLC_SANITIZE_BUILD" "unit tests, -fsanitize=address,undefined" \
+    -DMRLC_SANITIZE=ON -DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1" -- mrlc_unit_tests
 }
