@@ -256,6 +256,7 @@ bool ModelBasedLaw::update(const TrialRecord& record, const FeedforwardProfile& 
     }
   }
   local.cost_after = at.cost;
+  local.error_cost_after = at.error_cost;
   // A step beta < 1 towards the optimum: a learning rate against measurement noise (the law then integrates
   // a fraction beta of what it sees, as rho does in (11)); the gradient law's beta is in gamma.
   if (!gradient && config_.step != 1.0)

@@ -50,7 +50,8 @@ class ModelBasedLaw {
     ContactBelief contact;
     int iterations = 0;              ///< Gauss-Newton iterations taken
     double cost_before = 0.0;        ///< |w|_Q^2 of the last trial, on the corrected model
-    double cost_after = 0.0;         ///< the objective at m_{k+1}
+    double cost_after = 0.0;         ///< the objective at m_opt: |w|_Q^2 + lambda |m_opt - m_k|^2
+    double error_cost_after = 0.0;   ///< |w|_Q^2 the corrected model predicts at m_opt
     double gain_squared = 0.0;       ///< gradient: |Q^(1/2) P|^2
   };
 

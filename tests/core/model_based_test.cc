@@ -1,0 +1,263 @@
+// The model-based law: the Riccati solve against a dense solve, the analytic Jacobians against finite
+// differences, the contact fit, and convergence on the stiff surface where the paper's law diverges.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <random>
+
+#include "mrlc/analysis.h"
+#include "mrlc/experiment.h"
+#include "mrlc/learner_model.h"
+#include "mrlc/lifted_system.h"
+#include "mrlc/model_based_law.h"
+#include "mrlc/plant.h"
+#include "scenario.h"
+
+namespace mrlc {
+namespace {
+
+/// A small random lifted system whose A_j are contractions-ish, so P is well scaled.
+LiftedSystem random_system(int steps, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  auto fill = [&](auto& m) {
+    for (int r = 0; r < m.rows(); ++r)
+      for (int c = 0; c < m.cols(); ++c) m(r, c) = u(rng);
+  };
+  LiftedSystem system;
+  system.resize(steps);
+  for (int j = 0; j < steps; ++j) {
+    const auto s = static_cast<std::size_t>(j);
+    fill(system.A[s]);
+    system.A[s] *= 0.3;
+    fill(system.B[s]);
+    fill(system.C[s]);
+    fill(system.D[s]);
+    system.D[s] += 2.0 * Mat3::Identity();
+  }
+  return system;
+}
+
+Eigen::VectorXd stacked(const Profile& p) {
+  Eigen::VectorXd v(kJoints * static_cast<int>(p.size()));
+  for (std::size_t j = 0; j < p.size(); ++j) v.segment<kJoints>(kJoints * static_cast<int>(j)) = p[j];
+  return v;
+}
+
+Profile random_profile(int steps, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Profile p(static_cast<std::size_t>(steps));
+  for (Vec3& v : p) v = Vec3(u(rng), u(rng), u(rng));
+  return p;
+}
+
+TEST(LiftedSystem, ApplyAndTransposeEqualTheDenseMatrix) {
+  const LiftedSystem system = random_system(9, 1);
+  const Eigen::MatrixXd P = system.dense();
+  const Profile v = random_profile(9, 2);
+  EXPECT_LT((stacked(system.apply(v)) - P * stacked(v)).norm(), 1e-12 * (P * stacked(v)).norm());
+  EXPECT_LT((stacked(system.apply_transpose(v)) - P.transpose() * stacked(v)).norm(),
+            1e-12 * (P.transpose() * stacked(v)).norm());
+  // Causal: block lower-triangular, D_j on the diagonal.
+  EXPECT_EQ(P.topRightCorner(3, 3 * 8).norm(), 0.0);
+  EXPECT_EQ((P.block<3, 3>(3 * 4, 3 * 4) - system.D[4]).norm(), 0.0);
+}
+
+TEST(LiftedSystem, RiccatiSolveEqualsTheDenseNormalEquations) {
+  // argmin |e + P u|_Q^2 + |u + g|_R^2 is u = -(P'QP + R)^-1 (P'Q e + R g): the O(N n^3) recursion and the
+  // dense solve of the 3N x 3N normal equations must agree.
+  constexpr int kSteps = 12;
+  const LiftedSystem system = random_system(kSteps, 3);
+  const Profile e = random_profile(kSteps, 4), g = random_profile(kSteps, 5);
+  const Mat3 Q = Vec3(4.0, 1.0, 0.25).asDiagonal();
+  for (const double lambda : {1e-6, 1e-2, 1.0, 100.0}) {
+    const Mat3 R = lambda * Mat3::Identity();
+    Profile u;
+    ASSERT_TRUE(solve_norm_optimal(system, Q, R, e, g, u));
+    const Eigen::MatrixXd P = system.dense();
+    Eigen::MatrixXd QQ = Eigen::MatrixXd::Zero(3 * kSteps, 3 * kSteps), RR = QQ;
+    for (int j = 0; j < kSteps; ++j) {
+      QQ.block<3, 3>(3 * j, 3 * j) = Q;
+      RR.block<3, 3>(3 * j, 3 * j) = R;
+    }
+    const Eigen::VectorXd dense =
+        (P.transpose() * QQ * P + RR).ldlt().solve(-(P.transpose() * QQ * stacked(e) + RR * stacked(g)));
+    EXPECT_LT((stacked(u) - dense).norm(), 1e-9 * dense.norm()) << "lambda " << lambda;
+  }
+}
+
+TEST(LiftedSystem, GainSquaredIsTheLargestSingularValueSquared) {
+  const LiftedSystem system = random_system(10, 6);
+  const Mat3 Q = Vec3(2.0, 1.0, 3.0).asDiagonal();
+  Eigen::MatrixXd QQ = Eigen::MatrixXd::Zero(30, 30);
+  for (int j = 0; j < 10; ++j) QQ.block<3, 3>(3 * j, 3 * j) = Q;
+  const Eigen::MatrixXd M = system.dense().transpose() * QQ * system.dense();
+  const double largest = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(M).eigenvalues().maxCoeff();
+  EXPECT_NEAR(lifted_gain_squared(system, Q, 300), largest, 1e-6 * largest);
+}
+
+/// The stiff surface's plant and a contact state: 1 mm into the surface, moving down.
+struct StiffSetting {
+  Config config = testing::load_scenario("stiff-surface", {"learning.law=model_based"});
+  ContactBelief contact;
+  StiffSetting() {
+    contact.surface = config.surface;
+    contact.height_m = config.surface.height_m;
+  }
+};
+
+TEST(LearnerModel, ValueIsThePlantsOwnArithmetic) {
+  // With the plant's parameters and substeps the model's one-period map is Plant::advance, bit for bit.
+  const StiffSetting s;
+  const Plant plant(s.config.plant, s.config.surface, s.config.task.control_period_s());
+  const LearnerModel model(s.config.plant, s.config.servo, s.config.task.control_period_s(), s.config.plant.substeps);
+  const Vec6 x = stack(Vec3(s.contact.height_m - 1e-3, 2.2, 1.6), Vec3(-0.02, 0.3, -0.2));
+  const Vec3 u(20.0, 1.0, -0.5);
+  EXPECT_EQ(model.advance(x, u, s.contact), plant.advance(x, u, s.contact.height_m));
+  Mat6 dx;
+  Mat63 du;
+  EXPECT_EQ(model.advance(x, u, s.contact, &dx, &du), plant.advance(x, u, s.contact.height_m));
+}
+
+TEST(LearnerModel, JacobiansEqualFiniteDifferences) {
+  // Free motion, contact with the stiff surface, and the elbow beyond its end stop: the analytic
+  // sensitivities carried through RK4 against central differences of the model's own map.
+  const StiffSetting s;
+  const LearnerModel model(s.config.plant, s.config.servo, s.config.task.control_period_s(), 3);
+  const Vec6 desired = stack(Vec3(s.contact.height_m - 5e-3, 2.3, 1.5), Vec3(-0.01, 0.2, -0.1));
+  const Vec3 m(2.0, 0.5, -0.3);
+  const std::vector<Vec6> states = {
+      stack(Vec3(-0.010, 2.1, 1.8), Vec3(-0.013, 0.4, -0.3)),                       // free
+      stack(Vec3(s.contact.height_m - 4e-4, 2.4, 1.3), Vec3(-0.01, 0.1, 0.2)),      // in contact
+      stack(Vec3(-0.010, 2.1, s.config.plant.joint_upper[2] + 1e-3), Vec3(0.0, 0.2, 0.05)),  // in the end stop
+  };
+  for (std::size_t c = 0; c < states.size(); ++c) {
+    const Vec6& x = states[c];
+    Mat6 A;
+    Mat63 B;
+    model.step(x, desired, m, s.contact, &A, &B);
+    Mat6 A_fd;
+    Mat63 B_fd;
+    for (int i = 0; i < kState; ++i) {
+      const double h = i < kJoints ? 1e-7 : 1e-6;
+      Vec6 plus = x, minus = x;
+      plus[i] += h;
+      minus[i] -= h;
+      A_fd.col(i) = (model.step(plus, desired, m, s.contact) - model.step(minus, desired, m, s.contact)) / (2 * h);
+    }
+    for (int i = 0; i < kJoints; ++i) {
+      Vec3 plus = m, minus = m;
+      plus[i] += 1e-4;
+      minus[i] -= 1e-4;
+      B_fd.col(i) = (model.step(x, desired, plus, s.contact) - model.step(x, desired, minus, s.contact)) / 2e-4;
+    }
+    EXPECT_LT((A - A_fd).norm(), 1e-5 * A.norm()) << "case " << c << "\n" << A << "\n\n" << A_fd;
+    EXPECT_LT((B - B_fd).norm(), 1e-6 * B.norm()) << "case " << c;
+    Mat36 F;
+    model.force(x, s.contact, &F);
+    Vec6 plus = x, minus = x;
+    plus[0] += 1e-9;
+    minus[0] -= 1e-9;
+    const double df_dz = (model.force(plus, s.contact) - model.force(minus, s.contact))[0] / 2e-9;
+    EXPECT_NEAR(F(0, 0), df_dz, 1e-5 * std::abs(df_dz) + 1e-9) << "case " << c;
+  }
+}
+
+TEST(LearnerModel, ContactFitRecoversHeightAndStiffnessFromOneTrial) {
+  // The fit needs nothing but the measured force and position: a configured stiffness 10x wrong is ignored.
+  Config config = testing::load_scenario("stiff-surface");
+  Experiment experiment(config);
+  TrialRecord record;
+  experiment.run_trial(0, experiment.learning_law().initial_profile(), record);
+  ContactBelief wrong;
+  wrong.surface = config.surface;
+  wrong.surface.stiffness *= 10.0;
+  wrong.height_m = config.surface.height_m + 5e-3;
+  const ContactBelief fitted = fit_contact(record.measured, record.force_measured, wrong);
+  ASSERT_TRUE(fitted.fitted);
+  EXPECT_GT(fitted.samples, 50);
+  EXPECT_NEAR(fitted.surface.stiffness / config.surface.stiffness, 1.0, 1e-6);
+  EXPECT_NEAR(fitted.height_m, config.surface.height_m, 1e-9);
+  // No contact in the trial: the belief stays as given.
+  const ContactBelief none = fit_contact(record.measured, std::vector<Vec3>(record.measured.size(), Vec3::Zero()), wrong);
+  EXPECT_FALSE(none.fitted);
+  EXPECT_EQ(none.surface.stiffness, wrong.surface.stiffness);
+}
+
+TEST(ModelBasedLaw, UpdateIsAPureFunctionOfTheRecord) {
+  // The learner process and the in-process runner call the same update on the same record: it must depend
+  // on nothing else, so the two runs stay equal byte for byte.
+  const Config config = testing::load_scenario("ideal", {"learning.law=model_based"});
+  Experiment experiment(config);
+  TrialRecord record;
+  const FeedforwardProfile m0 = experiment.learning_law().initial_profile();
+  experiment.run_trial(0, m0, record);
+  FeedforwardProfile a, b;
+  experiment.learn(record, m0, a);
+  Experiment other(config);
+  other.learn(record, m0, b);
+  EXPECT_EQ(a, b);
+  EXPECT_NE(a, m0);
+  ModelBasedLaw::Report report;
+  FeedforwardProfile c;
+  ASSERT_TRUE(ModelBasedLaw(config).update(record, m0, c, &report));
+  EXPECT_EQ(a, c);
+  EXPECT_TRUE(report.contact.fitted);
+  EXPECT_LT(report.error_cost_after, 1e-3 * report.cost_before);  // the model's prediction of the next trial
+}
+
+TEST(ModelBasedLaw, ConvergesOnTheStiffSurfaceWhereThePapersLawDiverges) {
+  // stiff-surface: the paper's law grows (analysis_test: StiffSurfaceReallyDiverges). The model-based law
+  // brings every joint's w_inf down trial after trial, joint 1 (contact) by more than 100x.
+  Experiment experiment(testing::load_scenario("stiff-surface", {"learning.law=model_based"}));
+  FeedforwardProfile m = experiment.learning_law().initial_profile(), next;
+  TrialRecord record;
+  std::vector<Vec3> w;
+  constexpr int kTrials = 12;
+  for (int k = 0; k < kTrials; ++k) {
+    experiment.run_trial(k, m, record);
+    w.push_back(experiment.summarise(record).w_inf);
+    experiment.learn(record, m, next);
+    m.swap(next);
+  }
+  EXPECT_LT(w.back()[0], w.front()[0] / 100.0);
+  for (int i = 0; i < kJoints; ++i) {
+    EXPECT_LT(w.back()[i], w.front()[i] / 100.0) << "joint " << i + 1;
+    // Monotone until the rounding floor of the free joints (~1e-15 rad/s).
+    for (int k = 1; k < kTrials; ++k) {
+      const double before = w[static_cast<std::size_t>(k - 1)][i], after = w[static_cast<std::size_t>(k)][i];
+      if (before > 1e-13) {
+        EXPECT_LE(after, before) << "joint " << i + 1 << ", trial " << k;
+      }
+    }
+  }
+}
+
+TEST(ModelBasedLaw, CheckPredictsNoGrowthOnTheStiffSurface) {
+  const ConvergenceAnalysis analysis =
+      check_before_trials(testing::load_scenario("stiff-surface", {"learning.law=model_based"}));
+  EXPECT_TRUE(analysis.converges) << analysis.verdict;
+  EXPECT_LE(analysis.peak_growth, 1.0 + 1e-12);
+  EXPECT_LT(analysis.lifted_spectral_radius, 1.0);
+  EXPECT_FALSE(analysis.lifted_inf_norm_formed);
+}
+
+TEST(ModelBasedLaw, GradientUpdateDoesNotRaiseTheErrorOnTheIdealTask) {
+  // gamma = beta / |Q^(1/2) P|^2: in the linear model the Q-norm of w cannot grow.
+  Experiment experiment(testing::load_scenario("ideal", {"learning.law=model_based", "learning.model_based.update=gradient"}));
+  FeedforwardProfile m = experiment.learning_law().initial_profile(), next;
+  TrialRecord record;
+  std::vector<Vec3> w;
+  for (int k = 0; k < 6; ++k) {
+    experiment.run_trial(k, m, record);
+    w.push_back(experiment.summarise(record).w_inf);
+    experiment.learn(record, m, next);
+    m.swap(next);
+  }
+  for (int i = 0; i < kJoints; ++i) EXPECT_LT(w.back()[i], w.front()[i]) << "joint " << i + 1;
+}
+
+}  // namespace
+}  // namespace mrlc
