@@ -17,6 +17,7 @@ add_executable(core_tests
   core/kernels_test.cc
   core/learning_test.cc
   core/measurement_test.cc
+  core/model_based_test.cc
   core/plant_test.cc
   core/reference_model_test.cc
   core/reference_trajectory_test.cc
