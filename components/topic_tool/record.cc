@@ -273,6 +273,20 @@ int run_record(const Options& o, const RecordOptions& r) {
 
   // Start a reader for every matching topic with a writer, as soon as its type is known (or, without a
   // TypeObject, after the discovery time: then its schema comes from --idl, or it has none).
+  std::set<std::string> recorded_types;
+  // The TypeObject of every recorded type, attached once it has come (play announces the types with them).
+  auto attach_type_objects = [&] {
+    for (const std::string& type_name : recorded_types) {
+      if (type_objects_attached.count(type_name)) continue;
+      const std::optional<types::TypeObject> type_object = listener.type_object(type_name);
+      const auto id = type_object ? listener.type_identifier(type_name) : std::nullopt;
+      if (!id) continue;
+      std::lock_guard<std::mutex> lock(recording.mutex());
+      writer.add_attachment(kTypeObjectAttachmentPrefix + type_name, "application/x-fastdds-typeobject-cdr", now_ns(),
+                            0, type_object_bytes(*id, *type_object));
+      type_objects_attached.insert(type_name);
+    }
+  };
   auto start_new_topics = [&] {
     const DiscoverySnapshot snapshot = listener.snapshot();
     for (const std::string& topic : snapshot.topics()) {
@@ -283,7 +297,11 @@ int run_record(const Options& o, const RecordOptions& r) {
       const TypeDescription description = describe_type(type_name, type_object ? &*type_object : nullptr);
       const bool complete = type_object && description.is_struct && description.unresolved_members.empty();
       const auto seen = first_seen.emplace(topic, Clock::now()).first->second;
-      if (!complete && Clock::now() - seen < type_wait) continue;
+      // A type that --idl declares is recorded at once: waiting for its TypeObject (which Fast DDS 2.9 sends
+      // on request, late under load, and never complete for a struct with an enum such as TrialControl) would
+      // miss the first samples. Another waits for its TypeObject, at most the discovery time.
+      const auto idl = complete ? std::nullopt : idl_declaring(idl_files, type_name);
+      if (!complete && !idl && Clock::now() - seen < type_wait) continue;
       std::uint16_t schema = 0;
       std::string schema_from;
       {
@@ -291,19 +309,14 @@ int run_record(const Options& o, const RecordOptions& r) {
         if (complete) {
           schema = writer.add_schema(type_name, "omgidl", description.idl);
           schema_from = "TypeObject";
-        } else if (const auto idl = idl_declaring(idl_files, type_name)) {
+        } else if (idl) {
           schema = writer.add_schema(type_name, "omgidl", *idl);
           schema_from = "--idl";
-        }
-        if (type_object && type_objects_attached.insert(type_name).second) {
-          if (const auto id = listener.type_identifier(type_name)) {
-            writer.add_attachment(kTypeObjectAttachmentPrefix + type_name, "application/x-fastdds-typeobject-cdr",
-                                  now_ns(), 0, type_object_bytes(*id, *type_object));
-          }
         }
       }
       const std::uint16_t channel = recording.add_channel(topic, schema, channel_metadata(type_name, endpoints));
       recorded[topic] = channel;
+      recorded_types.insert(type_name);
       std::cerr << "mrlc_topic: recording " << topic << " [" << type_name << "], schema "
                 << (schema != 0 ? "from " + schema_from
                                 : std::string("none (no complete TypeObject; give its IDL with --idl FILE)"))
@@ -333,6 +346,7 @@ int run_record(const Options& o, const RecordOptions& r) {
   {
     for (;;) {
       start_new_topics();
+      attach_type_objects();
       const auto now = Clock::now();
       if (stop_requested() || now >= end) break;
       if (r.progress_s > 0.0 && now >= next_progress) {
@@ -342,6 +356,7 @@ int run_record(const Options& o, const RecordOptions& r) {
       wait_for_stop_until(std::min({end, now + std::chrono::milliseconds(100), next_progress}));
     }
   }
+  attach_type_objects();  // those that came during the last period
   session.delete_reader();
 
   const auto counts = recording.counts();

@@ -94,6 +94,10 @@ case $case in
       stop "$recorder"
       [ "$status" -eq 0 ] || fail "record exited $status"
       late=$(grep -E "^  mrlc/robot0/($lockstep): (0 samples|.*sent before the first received)" "$tmp/record.log" || true)
+      for t in ${lockstep//|/ }; do  # a topic the recorder did not even discover in time joined late too
+        grep -q "^  mrlc/robot0/$t: " "$tmp/record.log" || late+=$'\n'"  mrlc/robot0/$t: not recorded"
+      done
+      late=$(sed '/^$/d' <<<"$late")
       [ -z "$late" ] && break
       echo "  attempt $attempt: the recorder joined late:"; echo "$late"
       [ "$attempt" -lt 3 ] || fail "the recorder joined every run late"
