@@ -23,3 +23,5 @@ surface:
   height_variation_m: 0.002
 learning:
   L2: [73.2, 5.8, 1.36]
+  model_based:
+    step: 0.07
