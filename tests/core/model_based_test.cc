@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <cstdio>
 #include <random>
 
 #include "mrlc/analysis.h"
@@ -233,6 +235,40 @@ TEST(ModelBasedLaw, ConvergesOnTheStiffSurfaceWhereThePapersLawDiverges) {
       }
     }
   }
+}
+
+/// |zeros| of the z1 block (z1, z1_dot) of the learner's lifted map from m1 to w1 at step j of a trial:
+/// the eigenvalues of A - B D^-1 C, the dynamics left when w1 is held at zero.
+double largest_zero_in_contact(const Config& config) {
+  Experiment experiment(config);
+  TrialRecord record;
+  experiment.run_trial(0, experiment.learning_law().initial_profile(), record);
+  const LiftedSystem system = ModelBasedLaw(config).linearise(record);
+  double largest = 0.0;
+  for (int j = 0; j < record.steps(); ++j) {
+    const auto s = static_cast<std::size_t>(j);
+    if (!(record.force_true[s][0] > 1.0)) continue;  // in contact
+    Eigen::Matrix2d A;
+    A << system.A[s](0, 0), system.A[s](0, 3), system.A[s](3, 0), system.A[s](3, 3);
+    const Eigen::Vector2d B(system.B[s](0, 0), system.B[s](3, 0));
+    const Eigen::RowVector2d C(system.C[s](0, 0), system.C[s](0, 3));
+    const Eigen::Matrix2d zero_dynamics = A - B * C / system.D[s](0, 0);
+    largest = std::max(largest, zero_dynamics.eigenvalues().cwiseAbs().maxCoeff());
+  }
+  return largest;
+}
+
+TEST(ModelBasedLaw, StiffContactPutsAZeroOfTheImpedanceErrorOutsideTheUnitCircle) {
+  // Why the paper's one-step law fails on steel: holding w_hat_2 of joint 1 at zero in contact is unstable
+  // (non-minimum phase) at k = 1e6, stable at the default k = 1e4.
+  const double stiff = largest_zero_in_contact(testing::load_scenario("stiff-surface", {"learning.law=model_based"}));
+  const double soft = largest_zero_in_contact(testing::load_scenario("", {"learning.law=model_based"}));
+  EXPECT_GT(stiff, 1.01);
+  EXPECT_LT(stiff, 1.05);
+  EXPECT_LT(soft, 0.97);
+  RecordProperty("largest_zero_stiff", std::to_string(stiff));
+  RecordProperty("largest_zero_default", std::to_string(soft));
+  std::printf("largest |zero| of w_1 in contact: stiff-surface %.4f, default %.4f\n", stiff, soft);
 }
 
 TEST(ModelBasedLaw, CheckPredictsNoGrowthOnTheStiffSurface) {
