@@ -297,3 +297,40 @@ TEST(ModelBasedLaw, GradientUpdateDoesNotRaiseTheErrorOnTheIdealTask) {
 
 }  // namespace
 }  // namespace mrlc
+
+namespace mrlc {
+namespace {
+
+TEST(ModelBasedConfig, EveryKeyHasItsRange) {
+  // Refused with the key and its range, as every key of the configuration (exit 2 from the programs).
+  const std::vector<std::pair<std::string, std::string>> refused = {
+      {"learning.model_based.lambda=0", "must be in (0, 1e+06] (got 0)"},
+      {"learning.model_based.step=2", "must be in (0, 2) (got 2)"},
+      {"learning.model_based.model_iterations=0", "must be in [1, 50]"},
+      {"learning.model_based.model_substeps=1001", "must be in [1, 1000]"},
+      {"learning.model_based.model_mass_scale=20", "must be in [0.1, 10]"},
+      {"learning.model_based.model_stiffness_scale=0", "must be in [0.01, 100]"},
+      {"learning.model_based.update=newton", "expected one of norm_optimal, gradient"},
+      {"learning.model_based.contact=guessed", "expected one of measured, configured"},
+  };
+  for (const auto& [set, reason] : refused) {
+    try {
+      testing::load_scenario("", {set});
+      ADD_FAILURE() << set << " was accepted";
+    } catch (const ConfigError& e) {
+      EXPECT_EQ(e.key_path(), set.substr(0, set.find('='))) << set;
+      EXPECT_NE(std::string(e.what()).find(reason), std::string::npos) << e.what();
+    }
+  }
+  const Config config = testing::load_scenario("");
+  EXPECT_EQ(config.learning.model_based.update, ModelBasedConfig().update);  // the yaml equals config.h's defaults
+  EXPECT_EQ(config.learning.model_based.lambda, ModelBasedConfig().lambda);
+  EXPECT_EQ(config.learning.model_based.step, ModelBasedConfig().step);
+  EXPECT_EQ(config.learning.model_based.model_iterations, ModelBasedConfig().model_iterations);
+  EXPECT_EQ(config.learning.model_based.model_substeps, ModelBasedConfig().model_substeps);
+  EXPECT_EQ(config.learning.model_based.contact, ModelBasedConfig().contact);
+  EXPECT_EQ(testing::load_scenario("paper").learning.model_based.step, 0.07);
+}
+
+}  // namespace
+}  // namespace mrlc
