@@ -4,11 +4,9 @@
 #include <gtest/gtest.h>
 #include <sched.h>
 
-#include <chrono>
 #include <filesystem>
 #include <set>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "mrlc/component.h"
@@ -36,38 +34,6 @@ std::vector<pid_t> IdleThreads() {
   return tids;
 }
 
-/// Waits (up to 2 s) until `count` threads are under SCHED_IDLE: each loop switches itself first thing.
-std::vector<pid_t> WaitForIdleThreads(std::size_t count) {
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(2);
-  std::vector<pid_t> tids = IdleThreads();
-  while (tids.size() < count && std::chrono::steady_clock::now() < deadline) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    tids = IdleThreads();
-  }
-  return tids;
-}
-
-/// The CPUs a thread may run on.
-int CpusOf(pid_t tid) {
-  cpu_set_t set;
-  CPU_ZERO(&set);
-  EXPECT_EQ(sched_getaffinity(tid, sizeof set, &set), 0);
-  return CPU_COUNT(&set);
-}
-
-/// Waits (up to 2 s) until every thread of `tids` is pinned to one CPU: a loop switches to SCHED_IDLE first,
-/// then pins itself, so a thread seen idle may not be pinned yet.
-void WaitUntilPinned(const std::vector<pid_t>& tids) {
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(2);
-  auto all_pinned = [&] {
-    for (const pid_t tid : tids)
-      if (CpusOf(tid) != 1) return false;
-    return true;
-  };
-  while (!all_pinned() && std::chrono::steady_clock::now() < deadline)
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-}
-
 int AllowedCpus() {
   cpu_set_t allowed;
   CPU_ZERO(&allowed);
@@ -88,9 +54,9 @@ TEST(KeepCpusAwake, OneIdleLoopPinnedToEachAllowedCpuUntilDestroyed) {
   {
     const KeepCpusAwake awake(Realtime(true));
     ASSERT_EQ(awake.threads(), static_cast<std::size_t>(cpus));
-    const std::vector<pid_t> tids = WaitForIdleThreads(awake.threads());
+    // Settled when the constructor returns: no waiting, however busy the machine.
+    const std::vector<pid_t> tids = IdleThreads();
     ASSERT_EQ(tids.size(), awake.threads());
-    WaitUntilPinned(tids);
     std::set<int> pinned_to;
     for (const pid_t tid : tids) {
       cpu_set_t set;
@@ -111,7 +77,8 @@ TEST(KeepCpusAwake, LoopsDoNotInheritSchedFifo) {
   if (sched_setscheduler(0, SCHED_FIFO, &fifo) != 0) GTEST_SKIP() << "SCHED_FIFO not permitted here";
   {
     const KeepCpusAwake awake(Realtime(true));
-    EXPECT_EQ(WaitForIdleThreads(awake.threads()).size(), awake.threads());
+    EXPECT_EQ(awake.threads(), static_cast<std::size_t>(AllowedCpus()));
+    EXPECT_EQ(IdleThreads().size(), awake.threads());
   }
   sched_param normal{};
   ASSERT_EQ(sched_setscheduler(0, SCHED_OTHER, &normal), 0);

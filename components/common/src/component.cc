@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <cstring>
 #include <cstdlib>
+#include <future>
 
 namespace mrlc::component {
 
@@ -91,22 +92,33 @@ KeepCpusAwake::KeepCpusAwake(const TimingConfig& timing) {
   }
   for (int cpu = 0; cpu < CPU_SETSIZE; ++cpu) {
     if (!CPU_ISSET(cpu, &allowed)) continue;
-    threads_.emplace_back([this, cpu] {
-      // SCHED_IDLE first: a loop at any other policy would compete with the control path.
-      sched_param none{};
-      if (pthread_setschedparam(pthread_self(), SCHED_IDLE, &none) != 0) {
-        spdlog::warn("timing.keep_cpus_awake: SCHED_IDLE refused on CPU {}: no loop there", cpu);
-        return;
-      }
-      cpu_set_t one;
-      CPU_ZERO(&one);
-      CPU_SET(cpu, &one);
-      pthread_setaffinity_np(pthread_self(), sizeof one, &one);
+    // The loop waits at a gate until this thread has put it under SCHED_IDLE and pinned it: it never spins
+    // at another policy (it would compete with the control path), and the constructor returns with every
+    // loop settled, not about to be.
+    std::promise<bool> gate;
+    std::thread loop([this, open = gate.get_future()]() mutable {
+      if (!open.get()) return;
       // A plain load, no pause instruction: on a virtual machine a pausing loop can make the host
       // deschedule the CPU (pause-loop exiting), the very halt this avoids.
       while (!stop_.load(std::memory_order_relaxed)) {
       }
     });
+    sched_param none{};
+    const int refused = pthread_setschedparam(loop.native_handle(), SCHED_IDLE, &none);
+    if (refused != 0) {
+      gate.set_value(false);
+      loop.join();
+      spdlog::warn("timing.keep_cpus_awake: SCHED_IDLE refused on CPU {} ({}): no loop there", cpu,
+                   std::strerror(refused));
+      continue;
+    }
+    cpu_set_t one;
+    CPU_ZERO(&one);
+    CPU_SET(cpu, &one);
+    if (const int error = pthread_setaffinity_np(loop.native_handle(), sizeof one, &one); error != 0)
+      spdlog::warn("timing.keep_cpus_awake: cannot pin the loop to CPU {} ({})", cpu, std::strerror(error));
+    gate.set_value(true);
+    threads_.push_back(std::move(loop));
   }
   spdlog::info("realtime: keeping {} CPU(s) awake (a loop under SCHED_IDLE on each, timing.keep_cpus_awake)",
                threads_.size());

@@ -78,8 +78,9 @@ inline bool worth_logging(std::uint64_t n) { return n <= 10 || n % 1000 == 0; }
 
 /// Realtime mode with timing.keep_cpus_awake: one thread per CPU of the process's affinity, pinned to it,
 /// looping under SCHED_IDLE (it runs only when nothing else wants that CPU, and yields to any waking
-/// thread at once) until destroyed. Create it before use_realtime_scheduling: the loops must never inherit
-/// SCHED_FIFO; a thread that cannot switch to SCHED_IDLE ends at once, with a warning. Otherwise: nothing.
+/// thread at once) until destroyed. The constructor puts each loop under SCHED_IDLE and pins it before the
+/// loop starts, so every loop is settled when it returns and none ever spins under an inherited SCHED_FIFO;
+/// a loop that cannot be put under SCHED_IDLE is not started, with a warning. Otherwise: nothing.
 class KeepCpusAwake {
  public:
   explicit KeepCpusAwake(const TimingConfig& timing);
