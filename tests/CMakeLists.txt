@@ -61,6 +61,11 @@ foreach(case equals swap shutdown dead resume realtime)
   set_tests_properties(e2e.${case} PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
   math(EXPR mrlc_e2e_domain "${mrlc_e2e_domain} + 1")
 endforeach()
+# The model-based law over DDS (domain 229): the learner's update gives the in-process result.
+add_test(NAME e2e.model_based
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/distributed_test.sh $<TARGET_FILE_DIR:mrlc_launch>
+                 ${PROJECT_SOURCE_DIR} model_based 229)
+set_tests_properties(e2e.model_based PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
 # Discovery without multicast, and several hosts as network namespaces (root: ip netns, nftables), domains 187-189.
 foreach(case server stock control)
   add_test(NAME e2e.discovery.${case}

@@ -9,6 +9,8 @@
 #       shutdown   SIGINT to the launcher: every process gone within 2 s, exit 0, files complete
 #       dead       SIGKILL to the servo mid-run: non-zero exit, a clear message, completed trials kept
 #       resume     SIGKILL to the learner, then mrlc_launch --resume: the same result as an uninterrupted run
+#       model_based  the model-based law (learning.law: model_based) on stiff-surface: the learner's update
+#                  gives the in-process steps.csv, byte for byte
 #       realtime   the wall-clock mode, too fast to keep up: late commands held, counted and logged; then at
 #                  1 kHz with the servo stopped for 200 ms: the gap is held and reported by the DDS deadline QoS
 # Everything it starts is stopped and its temporary directory removed on exit, pass or fail.
@@ -172,6 +174,18 @@ case "$case" in
     cmp <(cut -d, -f1-"$cols" "$tmp/reference/summary.csv") <(cut -d, -f1-"$cols" "$tmp/run/summary.csv") ||
       fail "summary.csv differs"
     [ -f "$tmp/run/launch.until-trial-$done_trials.yaml" ] || fail "the first launch's record was not kept"
+    ;;
+
+  model_based)
+    stiff="$src/config/scenarios/stiff-surface.yaml"
+    "$bin/mrlc_inprocess" --robot "$robot" --config "$stiff" --set learning.law=model_based --trials 4 --quiet \
+      --out "$tmp/reference" >"$tmp/inprocess.log" 2>&1 || fail "the in-process reference run failed"
+    check "4 trials of stiff-surface with learning.law=model_based over DDS"
+    "$bin/mrlc_launch" --deployment "$src/deploy/local.yaml" --config "$robot" --config "$stiff" \
+      --set learning.law=model_based --trials 4 --domain "$domain" --out "$tmp/run" >"$tmp/launch.log" 2>&1 ||
+      fail "mrlc_launch exited $?"
+    check "steps.csv equals the in-process run's, byte for byte"
+    cmp "$tmp/reference/steps.csv" "$tmp/run/steps.csv" || fail "steps.csv differs from the in-process run"
     ;;
 
   realtime)
