@@ -69,7 +69,11 @@ class Base:
             self.sections[section] = (start, len(self.lines) - 1)
 
     def replace_value(self, lines, index, value):
-        m = LINE.match(lines[index])
+        """Replaces the value on line index (its last line, if a mutation made it several); a line that
+        another mutation turned into something else (deleted) is left as it is."""
+        m = LINE.match(lines[index].split("\n")[-1])
+        if m is None:
+            return
         lines[index] = f"{m.group('indent')}{m.group('key')}: {value}{m.group('comment') or ''}"
 
 
@@ -166,7 +170,7 @@ def mutate_once(base, lines, rng):
         lines[index] = "# (deleted)"
         return f"{path}: deleted"
     if kind == "duplicate":
-        lines.insert(index + 1, lines[index])
+        lines[index] = lines[index] + "\n" + lines[index]  # in place: the other mutations' line indices stay
         return f"{path}: duplicated"
     if kind == "misspell":
         m = LINE.match(lines[index])
