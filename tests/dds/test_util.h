@@ -68,14 +68,15 @@ private:
     // * RTPS_READER on deleting a participant whose remote writers are still
     //   matched (teardown order, harmless).
     // * SHM: a port segment of a process that was killed (its lock free, so
-    //   "NOT Healthy"), which Fast DDS removes and opens afresh: the recovery
-    //   tests SIGKILL roles, and port segments are shared, so nobody else may
-    //   remove them (components/launcher/shm.h).
+    //   "NOT Healthy", or "Zombie"), which Fast DDS removes or resets and opens
+    //   afresh: the recovery tests SIGKILL roles, and port segments are
+    //   shared, so nobody else may remove them (components/launcher/shm.h).
     static constexpr const char* kBenign[] = {
         "Buffer is being invalidated, segment_size may be insufficient",
         "Automatically unmatching on ~WriterProxy",
         "NOT Healthy.",
         ") Removed.",
+        "Zombie. Reset the port",
     };
 
     class Consumer : public eprosima::fastdds::dds::LogConsumer
