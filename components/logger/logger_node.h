@@ -449,8 +449,9 @@ class Recorder {
     Slot* slot = slot_for(kTopicSummary, summary);
     if (slot == nullptr) return;
     if (slot->has_summary) {
-      if (!(slot->summary == summary)) note_conflict(kTopicSummary, summary);
-      return reject(kTopicSummary, summary, slot->summary == summary ? "duplicate summary" : "conflicting summary");
+      const bool same = slot->summary == summary;
+      if (!same) note_conflict(kTopicSummary, summary);
+      return reject(kTopicSummary, summary, same ? "duplicate summary" : "conflicting summary");
     }
     slot->summary = summary;
     slot->has_summary = true;

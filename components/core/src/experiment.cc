@@ -25,8 +25,7 @@ Experiment::Experiment(const Config& config)
       plant_(config),
       force_noise_(config.force_noise, config.task.control_period_s()),
       servo_(config),
-      learning_(config.learning, plant_.plant().model(), config.task.control_period_s(), config.task.steps),
-      desired_(servo_.desired()) {}
+      learning_(config.learning, plant_.plant().model(), config.task.control_period_s(), config.task.steps) {}
 
 void Experiment::run_trial(int trial, const FeedforwardProfile& feedforward, TrialRecord& record) {
   const int N = steps();
@@ -39,7 +38,7 @@ void Experiment::run_trial(int trial, const FeedforwardProfile& feedforward, Tri
 
   for (int j = 0; j <= N; ++j) {
     const auto s = static_cast<std::size_t>(j);
-    record.desired[s] = desired_[s];
+    record.desired[s] = desired()[s];
     record.true_state[s] = out->true_state;
     record.force_true[s] = out->force_true;
     record.measured[s] = out->measured;

@@ -64,13 +64,13 @@ class Experiment {
   void learn(const TrialRecord& record, const FeedforwardProfile& current, FeedforwardProfile& next) const;
 
   /// x^0: the reference's initial state theta_d(0), at rest.
-  Vec6 nominal_initial_state() const { return desired_.front(); }
+  Vec6 nominal_initial_state() const { return desired().front(); }
   const Config& config() const { return config_; }
   const Plant& plant() const { return plant_.plant(); }
   const ServoLaw& servo() const { return servo_.law(); }
   const ReferenceModel& reference_model() const { return reference_model_; }
   const LearningLaw& learning_law() const { return learning_; }
-  const std::vector<Vec6>& desired() const { return desired_; }
+  const std::vector<Vec6>& desired() const { return servo_.desired(); }  ///< x_d(j), the servo's reference
   int steps() const { return config_.task.steps; }
 
  private:
@@ -80,7 +80,6 @@ class Experiment {
   ForceNoise force_noise_;
   ServoKernel servo_;
   LearningLaw learning_;
-  std::vector<Vec6> desired_;
 };
 
 /// A copy of the configuration with every disturbance and noise removed (the nominal, repeatable plant).
