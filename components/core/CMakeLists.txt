@@ -4,6 +4,7 @@ add_library(mrlc_core
   src/contact.cc
   src/disturbance.cc
   src/experiment.cc
+  src/kernels/learner_kernel.cc
   src/kernels/plant_kernel.cc
   src/kernels/servo_kernel.cc
   src/learner_model.cc

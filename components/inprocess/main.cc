@@ -82,24 +82,29 @@ int run_trials(const mrlc::LoadedConfig& loaded, const Options& options, const s
   if (config.analysis.lifted_each_trial) extra = {"lifted_peak_growth", "lifted_horizon_ratio"};
   mrlc::TrialFiles files(dir, extra, /*steps=*/!options.no_steps, /*append=*/false);
 
+  // The plant, force noise and servo kernels run the trial (Experiment::run_trial); the learner kernel
+  // starts it and learns from it, as the DDS learner does.
   mrlc::Experiment experiment(config);
-  mrlc::FeedforwardProfile feedforward = experiment.learning_law().initial_profile(), next;
+  mrlc::LearnerKernel& learner = experiment.learner();
   mrlc::TrialRecord record;
+  int refused = 0;
   if (!options.quiet) mrlc::print_table_header(stdout);
   const auto start = std::chrono::steady_clock::now();
-  for (int k = 0; k < config.experiment.trials; ++k) {
-    experiment.run_trial(k, feedforward, record);
-    const mrlc::TrialSummary summary = experiment.summarise(record);
+  while (!learner.done()) {
+    const int k = learner.next_trial();
+    experiment.run_trial(k, learner.start_trial(), record);
+    const mrlc::LearnerOutcome outcome = learner.finish_trial(record);
+    if (!outcome.refused.empty() && refused++ == 0)
+      spdlog::warn("{}: recorded all the same (the DDS learner stops on this)", outcome.refused);
     std::vector<double> extra_values;
     if (config.analysis.lifted_each_trial) {
       const auto after = mrlc::analyse_convergence(experiment, record, config.analysis);
       extra_values = {after.peak_growth, after.horizon_ratio};
     }
-    files.write(record, summary, extra_values);  // steps.csv rows on disk before the summary row
-    if (!options.quiet) mrlc::print_table_row(stdout, summary);
-    experiment.learn(record, feedforward, next);
-    feedforward.swap(next);
+    files.write(record, outcome.summary, extra_values);  // steps.csv rows on disk before the summary row
+    if (!options.quiet) mrlc::print_table_row(stdout, outcome.summary);
   }
+  if (refused > 1) spdlog::warn("{} trials held non-finite figures or produced a non-finite m", refused);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const double simulated = config.experiment.trials * config.task.steps * config.task.control_period_s();
   spdlog::info("{} trials, {:.1f} s simulated in {:.2f} s wall ({:.0f}x real time); results in {}",

@@ -16,8 +16,9 @@
 // (LearnerState, prepare_resume in run_files.h). The true plant state enters the summary's true-error and
 // contact columns only, never the learning.
 //
-// The role's DDS node (the trial supervisor and the learning update are not a kernel of their own yet);
-// main.cc runs it (dds::run_role).
+// The role's DDS node binds the learner kernel (mrlc/kernels/learner_kernel.h: the trial sequence, the
+// assembly, the update) to its readers and writers, and adds what needs a clock or a file: the waits, the
+// stall timeout, the pending and committed state. main.cc runs it (dds::run_role).
 #pragma once
 
 #include <spdlog/spdlog.h>
@@ -36,7 +37,7 @@
 #include "mrlc/dds/convert.h"
 #include "mrlc/dds/node.h"
 #include "mrlc/dds/trace.h"
-#include "mrlc/experiment.h"
+#include "mrlc/kernels/learner_kernel.h"
 #include "mrlc/run_files.h"
 #include "mrlc/sample_checks.h"
 #include "mrlc/trial_assembly.h"
@@ -51,9 +52,7 @@ class LearnerNode {
       : config_(config),
         checks_(config.plant),
         node_(node),
-        experiment_(config),
-        assembler_(config.task.steps, {TrialAssembler::Stream::kJointState, TrialAssembler::Stream::kForce,
-                                        TrialAssembler::Stream::kPlantState}),
+        kernel_(config),
         profile_writer_(node.writer<msg::FeedforwardProfilePubSubType>(dds::topics::kFeedforward)),
         control_writer_(node.writer<msg::TrialControlPubSubType>(dds::topics::kTrialControl)),
         summary_writer_(node.writer<msg::TrialSummaryPubSubType>(dds::topics::kTrialSummary)),
@@ -61,7 +60,7 @@ class LearnerNode {
             dds::topics::kPlantTrace,
             [this](const msg::PlantTrace& chunk, const auto&) {
               add(chunk, [&] {
-                const auto verdict = dds::add_chunk(chunk, assembler_, /*with_commands=*/false);
+                const auto verdict = dds::add_chunk(chunk, kernel_.assembler(), /*with_commands=*/false);
                 if (verdict == TrialAssembler::Verdict::kAccepted)
                   deadline_misses_ = std::max(deadline_misses_, chunk.deadline_misses());
                 return verdict;
@@ -70,7 +69,7 @@ class LearnerNode {
         force_trace_reader_(node.reader<msg::ForceTracePubSubType>(
             dds::topics::kForceTrace,
             [this](const msg::ForceTrace& chunk, const auto&) {
-              add(chunk, [&] { return dds::add_chunk(chunk, assembler_); });
+              add(chunk, [&] { return dds::add_chunk(chunk, kernel_.assembler()); });
             })) {
     for (const char* role : {"plant", "servo", "force_sensor", "logger"}) {
       status_readers_.push_back(node.status_reader(role, [this](const msg::ComponentStatus& s, const auto&) {
@@ -90,43 +89,38 @@ class LearnerNode {
     if (!node_.wait_for_peers(needs)) return 0;
     if (!wait_until_peers_ready()) return component::stop_requested() ? 0 : 1;
 
-    FeedforwardProfile m = experiment_.learning_law().initial_profile(), next;
-    int first = 0;
     const fs::path run_dir(node_.options().run_dir);
     // The run's files must agree (mrlc_launch --resume makes them): this only checks, and throws if not.
     prepare_resume(run_dir, config_.task.steps, /*with_steps=*/false, /*repair=*/false);
     LearnerState saved;
     if (saved.load(run_dir)) {
-      first = saved.next_trial;
-      m = saved.feedforward;
-      spdlog::info("resuming from {}: trial {} is next", LearnerState::path_in(run_dir).string(), first);
+      kernel_.resume(saved.next_trial, saved.feedforward);
+      spdlog::info("resuming from {}: trial {} is next", LearnerState::path_in(run_dir).string(), saved.next_trial);
     }
+    const int first = kernel_.next_trial();
     node_.set_state(msg::COMPONENT_RUNNING);
     const auto experiment_start = std::chrono::steady_clock::now();
     double logger_wait_s = 0, trials_s = 0;  // where the wall time goes: waiting for the logger, running trials
-    for (int k = first; k < config_.experiment.trials; ++k) {
+    while (!kernel_.done()) {
+      const int k = kernel_.next_trial();
       const auto waiting = std::chrono::steady_clock::now();
       if (!wait_for_logger(k, run_dir)) return 0;
       const auto started = std::chrono::steady_clock::now();
       logger_wait_s += std::chrono::duration<double>(started - waiting).count();
-      start_trial(k, m);
+      start_trial(k);
       if (!wait_for_trial(k)) return component::stop_requested() ? 0 : 1;
       const auto complete = std::chrono::steady_clock::now();
       trials_s += std::chrono::duration<double>(complete - started).count();
-      TrialRecord& record = assembler_.record();
-      experiment_.compute_impedance_error(record);
-      const TrialSummary summary = experiment_.summarise(record);
-      if (const char* why = checks_.summary(summary))
-        throw std::runtime_error("trial " + std::to_string(k) + ": its summary holds " + why +
-                                 ", computed from finite samples: stopping before it is published");
-      experiment_.learn(record, m, next);
-      if (const char* why = checks_.profile(next))
-        throw std::runtime_error("trial " + std::to_string(k) + ": the learning update (11) produced " + why +
-                                 " in m_" + std::to_string(k + 1) + ": stopping; it is never published or saved");
-      LearnerState{k + 1, next}.save_pending(run_dir);  // committed once the logger has recorded trial k
-      publish_summary(summary);
+      LearnerOutcome outcome;
+      {
+        std::lock_guard<std::mutex> lock(mutex_);  // late repeats of the trial's chunks still arrive
+        outcome = kernel_.finish_trial();
+      }
+      if (!outcome.refused.empty())
+        throw std::runtime_error(outcome.refused + ": stopping; neither is published or saved");
+      LearnerState{k + 1, *outcome.next}.save_pending(run_dir);  // committed once the logger has recorded trial k
+      publish_summary(outcome.summary);
       publish_control(k, msg::TRIAL_END, "");
-      m.swap(next);
     }
     if (first < config_.experiment.trials && !wait_for_logger(config_.experiment.trials, run_dir)) return 0;
     // Every trial recorded and the last state committed: the logger waits for this before it exits.
@@ -171,10 +165,10 @@ class LearnerNode {
       }
       if (const std::uint64_t n = node_.count_rejected(why); component::worth_logging(n))
         spdlog::warn("trace chunk rejected: trial {} step {} (assembling trial {}): {} ({} so far)", chunk.trial(),
-                     chunk.step(), assembler_.trial(), why, n);
+                     chunk.step(), kernel_.assembler().trial(), why, n);
       return;
     }
-    if (assembler_.complete()) wake_.notify_all();
+    if (kernel_.assembler().complete()) wake_.notify_all();
   }
 
   bool wait_until_peers_ready() {
@@ -231,14 +225,13 @@ class LearnerNode {
     return true;
   }
 
-  void start_trial(int k, const FeedforwardProfile& m) {
+  void start_trial(int k) {
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      assembler_.begin(k, experiment_.desired(), m);
+      dds::from_profile(kernel_.start_trial(), profile_);
       deadline_misses_ = 0;
     }
     dds::stamp(profile_, node_.robot_id(), static_cast<std::uint32_t>(k), 0);
-    dds::from_profile(m, profile_);
     node_.publish_required(profile_writer_, profile_);
     publish_control(k, msg::TRIAL_START, "");
     node_.counters().trial = static_cast<std::uint32_t>(k);
@@ -252,28 +245,21 @@ class LearnerNode {
     auto last_progress = std::chrono::steady_clock::now();
     component::PauseDetector pause;
     // Progress is what the trial still lacks getting smaller: samples that were rejected are none.
-    auto missing = [this] {
-      return assembler_.missing(TrialAssembler::Stream::kJointState) + assembler_.missing(TrialAssembler::Stream::kForce) +
-             assembler_.missing(TrialAssembler::Stream::kPlantState);
-    };
-    auto last_missing = missing();
-    while (!assembler_.complete()) {
+    auto last_missing = kernel_.missing();
+    while (!kernel_.assembler().complete()) {
       if (component::stop_requested()) return false;
       if (!integrity_error_.empty())
         throw std::runtime_error("integrity error: " + integrity_error_ +
                                  " (two writers of one topic: stopping, nothing of this trial is used)");
       wake_.wait_for(lock, std::chrono::milliseconds(50));
       last_progress += pause.poll();
-      if (missing() != last_missing) {
-        last_missing = missing();
+      if (kernel_.missing() != last_missing) {
+        last_missing = kernel_.missing();
         last_progress = std::chrono::steady_clock::now();
       } else if (std::chrono::steady_clock::now() - last_progress > stall) {
         const std::string reason =
             "no samples for " + std::to_string(std::chrono::duration_cast<std::chrono::seconds>(stall).count()) +
-            " s; missing " +
-            std::to_string(assembler_.missing(TrialAssembler::Stream::kJointState)) + " joint states, " +
-            std::to_string(assembler_.missing(TrialAssembler::Stream::kForce)) + " forces, " +
-            std::to_string(assembler_.missing(TrialAssembler::Stream::kPlantState)) + " plant states";
+            " s; missing " + kernel_.describe_missing();
         spdlog::error("trial {} aborted: {}", k, reason);
         lock.unlock();
         publish_control(k, msg::TRIAL_ABORT, reason.substr(0, 64));
@@ -302,10 +288,9 @@ class LearnerNode {
   const Config config_;
   const SampleChecks checks_;
   dds::Node& node_;
-  Experiment experiment_;
-  std::mutex mutex_;
+  std::mutex mutex_;  // the kernel's assembler is filled by the DDS callbacks
   std::condition_variable wake_;
-  TrialAssembler assembler_;
+  LearnerKernel kernel_;
   std::map<std::string, msg::ComponentState> peer_state_;
   std::uint32_t deadline_misses_ = 0;  // of the trial being assembled
   std::string integrity_error_;  // a conflicting duplicate: the run stops

@@ -1,12 +1,16 @@
-// The role kernels (kernels/*.h): the plant's reset sequence and stepping, the servo law on a profile, and
-// that Experiment::run_trial is exactly these kernels composed (what the DDS plant and servo run).
+// The role kernels (kernels/*.h): the plant's reset sequence and stepping, the servo law on a profile, the
+// learner's trial sequence, assembly and update, and that the in-process Experiment is exactly these kernels
+// composed (what the DDS plant, servo and learner run).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "mrlc/disturbance.h"
 #include "mrlc/experiment.h"
+#include "mrlc/kernels/learner_kernel.h"
 #include "mrlc/kernels/plant_kernel.h"
 #include "mrlc/kernels/servo_kernel.h"
 #include "mrlc/reference_trajectory.h"
@@ -125,6 +129,152 @@ TEST(Kernels, ExperimentRunTrialIsThePlantAndServoKernelsComposed) {
     ASSERT_EQ(record.feedforward[s], u.feedforward) << "step " << j;
     out = &plant.step(u.command);
   }
+}
+
+// ---- The learner kernel.
+
+/// Feeds a trial record to the kernel's assembler as the DDS learner receives it: every stream, its steps
+/// in reverse order (topics are not ordered with each other), each sample twice (a reliable repeat).
+void feed_reversed_twice(LearnerKernel& kernel, const TrialRecord& record) {
+  TrialAssembler& a = kernel.assembler();
+  const auto k = static_cast<std::uint32_t>(record.trial);
+  for (int j = record.steps(); j >= 0; --j) {
+    const auto s = static_cast<std::size_t>(j);
+    const auto step = static_cast<std::uint32_t>(j);
+    for (int repeat = 0; repeat < 2; ++repeat) {
+      const auto expected = repeat == 0 ? TrialAssembler::Verdict::kAccepted : TrialAssembler::Verdict::kDuplicate;
+      ASSERT_EQ(a.add_force(k, step, record.force_measured[s]), expected) << "step " << j;
+      ASSERT_EQ(a.add_plant_state(k, step, record.true_state[s], record.force_true[s]), expected) << "step " << j;
+      ASSERT_EQ(a.add_joint_state(k, step, record.measured[s]), expected) << "step " << j;
+    }
+  }
+}
+
+TEST(LearnerKernel, RunsTheTrialsInOrderAndRefusesOutOfSequenceCalls) {
+  Config config = short_paper();
+  config.experiment.trials = 2;
+  LearnerKernel kernel(config);
+  EXPECT_EQ(kernel.next_trial(), 0);
+  EXPECT_EQ(kernel.profile(), kernel.learning_law().initial_profile()) << "trial 0 runs under m_0";
+  EXPECT_THROW(kernel.finish_trial(), std::logic_error) << "no trial started";
+  const FeedforwardProfile m0 = kernel.start_trial();
+  EXPECT_TRUE(kernel.in_trial());
+  EXPECT_EQ(kernel.assembler().trial(), 0);
+  EXPECT_THROW(kernel.start_trial(), std::logic_error) << "trial 0 is running";
+  EXPECT_THROW(kernel.finish_trial(), std::logic_error) << "no sample is in yet";
+  EXPECT_EQ(kernel.missing(), 3 * (kSteps + 1));
+
+  Experiment experiment(config);
+  TrialRecord record;
+  for (int k = 0; k < 2; ++k) {
+    if (k > 0) kernel.start_trial();
+    experiment.run_trial(k, kernel.profile(), record);
+    feed_reversed_twice(kernel, record);
+    EXPECT_EQ(kernel.missing(), 0);
+    const LearnerOutcome outcome = kernel.finish_trial();
+    EXPECT_TRUE(outcome.refused.empty()) << outcome.refused;
+    EXPECT_EQ(outcome.summary.trial, k);
+    EXPECT_EQ(kernel.next_trial(), k + 1);
+    EXPECT_EQ(outcome.next, &kernel.profile());
+  }
+  EXPECT_TRUE(kernel.done());
+  EXPECT_THROW(kernel.start_trial(), std::logic_error) << "the run has 2 trials";
+}
+
+TEST(LearnerKernel, AssembledSamplesGiveTheInProcessLearnersResultsExactly) {
+  // The DDS learner's path (samples out of order and repeated, into the kernel's assembler) and the
+  // in-process path (Experiment, whose learner takes the record whole) learn the same m_k, trial after trial.
+  Config config = short_paper();
+  config.experiment.trials = 3;
+  Experiment experiment(config);
+  LearnerKernel distributed(config);
+  TrialRecord record;
+  for (int k = 0; k < 3; ++k) {
+    experiment.run_trial(k, experiment.learner().start_trial(), record);
+    const LearnerOutcome in_process = experiment.learner().finish_trial(record);
+    distributed.start_trial();
+    EXPECT_EQ(distributed.assembler().record().feedforward, record.feedforward) << "trial " << k << ": m_k";
+    feed_reversed_twice(distributed, record);
+    const LearnerOutcome assembled = distributed.finish_trial();
+    EXPECT_EQ(distributed.assembler().record().impedance_error, record.impedance_error) << "trial " << k;
+    EXPECT_EQ(assembled.summary.w_inf, in_process.summary.w_inf) << "trial " << k;
+    EXPECT_EQ(assembled.summary.w_true_inf, in_process.summary.w_true_inf) << "trial " << k;
+    EXPECT_EQ(assembled.summary.p_bar, in_process.summary.p_bar) << "trial " << k;
+    ASSERT_EQ(*assembled.next, *in_process.next) << "trial " << k << ": m_" << k + 1;
+  }
+  EXPECT_NE(*distributed.assembler().record().feedforward.begin(), Vec3::Zero()) << "m has learned something";
+}
+
+TEST(LearnerKernel, UpdateIsEquation11OnTheMeasuredSignalsOnly) {
+  const Config config = short_paper();
+  Experiment experiment(config);
+  TrialRecord record;
+  LearnerKernel kernel(config);
+  experiment.run_trial(0, kernel.start_trial(), record);
+  TrialRecord changed = record;  // the true state and force differ; what the sensors saw does not
+  for (auto& x : changed.true_state) x[3] += 0.01;
+  for (auto& f : changed.force_true) f[0] += 5.0;
+  const LearnerOutcome outcome = kernel.finish_trial(changed);
+
+  // (48) and (11) written from the paper's pieces, independently of the kernel.
+  const double dt = config.task.control_period_s();
+  const ReferenceModel model = ReferenceModel::make(config.reference_model, dt);
+  std::vector<Vec6> w(kSteps);
+  for (std::size_t j = 0; j < w.size(); ++j)
+    w[j] = impedance_error(model, record.desired[j], record.desired[j + 1], record.measured[j], record.measured[j + 1],
+                           record.force_measured[j]);
+  const LearningLaw law(config.learning, ScaraModel(config.plant), dt, kSteps);
+  FeedforwardProfile expected;
+  law.update(record.measured, w, law.initial_profile(), expected);
+  EXPECT_EQ(*outcome.next, expected) << "m_1 = m_0 + L(x_hat(j)) w_hat(j): the true signals do not enter";
+  EXPECT_EQ(changed.impedance_error, w);
+  LearnerKernel reference(config);
+  reference.start_trial();
+  const LearnerOutcome truth = reference.finish_trial(record);
+  EXPECT_EQ(outcome.summary.w_inf, truth.summary.w_inf);
+  EXPECT_NE(outcome.summary.w_true_inf, truth.summary.w_true_inf) << "the true columns see the true state";
+  EXPECT_NE(outcome.summary.f_max, truth.summary.f_max);
+}
+
+TEST(LearnerKernel, ResumesWhereTheCommittedStateSaysAndRefusesAStateOfAnotherRun) {
+  Config config = short_paper();
+  config.experiment.trials = 5;
+  LearnerKernel kernel(config);
+  FeedforwardProfile m(kSteps);
+  for (int j = 0; j < kSteps; ++j) m[static_cast<std::size_t>(j)] = Vec3(0.01 * j, -0.5, 2.0);
+  kernel.resume(3, m);
+  EXPECT_EQ(kernel.next_trial(), 3);
+  EXPECT_EQ(kernel.start_trial(), m);
+  EXPECT_EQ(kernel.assembler().trial(), 3);
+  EXPECT_EQ(kernel.assembler().record().feedforward, m);
+  EXPECT_THROW(kernel.resume(3, m), std::logic_error) << "not in the middle of a trial";
+
+  LearnerKernel other(config);
+  EXPECT_THROW(other.resume(6, m), std::invalid_argument) << "beyond the 5 trials";
+  EXPECT_THROW(other.resume(-1, m), std::invalid_argument);
+  EXPECT_THROW(other.resume(2, FeedforwardProfile(kSteps + 1, Vec3::Zero())), std::invalid_argument)
+      << "a profile of another task";
+  FeedforwardProfile poisoned = m;
+  poisoned[7][1] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(other.resume(2, poisoned), std::invalid_argument);
+  EXPECT_EQ(other.next_trial(), 0) << "a refused state changes nothing";
+  other.resume(5, m);
+  EXPECT_TRUE(other.done()) << "a complete run resumes to nothing";
+}
+
+TEST(LearnerKernel, ANonFiniteUpdateIsRefusedNotPassedOn) {
+  Config config = short_paper();
+  // A huge gain and one fast measured step: every figure of the summary stays finite, m_1 = L2 w overflows.
+  config.learning.L2 = Vec3::Constant(1e305);
+  Experiment experiment(config);
+  LearnerKernel kernel(config);
+  TrialRecord record;
+  experiment.run_trial(0, kernel.start_trial(), record);
+  record.measured[5][3] = 1e5;
+  const LearnerOutcome outcome = kernel.finish_trial(record);
+  EXPECT_NE(outcome.refused.find("trial 0: the learning update produced a non-finite value"), std::string::npos)
+      << outcome.refused;
+  EXPECT_NE(outcome.refused.find("m_1"), std::string::npos);
 }
 
 }  // namespace

@@ -12,6 +12,8 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include "mrlc/learning.h"  // impedance_error_2
+
 namespace mrlc {
 
 namespace fs = std::filesystem;

@@ -14,11 +14,10 @@
 #include "mrlc/config.h"
 #include "mrlc/reference_model.h"
 #include "mrlc/scara.h"
+#include "mrlc/trial_record.h"  // FeedforwardProfile
 #include "mrlc/types.h"
 
 namespace mrlc {
-
-using FeedforwardProfile = std::vector<Vec3>;  ///< m_k(j), j = 0..N-1 [u]
 
 /// (48) for one step.
 inline Vec6 impedance_error(const ReferenceModel& model, const Vec6& desired, const Vec6& desired_next,

@@ -31,10 +31,10 @@
 #include <vector>
 
 #include "mrlc/config.h"
-#include "mrlc/experiment.h"
 #include "mrlc/learner_model.h"
 #include "mrlc/lifted_system.h"
 #include "mrlc/reference_model.h"
+#include "mrlc/trial_record.h"
 
 namespace mrlc {
 

@@ -19,7 +19,7 @@
 #include <string>
 #include <vector>
 
-#include "mrlc/experiment.h"
+#include "mrlc/trial_record.h"
 
 namespace mrlc {
 

@@ -15,7 +15,7 @@
 #include <cstddef>
 
 #include "mrlc/config.h"
-#include "mrlc/experiment.h"
+#include "mrlc/trial_record.h"
 #include "mrlc/learning.h"
 #include "mrlc/types.h"
 

@@ -5,7 +5,7 @@
 #include <string>
 
 #include "mrlc/analysis.h"
-#include "mrlc/experiment.h"
+#include "mrlc/trial_record.h"
 
 namespace mrlc {
 

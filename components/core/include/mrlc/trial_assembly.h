@@ -13,7 +13,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "mrlc/experiment.h"
+#include "mrlc/trial_record.h"
 #include "mrlc/types.h"
 
 namespace mrlc {

@@ -8,7 +8,7 @@
 #include <algorithm>
 #include <cstdint>
 
-#include "mrlc/experiment.h"
+#include "mrlc/trial_record.h"
 #include "mrlc/learning.h"
 #include "mrlc/types.h"
 
