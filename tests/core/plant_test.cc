@@ -82,6 +82,33 @@ TEST(ScaraModel, EndStopsPushBackOnlyBeyondTheLimits) {
   EXPECT_EQ(model.joint_limit_effort(below, Vec3::Constant(100.0)), Vec3::Zero());
 }
 
+TEST(ScaraModel, UpperEndStopsPushBackDownWithSpringAndDamper) {
+  // Catches an upper stop that pushes the wrong way (outwards) or with the lower stop's damper sign: beyond
+  // the upper limit the effort is -(k (theta - upper) + c theta_dot), clamped so that it never pulls outwards.
+  const PlantConfig config;
+  const ScaraModel model(config);
+  const Vec3 beyond(2e-4, 1e-3, 3e-3);  // distinct per joint, so that a joint mix-up shows
+  const Vec3 above = config.joint_upper + beyond;
+  for (const Vec3& rate : {Vec3(0.0, 0.0, 0.0), Vec3(0.05, 0.1, 0.2), Vec3(-0.01, -0.02, -0.05)}) {
+    const Vec3 tau = model.joint_limit_effort(above, rate);
+    for (int i = 0; i < 3; ++i) {
+      const double push =
+          config.limit_stiffness[i] * (above[i] - config.joint_upper[i]) + config.limit_damping[i] * rate[i];
+      ASSERT_GT(push, 0.0) << "the case must be inside the stop, moving slowly";
+      EXPECT_LT(tau[i], 0.0) << "joint " << i + 1 << ": the upper stop must push back down";
+      EXPECT_NEAR(tau[i], -push, kRoundOff * push) << "joint " << i + 1 << ", rate " << rate.transpose();
+    }
+  }
+  // Leaving the upper stop fast (downwards): the damper would pull up, the stop does not.
+  EXPECT_EQ(model.joint_limit_effort(above, Vec3::Constant(-100.0)), Vec3::Zero());
+  // One joint below, one above, one inside: each joint gets its own stop only.
+  const Vec3 mixed(config.joint_lower[0] - 1e-3, config.joint_upper[1] + 1e-3, 1.0);
+  const Vec3 tau = model.joint_limit_effort(mixed, Vec3::Zero());
+  EXPECT_NEAR(tau[0], config.limit_stiffness[0] * (config.joint_lower[0] - mixed[0]), kRoundOff * 1e3);
+  EXPECT_NEAR(tau[1], -config.limit_stiffness[1] * (mixed[1] - config.joint_upper[1]), kRoundOff * 10);
+  EXPECT_EQ(tau[2], 0.0);
+}
+
 TEST(Contact, StaticForceFollowsTheStiffnessLawAndVanishesAboveTheSurface) {
   SurfaceConfig config;
   config.stiffness = 1e4;
@@ -110,6 +137,38 @@ TEST(Contact, DampingNeverPulls) {
   // Pressing in, damping adds to the elastic force.
   EXPECT_GT(surface.force(Vec3(height - 1e-3, 0, 0), Vec3(-0.1, 0, 0), height)[0],
             surface.force(Vec3(height - 1e-3, 0, 0), Vec3::Zero(), height)[0]);
+}
+
+TEST(Contact, DampingForceIsHuntCrossley) {
+  // f1 = max(0, k d^e + lambda d^e d_dot), d = x_s - z1, d_dot = -z1_dot (contact.h). Catches a damping term
+  // without its d^e factor (lambda d_dot: a force jump at first touch, 1e3 N here instead of 3e-2 N), a wrong
+  // sign of d_dot, and a clamp that lets the surface pull. Nonzero damping: every shipped configuration has 0.
+  for (double exponent : {1.5, 1.0}) {
+    SurfaceConfig config;
+    config.stiffness = 1e4;
+    config.exponent = exponent;
+    config.damping = 1e4;
+    const ContactSurface surface(config);
+    const double height = -0.03;
+    for (double d : {1e-4, 1e-3, 5e-3})
+      for (double z_dot : {-1.0, -0.1, 0.0, 0.1, 0.5}) {
+        const double d_dot = -z_dot;  // moving down (z_dot < 0) presses in
+        const double d_e = std::pow(d, exponent);
+        const double expected = std::max(0.0, config.stiffness * d_e + config.damping * d_e * d_dot);
+        const Vec3 f = surface.force(Vec3(height - d, 1.0, 1.0), Vec3(z_dot, 0.3, -0.2), height);
+        EXPECT_NEAR(f[0], expected, 1e-9 * (1.0 + expected))
+            << "e = " << exponent << ", d = " << d << ", z_dot = " << z_dot;
+        EXPECT_EQ(f[1], 0.0);
+        EXPECT_EQ(f[2], 0.0);
+      }
+    // Pressing in at 0.1 m/s, 1 mm deep: the damping force is lambda d^e 0.1, a tenth of the elastic one.
+    const double d = 1e-3, d_e = std::pow(d, exponent);
+    const double damping_force = surface.force(Vec3(height - d, 0, 0), Vec3(-0.1, 0, 0), height)[0] -
+                                 surface.force(Vec3(height - d, 0, 0), Vec3::Zero(), height)[0];
+    EXPECT_NEAR(damping_force, config.damping * d_e * 0.1, 1e-9) << "e = " << exponent;
+    // Leaving the surface fast enough, k + lambda d_dot < 0: the clamp gives exactly 0, never a pull.
+    EXPECT_EQ(surface.force(Vec3(height - d, 0, 0), Vec3(2.0, 0, 0), height)[0], 0.0) << "e = " << exponent;
+  }
 }
 
 // RK4 at 20 substeps of a 20.5 ms period conserves energy to about 1e-9 relatively over 2 s on this motion;
