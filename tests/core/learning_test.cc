@@ -33,26 +33,78 @@ TEST(ImpedanceError, VelocityRowsOf48AreEquation52) {
 }
 
 TEST(LearningLaw, UpdateIsEquation11) {
+  // (11) with the constant gain L = [diag(L1), diag(L2)], written out row by row. Every entry of w and m
+  // is distinct (per row, per joint, per step) and L1 != 0, so an L1/L2 swap, a position/velocity row
+  // mix-up, a joint permutation, a step shift or a wrong psi weighting changes m_{k+1}.
   LearningConfig config;
   config.forgetting_factor_psi = 0.1;
   config.bias_m0 = Vec3(1.0, -2.0, 0.5);
   config.L1 = Vec3(3, 4, 5);
+  config.L2 = Vec3(366.0, 29.0, 6.8);
   const ScaraModel model{PlantConfig{}};
-  const LearningLaw law(config, model, kDelta, 4);
-  std::vector<Vec6> x(5, Vec6::Constant(0.3)), w(4);
-  FeedforwardProfile m(4), next;
-  for (int j = 0; j < 4; ++j) {
-    w[static_cast<std::size_t>(j)] = Vec6::Constant(0.01 * (j + 1));
-    m[static_cast<std::size_t>(j)] = Vec3::Constant(j - 1.0);
+  constexpr std::size_t kSteps = 4;
+  const LearningLaw law(config, model, kDelta, static_cast<int>(kSteps));
+  std::vector<Vec6> x(kSteps + 1), w(kSteps);
+  FeedforwardProfile m(kSteps), next;
+  for (std::size_t j = 0; j <= kSteps; ++j) x[j] = Vec6::LinSpaced(-0.2, 0.4) * (1.0 + 0.3 * j);
+  for (std::size_t j = 0; j < kSteps; ++j) {
+    for (int r = 0; r < 6; ++r) w[j][r] = 1e-3 * (1 + r) * (r % 2 == 0 ? 1.0 : -1.0) + 1e-4 * static_cast<double>(j * j);
+    m[j] = Vec3(0.7 * j - 1.0, 2.0 - 0.3 * j, 0.05 * j + 0.9);
   }
   law.update(x, w, m, next);
-  ASSERT_EQ(next.size(), 4u);
-  for (std::size_t j = 0; j < 4; ++j) {
-    Vec3 expected;
-    for (int i = 0; i < 3; ++i)
-      expected[i] = 0.9 * m[j][i] + 0.1 * config.bias_m0[i] + config.L1[i] * w[j][i] + config.L2[i] * w[j][i + 3];
-    EXPECT_LT((next[j] - expected).norm(), kRoundOff);
+  ASSERT_EQ(next.size(), kSteps);
+  const double psi = config.forgetting_factor_psi;
+  for (std::size_t j = 0; j < kSteps; ++j) {
+    // m_{k+1}(j) = (1 - psi) m_k(j) + psi m_0 + L1 w_pos(j) + L2 w_vel(j): rows 0-2 of w are positions,
+    // rows 3-5 velocities of joints 1-3.
+    const Vec3 expected((1 - psi) * m[j][0] + psi * 1.0 + 3.0 * w[j][0] + 366.0 * w[j][3],
+                        (1 - psi) * m[j][1] + psi * -2.0 + 4.0 * w[j][1] + 29.0 * w[j][4],
+                        (1 - psi) * m[j][2] + psi * 0.5 + 5.0 * w[j][2] + 6.8 * w[j][5]);
+    EXPECT_LT((next[j] - expected).norm(), kRoundOff) << "step " << j << ": " << next[j].transpose()
+                                                      << " instead of " << expected.transpose();
   }
+}
+
+TEST(LearningLaw, InertiaScaledGainIsEvaluatedAtTheStateOfTheSameStep) {
+  // (11) uses L(x_hat_k(j)) with w_hat_k(j), the state of the same step j, not x_hat_k(j+1). The elbow angle
+  // and so M(theta) change from step to step, so a gain taken one step late gives another m_{k+1}. The gain
+  // L2 = rho K_drive^-1 M(theta) / Delta is built here from the model's inertia, with L1 = 0 (the
+  // configured L1 is not used by this gain) and a drive gain that is not 1.
+  LearningConfig config;
+  config.gain = LearningConfig::Gain::kInertiaScaled;
+  config.rho = 0.4;
+  config.forgetting_factor_psi = 0.05;
+  config.bias_m0 = Vec3(0.2, -0.1, 0.3);
+  config.L1 = Vec3(50, 60, 70);  // ignored by the inertia-scaled gain
+  PlantConfig plant;
+  plant.drive_gain = Vec3(2.0, 0.5, 4.0);
+  const ScaraModel model{plant};
+  constexpr std::size_t kSteps = 5;
+  const LearningLaw law(config, model, kDelta, static_cast<int>(kSteps));
+  std::vector<Vec6> x(kSteps + 1), w(kSteps);
+  FeedforwardProfile m(kSteps), next;
+  for (std::size_t j = 0; j <= kSteps; ++j)
+    x[j] = stack(Vec3(-0.01 * j, 0.5 + 0.2 * j, 0.4 + 0.35 * j), Vec3(0.1, -0.2 * j, 0.3));
+  for (std::size_t j = 0; j < kSteps; ++j) {
+    w[j] << 0.01, -0.02, 0.03, 1e-3 * (1 + j), -2e-3 + 1e-4 * j, 3e-3;
+    m[j] = Vec3(1.0 + j, -0.5 * j, 0.25);
+  }
+  law.update(x, w, m, next);
+  ASSERT_EQ(next.size(), kSteps);
+  const double psi = config.forgetting_factor_psi;
+  double worst_late = 0.0;  // how far the gain of x(j+1) would land: the test must be able to see it
+  for (std::size_t j = 0; j < kSteps; ++j) {
+    auto gain_term = [&](const Vec6& state) -> Vec3 {
+      const Mat3 M = model.mass_matrix(position(state));
+      return (config.rho / kDelta) * plant.drive_gain.cwiseInverse().asDiagonal() * M * w[j].tail<3>();
+    };
+    const Vec3 base = (1 - psi) * m[j] + psi * config.bias_m0;
+    const Vec3 expected = base + gain_term(x[j]);
+    EXPECT_LT((next[j] - expected).norm(), kRoundOff * (1 + expected.norm()))
+        << "step " << j << ": " << next[j].transpose() << " instead of " << expected.transpose();
+    worst_late = std::max(worst_late, (base + gain_term(x[j + 1]) - expected).norm());
+  }
+  ASSERT_GT(worst_late, 1e-3) << "the states must differ enough from step to step";
 }
 
 TEST(LearningGain, InertiaScaledGainContractsByOneMinusRho) {
