@@ -24,10 +24,11 @@ mrlc_dds_test(dds.profiles 0 dds_profiles_test ${profiles})
 mrlc_dds_test(dds.exchange.joint_state 1 dds_exchange_test joint_state ${profiles})
 # Late joiner gets the current FeedforwardProfile (transient-local, keep-last 1).
 mrlc_dds_test(dds.exchange.late_joiner 2 dds_exchange_test late_joiner ${profiles} --steps 720)
-# Largest profile (IDL bound, 196 KB) over UDP only: fragmentation ...
+# Largest profile (IDL bound, 196 KB) over UDP only: fragmentation ... Both processes check, from
+# /proc/self, that they own UDP sockets and no Fast DDS shared-memory file ...
 mrlc_dds_test(dds.exchange.late_joiner_max_udp 3
               dds_exchange_test late_joiner ${profiles} --steps 8192 --transport udp)
-# ... and over shared memory only.
+# ... and over shared memory only: shared-memory files in /dev/shm mapped, no UDP socket.
 mrlc_dds_test(dds.exchange.late_joiner_max_shm 4
               dds_exchange_test late_joiner ${profiles} --steps 8192 --transport shm)
 

@@ -11,6 +11,8 @@
 //       A child publishes FeedforwardProfile for trials 1 and 2, THEN the
 //       parent creates its reader (feedforward_reader, transient-local). The
 //       parent must receive exactly trial 2 (keep-last 1) with N steps intact.
+//       With --transport udp or shm, both processes check that it is the transport
+//       they really use (their UDP sockets and shared-memory files, /proc/self).
 //
 // Child processes are killed and reaped on every exit path of the parent.
 // Exit code 0 = pass.
@@ -20,6 +22,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -147,6 +150,36 @@ public:
     std::string type_name;
 };
 
+/// --transport udp | shm must be the transport this process really uses while its participant exists
+/// (seen in /proc/self, TransportUse): shm maps Fast DDS shared-memory files that exist in /dev/shm and
+/// owns no UDP socket; udp owns UDP sockets and maps or opens no shared-memory file. Catches a participant
+/// that ignores the setting (the profile's default is UDPv4 + SHM: both would show). profile: not checked.
+void check_transport_used(const Args& a, const std::string& who)
+{
+    if (a.transport == "profile")
+    {
+        return;
+    }
+    const mrlc::test::TransportUse use = mrlc::test::TransportUse::of_this_process();
+    const std::string seen = who + " (--transport " + a.transport + "): " + use.describe();
+    if (a.transport == "shm")
+    {
+        MRLC_CHECK(!use.shm_files.empty(), seen);
+        for (const auto& f : use.shm_files)
+        {
+            const std::string path = f.substr(0, f.find(' '));   // maps may append " (deleted)"
+            MRLC_CHECK(std::filesystem::exists(path), seen + ": " + path + " is not in /dev/shm");
+        }
+        MRLC_CHECK(use.udp_sockets == 0, seen);
+    }
+    else
+    {
+        MRLC_CHECK(use.udp_sockets > 0, seen);
+        MRLC_CHECK(use.shm_files.empty(), seen);
+    }
+    std::printf("%s\n", seen.c_str());
+}
+
 // ------------------------------------------------------------------ children
 
 int child_joint_state_writer(const Args& a)
@@ -172,6 +205,7 @@ int child_feedforward_writer(const Args& a)
     NotifyPipe::notify(a.notify_fd);   // published before any reader exists
     mrlc::dds::require_matched({&w}, 20s);
     MRLC_CHECK(w.wait_for_acknowledgments(10s), "profile not acknowledged");
+    check_transport_used(a, "learner");
     std::this_thread::sleep_for(200ms);
     return 0;
 }
@@ -250,6 +284,8 @@ int parent_late_joiner(const Args& a)
         MRLC_CHECK(cv.wait_for(lock, 15s, [&] { return !got.empty(); }),
                    "late joiner received no FeedforwardProfile within 15 s");
     }
+    // While the participant still exists: the transport of this process is the one asked for.
+    check_transport_used(a, "late joiner");
     MRLC_CHECK(child.wait(15s) == 0, "learner process failed");
 
     std::lock_guard<std::mutex> lock(m);

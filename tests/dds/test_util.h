@@ -14,7 +14,11 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <memory>
+#include <set>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -179,6 +183,82 @@ public:
 private:
     pid_t pid_ = -1;
     bool reaped_ = false;
+};
+
+/// What this process uses of the Fast DDS transports, seen from the kernel (/proc/self), not from the
+/// QoS: the files of the shared-memory transport (segments and ports, /dev/shm/fastrtps_*) it has mapped
+/// or open, and the UDP sockets it owns. Only looks: nothing is opened in /dev/shm, nothing removed.
+struct TransportUse
+{
+    std::set<std::string> shm_files;   ///< /dev/shm/fastrtps_* mapped or open by this process
+    int udp_sockets = 0;               ///< sockets of this process listed in /proc/self/net/udp{,6}
+
+    static TransportUse of_this_process()
+    {
+        namespace fs = std::filesystem;
+        TransportUse use;
+        const std::string prefix = "/dev/shm/fastrtps_";
+        std::ifstream maps("/proc/self/maps");
+        for (std::string line; std::getline(maps, line);)
+        {
+            const std::size_t at = line.find(prefix);
+            if (at != std::string::npos)
+            {
+                use.shm_files.insert(line.substr(at));
+            }
+        }
+        std::set<std::string> socket_inodes;
+        std::error_code ec;
+        for (const auto& fd : fs::directory_iterator("/proc/self/fd", ec))
+        {
+            std::error_code link_ec;
+            const std::string target = fs::read_symlink(fd.path(), link_ec).string();
+            if (link_ec)
+            {
+                continue;   // e.g. the directory's own fd, closed meanwhile
+            }
+            if (target.rfind(prefix, 0) == 0)
+            {
+                use.shm_files.insert(target);
+            }
+            else if (target.rfind("socket:[", 0) == 0 && target.back() == ']')
+            {
+                socket_inodes.insert(target.substr(8, target.size() - 9));
+            }
+        }
+        for (const char* table : {"/proc/self/net/udp", "/proc/self/net/udp6"})
+        {
+            std::ifstream in(table);
+            std::string line;
+            std::getline(in, line);   // header
+            while (std::getline(in, line))
+            {
+                // sl local rem st tx:rx tr:when retrnsmt uid timeout inode ...
+                std::istringstream fields(line);
+                std::string field, inode;
+                for (int i = 0; i < 10 && fields >> field; ++i)
+                {
+                    inode = field;
+                }
+                if (socket_inodes.count(inode) != 0)
+                {
+                    ++use.udp_sockets;
+                }
+            }
+        }
+        return use;
+    }
+
+    std::string describe() const
+    {
+        std::string text = std::to_string(udp_sockets) + " UDP socket(s), " +
+                           std::to_string(shm_files.size()) + " Fast DDS shared-memory file(s)";
+        for (const auto& f : shm_files)
+        {
+            text += " " + f;
+        }
+        return text;
+    }
 };
 
 /// A pipe used by a child to say "ready" to its parent.
