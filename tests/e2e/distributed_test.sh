@@ -53,12 +53,15 @@ launch_background() {
 source "$(dirname "${BASH_SOURCE[0]}")/run_checks.sh"  # wait_lines, check_csv_complete
 
 # After two trials, SIGKILLs the process of a role; the launcher must then stop the run with a failure.
+# Sets killed_pid.
+killed_pid=""
 kill_role_mid_run() {
   local role=$1 pid status=0
   wait_lines "$tmp/run/summary.csv" 3 60 || fail "the run did not get through two trials"
   pid=$(pgrep -f -- "mrlc_$role .*--domain $domain --robot-id" | head -1)
   [ -n "$pid" ] || fail "no $role process found"
   check "SIGKILL to the $role (pid $pid) mid-trial: the run stops"
+  killed_pid=$pid
   kill -KILL "$pid"
   wait "$launcher_pid" || status=$?
   launcher_pid=""
@@ -149,7 +152,21 @@ case "$case" in
     kill_role_mid_run servo
     grep -q "role servo .*died: killed by signal 9" "$tmp/launch.log" || fail "no clear message naming the servo"
     grep -q "outcome: failed" "$tmp/run/launch.yaml" || fail "launch.yaml does not say failed"
-    grep -q "servo" "$tmp/run/launch.yaml" || fail "launch.yaml does not name the servo"
+    # Every run's launch.yaml lists the servo among its roles: what must hold is that the record says the
+    # servo is what ended the run, and that its entry has the pid that was killed, signal 9 and no exit status.
+    check "launch.yaml: the servo (pid $killed_pid) died of SIGKILL by itself, and that is the run's reason"
+    grep -Eq '^reason: "?role servo died: killed by signal 9' "$tmp/run/launch.yaml" ||
+      fail "launch.yaml's reason does not name the servo's death: $(grep '^reason:' "$tmp/run/launch.yaml")"
+    servo_record=$(awk '/^  servo:$/ { in_servo = 1; next } /^  [a-z_]+:$/ { in_servo = 0 }
+                        in_servo && /^    (pid|status|exit_status|signal|stopped_by):/ { sub(/^    /, ""); print }' \
+                     "$tmp/run/launch.yaml")
+    expected_record="pid: $killed_pid
+status: killed by signal 9 (SIGKILL)
+exit_status: ~
+signal: 9
+stopped_by: self"
+    [ "$servo_record" = "$expected_record" ] ||
+      fail "launch.yaml's servo entry is not the killed servo's: $(echo "$servo_record" | tr '\n' ';')"
     check "summary.csv holds every completed trial"
     check_csv_complete "$tmp/run/summary.csv" || fail "summary.csv is not complete"
     trials=$(($(wc -l <"$tmp/run/summary.csv") - 1))
