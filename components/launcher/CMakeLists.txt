@@ -2,6 +2,7 @@
 # The logic is in mrlc_launcher, so the tests can use it; main.cc is the command line.
 add_library(mrlc_launcher
   deployment.cc
+  logging.cc
   output.cc
   plan.cc
   proc_state.cc

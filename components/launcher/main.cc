@@ -4,11 +4,13 @@
 //   mrlc_launch [--deployment FILE] [--config F]... [--set k=v]... [--trials K] [--out DIR] [--domain D]
 //               [--robot-id R] [--log-level L] [--stop-timeout-s S] [--discovery-server IPv4:PORT]
 //
+// Every line of every role, and the launcher's own log, goes to DIR/logs/<role>.log (DIR/logs/launch.log);
+// the terminal shows the table, warnings and errors (and where the logs are); --log-level L shows L and up.
+//
 // Exit status: 0 the run completed (or was interrupted) and every role ended cleanly, 1 a role failed or
 // did not end cleanly, 2 a refused command line, configuration, deployment or run directory (checked before
 // any process starts: nothing was started).
 #include <CLI/CLI.hpp>
-#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
@@ -21,6 +23,7 @@
 #include <vector>
 
 #include "deployment.h"
+#include "logging.h"
 #include "mrlc/config_loader.h"
 #include "mrlc/run_files.h"
 #include "plan.h"
@@ -42,7 +45,7 @@ struct Options {
   bool keep_shm = false;
   int domain = 0;
   int robot_id = 0;
-  std::string log_level = "info";
+  std::optional<std::string> log_level;  ///< the roles' level (default info) and the terminal's (default warn)
   double stop_timeout_s = 2.0;
   std::string discovery_server;
   std::string keystore;
@@ -98,7 +101,10 @@ rejected, counted and logged.
 Every role runs as: <command> <args...> --config F... --set k=v... [--set experiment.trials=K]
   --domain D --robot-id R --run-dir DIR --log-level L --role NAME
 Its output is printed as "[role] line" (stderr to stderr); stdout lines starting with "|table| " are
-printed bare, without the marker.
+printed bare, without the marker. Every line of a role also goes to DIR/logs/<role>.log (appended; the
+launcher's own log to DIR/logs/launch.log). Without --log-level, the roles log at info into those files
+and the terminal shows only the table, warnings, errors and the lines that are no log line (a crash, a
+library's own message); --log-level L: the roles log at L, and the terminal shows every line of L and up.
 
 The run is complete when every finishes_run role has exited 0; the other roles then get SIGTERM, and
 SIGKILL after --stop-timeout-s. A required role that ends earlier, or a finishes_run role that exits
@@ -120,13 +126,6 @@ the --set overrides and --trials) as every role will, and refuses it before anyt
 
 Exit status: 0 complete or interrupted, every role ended cleanly; 1 failed, or a role did not end
 cleanly; 2 a refused command line, configuration, deployment or run directory: nothing started.)";
-
-void set_up_logging() {
-  auto logger = spdlog::stderr_color_mt("launch");
-  logger->set_pattern("[%H:%M:%S.%e] [launch] [%^%l%$] %v");
-  logger->flush_on(spdlog::level::trace);
-  spdlog::set_default_logger(logger);
-}
 
 /// Refuses command-line values that every role would refuse; returns an empty string when all is well.
 std::string check_options(const Options& options) {
@@ -161,7 +160,6 @@ std::string current_directory() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  set_up_logging();
   Options options;
   CLI::App app{"Starts the MRLC roles of a deployment as separate processes and supervises them until the run is "
                "complete, fails or is interrupted."};
@@ -185,9 +183,10 @@ int main(int argc, char** argv) {
   app.add_option("--robot-id", options.robot_id, "robot id passed to every role")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  app.add_option("--log-level", options.log_level, "trace, debug, info, warn, error, critical, off (every role, and this)")
-      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}))
-      ->capture_default_str();
+  app.add_option("--log-level", options.log_level,
+                 "trace, debug, info, warn, error, critical, off: every role's level and this launcher's, and what "
+                 "the terminal shows (default: the roles log at info into DIR/logs/, the terminal shows warn and up)")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));
   app.add_option("--stop-timeout-s", options.stop_timeout_s, "seconds between SIGTERM and SIGKILL when stopping roles")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
@@ -202,7 +201,10 @@ int main(int argc, char** argv) {
     const int status = app.exit(e);
     return status == 0 ? 0 : 2;
   }
-  spdlog::set_level(spdlog::level::from_str(options.log_level));
+  const std::string log_level = options.log_level.value_or("info");
+  const spdlog::level::level_enum file_level = spdlog::level::from_str(log_level);
+  const spdlog::level::level_enum print_level = options.log_level ? file_level : spdlog::level::warn;
+  set_up_launcher_log(print_level, file_level);
 
   if (const std::string problem = check_options(options); !problem.empty()) {
     spdlog::error("{}", problem);
@@ -258,7 +260,7 @@ int main(int argc, char** argv) {
     common.domain = options.domain;
     common.robot_id = options.robot_id;
     common.run_directory = run_directory.string();
-    common.log_level = options.log_level;
+    common.log_level = log_level;
     common.working_directory = info.working_directory;
     common.run_token = random_run_token();
     common.pause_tolerance_s = deployment.pause_tolerance_s;
@@ -289,8 +291,8 @@ int main(int argc, char** argv) {
         const mrlc::ResumePoint point = mrlc::prepare_resume(run_directory, loaded.config.task.steps);
         for (const std::string& repair : point.repairs) spdlog::warn("resume: {}", repair);
         if (point.complete(loaded.config.experiment.trials)) {
-          spdlog::info("{} is complete: all {} trials were run ({} recorded); nothing to resume",
-                       run_directory.string(), loaded.config.experiment.trials, point.recorded_trials);
+          notice(fmt::format("{} is complete: all {} trials were run ({} recorded); nothing to resume",
+                             run_directory.string(), loaded.config.experiment.trials, point.recorded_trials));
           return 0;
         }
         if (fs::exists(run_directory / "launch.yaml"))
@@ -307,12 +309,28 @@ int main(int argc, char** argv) {
     return 2;
   }
   info.run_directory = run_directory.string();
+  const fs::path log_directory = run_directory / "logs";
+  {
+    std::error_code error;
+    fs::create_directories(log_directory, error);
+    if (error) {
+      spdlog::error("cannot create {}: {}", log_directory.string(), error.message());
+      return 2;
+    }
+  }
+  log_launcher_to_file(log_directory / "launch.log");
 
   try {
     SignalChannel signals;
     info.started = std::chrono::system_clock::now();
-    spdlog::info("run directory {}; deployment {}: {} role{}", run_directory.string(), options.deployment, plans.size(),
-                 plans.size() == 1 ? "" : "s");
+    notice(fmt::format("run directory {}; deployment {}: {} role{}", run_directory.string(), options.deployment,
+                       plans.size(), plans.size() == 1 ? "" : "s"));
+    std::string names;
+    for (const auto& plan : plans) names += (names.empty() ? "" : ", ") + plan.name;
+    notice(fmt::format("logs: {}/<role>.log ({}; launch.log: this launcher){}", log_directory.string(), names,
+                       print_level > spdlog::level::info ? "; printed here: the table, warnings and errors "
+                                                           "(--log-level info: every line)"
+                                                         : ""));
     if (info.discovery != "multicast" || info.transport != "builtin" || info.network != "host" ||
         info.security != "none")
       spdlog::info("discovery: {}; transport: {}; network: {}; security: {}", info.discovery, info.transport,
@@ -322,6 +340,8 @@ int main(int argc, char** argv) {
     supervisor_options.record_path = run_directory / "launch.yaml";
     supervisor_options.info = info;
     supervisor_options.remove_crashed_shm = !options.keep_shm;
+    supervisor_options.log_directory = log_directory;
+    supervisor_options.print_level = print_level;
     Supervisor supervisor(std::move(plans), supervisor_options, signals);
     return supervisor.run();
   } catch (const std::exception& e) {

@@ -39,8 +39,12 @@ void set_nonblocking(int fd) {
 }  // namespace
 
 struct Supervisor::Pipes {
-  Pipes(const std::string& role, const LineSink& sink) : out(role, Stream::kOut, sink), err(role, Stream::kErr, sink) {}
+  Pipes(const std::string& role, const LineSink& sink, spdlog::level::level_enum print_level)
+      : output(std::make_shared<RoleOutput>(role, sink, print_level)),
+        out(Stream::kOut, [o = output](Stream s, std::string_view line) { o->line(s, line); }),
+        err(Stream::kErr, [o = output](Stream s, std::string_view line) { o->line(s, line); }) {}
   int out_fd = -1, err_fd = -1;
+  std::shared_ptr<RoleOutput> output;
   LineSplitter out, err;
 };
 
@@ -49,7 +53,7 @@ Supervisor::Supervisor(std::vector<RolePlan> plans, SupervisorOptions options, S
   for (auto& plan : plans) {
     RoleRun role;
     role.plan = std::move(plan);
-    pipes_.push_back(std::make_unique<Pipes>(role.plan.name, sink_));
+    pipes_.push_back(std::make_unique<Pipes>(role.plan.name, sink_, options_.print_level));
     roles_.push_back(std::move(role));
   }
   next_watch_.resize(roles_.size());
@@ -133,6 +137,7 @@ int Supervisor::run() {
 void Supervisor::start_role(std::size_t index) {
   RoleRun& role = roles_[index];
   Pipes& pipes = *pipes_[index];
+  if (!options_.log_directory.empty()) pipes.output->open_file(options_.log_directory / (role.plan.name + ".log"));
   int out[2] = {-1, -1}, err[2] = {-1, -1};
   std::string error, exec_error;
   pid_t pid = -1;

@@ -1,7 +1,9 @@
 // Starts the roles of a deployment and supervises them until the run is complete, fails or is interrupted.
 //
 // - The roles start in deployment order, each on two pipes (stdout, stderr) read by poll() in this thread;
-//   every line is printed as "[role] line" (see output.h).
+//   every line is printed as "[role] line" (see output.h). With a log directory, each role's lines also go to
+//   <log directory>/<role>.log, and only the table, the lines that are no log line and the log lines of
+//   print_level or above are printed (RoleOutput).
 // - Complete: every finishes_run role has exited 0. Failed: a required role ended before that (any status,
 //   or a signal), or a finishes_run role exited non-zero. Interrupted: SIGINT, SIGTERM or SIGHUP. A role
 //   that is neither required nor finishes_run may end without stopping the run (a warning).
@@ -18,6 +20,8 @@
 #pragma once
 
 #include <sys/types.h>
+
+#include <spdlog/common.h>
 
 #include <chrono>
 #include <filesystem>
@@ -44,6 +48,9 @@ struct SupervisorOptions {
                                                   ///< (their segments, and whether they are stopped)
   std::chrono::milliseconds startup_watch_interval{20};  ///< the same, in a role's first startup_watch_period
   std::chrono::milliseconds startup_watch_period{3000};  ///< so that a role killed early is seen with its segment
+  std::filesystem::path log_directory;  ///< each role's lines into <dir>/<role>.log, appended; empty: no files
+  spdlog::level::level_enum print_level = spdlog::level::trace;  ///< with log files: the roles' log lines below
+                                                                 ///< this level are not printed, only filed
 };
 
 class Supervisor {

@@ -45,23 +45,32 @@ mrlc_install_packages() {
   fi
 }
 
-# Configures the build tree $1 once (cmake arguments up to --, printed as $2) and builds it incrementally:
-# the targets after --, or everything.
+# Configures the build tree $1 once (cmake arguments up to --, described as $2) and builds it incrementally:
+# the targets after --, or everything. Prints one line; what cmake, ninja, the compiler and fastddsgen say goes
+# to $1/build.log (replaced each time), whose last lines are printed when a step fails.
 mrlc_build_tree() {
   local dir=$1 what=$2 configure=() targets=()
   shift 2
   while (($#)) && [ "$1" != -- ]; do configure+=("$1"); shift; done
   (($#)) && shift
   (($#)) && targets=(--target "$@")
+  mkdir -p "$dir"
+  local log="$dir/build.log" step=build
   if [ ! -f "$dir/build.ninja" ]; then
-    mrlc_log "configuring $dir ($what)"
-    cmake -S "$MRLC_ROOT" -B "$dir" -G Ninja "${configure[@]}" >/dev/null || mrlc_die "cmake configure failed"
+    mrlc_log "building $dir ($what; configuring it first; log: $log)"
+    step=configure
+  else
+    mrlc_log "building $dir (incremental; log: $log)"
   fi
-  mrlc_log "building $dir (incremental)"
-  local status=0
-  cmake --build "$dir" "${targets[@]}" -- -j"$(nproc)" >"$dir/build.log" 2>&1 || status=$?
-  grep -v '^\[[0-9/]*\] \(Building\|Linking\|Generating\)\|^ninja: no work to do' "$dir/build.log" >&2 || true
-  [ "$status" -eq 0 ] || mrlc_die "build failed (full log: $dir/build.log)"
+  : >"$log"
+  if [ "$step" = configure ] && ! cmake -S "$MRLC_ROOT" -B "$dir" -G Ninja "${configure[@]}" >>"$log" 2>&1; then
+    tail -n 30 "$log" >&2
+    mrlc_die "cmake configure of $dir failed (log: $log)"
+  fi
+  if ! cmake --build "$dir" "${targets[@]}" -- -j"$(nproc)" >>"$log" 2>&1; then
+    tail -n 30 "$log" >&2
+    mrlc_die "build of $dir failed (log: $log)"
+  fi
 }
 
 # Configures (once) and builds (incrementally) the project in $MRLC_BUILD, Release by default: everything, or

@@ -19,3 +19,8 @@ foreach(case sigint ctrl_c status)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/robots_test.sh ${PROJECT_SOURCE_DIR} ${case})
   set_tests_properties(launcher.deploy_robots.${case} PROPERTIES TIMEOUT 30)
 endforeach()
+
+# The build step of the deploy/ commands (deploy/lib/setup.sh) with a fake cmake: one line, the rest in build.log.
+add_test(NAME launcher.deploy_build.output
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/build_output_test.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(launcher.deploy_build.output PROPERTIES TIMEOUT 30)

@@ -166,7 +166,7 @@ EOF
     done
     [ -f "$tmp/logger.term" ] && fail "the logger got a SIGTERM after it had exited"
     [ -e fastdds.calls ] && fail "fastdds was run: $(cat fastdds.calls)"
-    expect_in err "run complete"
+    expect_in run/logs/launch.log "run complete"
     ;;
 
   role_fails)

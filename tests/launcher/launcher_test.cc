@@ -16,6 +16,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -653,6 +655,88 @@ TEST(LaunchOutput, CutsOverlongLines) {
   EXPECT_EQ(captured.lines[2].first, Stream::kErr);
 }
 
+std::string read_all(const fs::path& path) {
+  std::ifstream in(path);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+TEST(LaunchOutput, TheLevelOfALineIsTheOneItsLoggerWrote) {
+  EXPECT_EQ(line_level("[12:00:00.123] [info] trial 0: reset"), spdlog::level::info);
+  EXPECT_EQ(line_level("[23:59:59.999] [warning] late"), spdlog::level::warn);
+  EXPECT_EQ(line_level("[00:00:00.000] [warn] late"), spdlog::level::warn);
+  EXPECT_EQ(line_level("[00:00:00.000] [error] x"), spdlog::level::err);
+  EXPECT_EQ(line_level("[00:00:00.000] [critical] x"), spdlog::level::critical);
+  EXPECT_EQ(line_level("[00:00:00.000] [debug] x"), spdlog::level::debug);
+  EXPECT_EQ(line_level("[00:00:00.000] [trace] x"), spdlog::level::trace);
+  EXPECT_EQ(line_level("[00:00:00.000] [info] "), spdlog::level::info);
+  // No log line: printed whatever the level.
+  EXPECT_EQ(line_level("trial 0: reset"), std::nullopt);
+  EXPECT_EQ(line_level("[00:00:00] [info] no milliseconds"), std::nullopt);
+  EXPECT_EQ(line_level("[0a:00:00.000] [info] x"), std::nullopt);
+  EXPECT_EQ(line_level("[00:00:00.000] [notice] x"), std::nullopt);
+  EXPECT_EQ(line_level("[00:00:00.000] [info x"), std::nullopt);
+  EXPECT_EQ(line_level("[00:00:00.000]  [info] x"), std::nullopt);
+  EXPECT_EQ(line_level(""), std::nullopt);
+}
+
+TEST(LaunchOutput, ARoleWithALogFilePrintsOnlyTheTableWarningsErrorsAndLinesThatAreNoLogLine) {
+  TempDir dir;
+  Captured captured;
+  RoleOutput output("plant", captured.sink(), spdlog::level::warn);
+  output.open_file(dir.path() / "plant.log");
+  output.line(Stream::kOut, "[12:00:00.001] [info] trial 0: reset");
+  output.line(Stream::kErr, "[12:00:00.002] [debug] detail\r");
+  output.line(Stream::kErr, "[12:00:00.003] [warning] late");
+  output.line(Stream::kOut, "[12:00:00.004] [error] broken");
+  output.line(Stream::kOut, "|table| trial 0 | 1.5e-3");
+  output.line(Stream::kErr, "terminate called after throwing an instance of 'std::runtime_error'");
+  const std::vector<std::pair<Stream, std::string>> printed = {
+      {Stream::kErr, "[plant] [12:00:00.003] [warning] late\n"},
+      {Stream::kOut, "[plant] [12:00:00.004] [error] broken\n"},
+      {Stream::kOut, "trial 0 | 1.5e-3\n"},
+      {Stream::kErr, "[plant] terminate called after throwing an instance of 'std::runtime_error'\n"}};
+  EXPECT_EQ(captured.lines, printed);
+  EXPECT_EQ(read_all(dir.path() / "plant.log"),
+            "[12:00:00.001] [info] trial 0: reset\n[12:00:00.002] [debug] detail\n[12:00:00.003] [warning] late\n"
+            "[12:00:00.004] [error] broken\ntrial 0 | 1.5e-3\n"
+            "terminate called after throwing an instance of 'std::runtime_error'\n");
+  // A second launch (--resume) appends.
+  RoleOutput again("plant", captured.sink(), spdlog::level::warn);
+  again.open_file(dir.path() / "plant.log");
+  again.line(Stream::kOut, "[12:00:01.000] [info] trial 1: reset");
+  EXPECT_EQ(read_all(dir.path() / "plant.log").substr(0, 37), "[12:00:00.001] [info] trial 0: reset\n");
+  EXPECT_NE(read_all(dir.path() / "plant.log").find("trial 0 | 1.5e-3\n"), std::string::npos);
+  EXPECT_EQ(read_all(dir.path() / "plant.log").rfind("[12:00:01.000] [info] trial 1: reset\n"),
+            read_all(dir.path() / "plant.log").size() - 37);
+}
+
+TEST(LaunchOutput, WithoutALogFileEveryLineIsPrinted) {
+  TempDir dir;
+  Captured captured;
+  RoleOutput unfiled("servo", captured.sink(), spdlog::level::warn);
+  unfiled.line(Stream::kOut, "[12:00:00.001] [info] ready");
+  RoleOutput unwritable("servo", captured.sink(), spdlog::level::warn);
+  fs::create_directories(dir.path() / "servo.log");  // a directory where the file should be
+  unwritable.open_file(dir.path() / "servo.log");
+  unwritable.line(Stream::kOut, "[12:00:00.002] [info] ready");
+  const std::vector<std::pair<Stream, std::string>> printed = {{Stream::kOut, "[servo] [12:00:00.001] [info] ready\n"},
+                                                               {Stream::kOut, "[servo] [12:00:00.002] [info] ready\n"}};
+  EXPECT_EQ(captured.lines, printed);
+}
+
+TEST(LaunchOutput, ALogFileThatCannotBeWrittenAnyMoreHandsEveryLineToTheTerminal) {
+  if (!fs::exists("/dev/full")) GTEST_SKIP() << "no /dev/full";
+  Captured captured;
+  RoleOutput output("learner", captured.sink(), spdlog::level::warn);
+  output.open_file("/dev/full");  // every write: ENOSPC, like a full disk
+  output.line(Stream::kOut, "[12:00:00.001] [info] trial 0 complete");
+  output.line(Stream::kOut, "[12:00:00.002] [info] trial 1 complete");
+  const std::vector<std::pair<Stream, std::string>> printed = {
+      {Stream::kOut, "[learner] [12:00:00.001] [info] trial 0 complete\n"},
+      {Stream::kOut, "[learner] [12:00:00.002] [info] trial 1 complete\n"}};
+  EXPECT_EQ(captured.lines, printed);
+}
+
 // ---------------------------------------------------------------------------------------------------------
 // launch.yaml.
 
@@ -767,6 +851,29 @@ bool contains(const Captured& captured, Stream stream, const std::string& text) 
   for (const auto& line : captured.lines)
     if (line.first == stream && line.second == text) return true;
   return false;
+}
+
+TEST(LaunchSupervisor, WithALogDirectoryEachRolesLinesGoToItsFileAndTheInfoOnesAreNotPrinted) {
+  SignalChannel signals;
+  Captured captured;
+  TempDir dir;
+  SupervisorOptions options;
+  options.log_directory = dir.path();
+  options.print_level = spdlog::level::warn;
+  Supervisor supervisor({shell_role("logger", "echo '[12:00:00.001] [info] recording'; echo '|table| row 0'; "
+                                              "echo '[12:00:00.002] [error] oops' >&2", true)},
+                        options, signals, captured.sink());
+  EXPECT_EQ(supervisor.run(), 0);
+  const std::vector<std::pair<Stream, std::string>> printed_out = {{Stream::kOut, "row 0\n"}};
+  std::vector<std::pair<Stream, std::string>> out;
+  for (const auto& line : captured.lines)
+    if (line.first == Stream::kOut) out.push_back(line);
+  EXPECT_EQ(out, printed_out);
+  EXPECT_TRUE(contains(captured, Stream::kErr, "[logger] [12:00:00.002] [error] oops\n"));
+  const std::string file = read_all(dir.path() / "logger.log");
+  EXPECT_NE(file.find("[12:00:00.001] [info] recording\n"), std::string::npos);
+  EXPECT_NE(file.find("row 0\n"), std::string::npos);
+  EXPECT_NE(file.find("[12:00:00.002] [error] oops\n"), std::string::npos);
 }
 
 TEST(LaunchSupervisor, CompletesWhenEveryFinishingRoleExitsZeroAndStopsTheOthers) {
