@@ -5,7 +5,7 @@ target_link_libraries(launcher_tests PRIVATE mrlc_launcher yaml-cpp GTest::gtest
 target_compile_definitions(launcher_tests PRIVATE MRLC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 mrlc_unit_test(launcher_tests PROPERTIES TIMEOUT 20)
 
-foreach(case output complete role_fails killed sigint ctrl_c launcher_killed sigint_twice ignore_term bad_deployment no_config
+foreach(case output terminal complete role_fails killed sigint ctrl_c launcher_killed sigint_twice ignore_term bad_deployment no_config
              arguments resolution out_refused shm_crash hosts discovery)
   add_test(NAME launcher.cli.${case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/launch_test.sh $<TARGET_FILE:mrlc_launch>

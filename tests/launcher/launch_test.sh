@@ -169,6 +169,71 @@ EOF
     expect_in run/logs/launch.log "run complete"
     ;;
 
+  terminal)
+    # What the terminal shows: by default where the logs are (first), then the table, warnings, errors and
+    # the lines that are no log line; every line of a role goes to run/logs/<role>.log, the launcher's own
+    # log to run/logs/launch.log. --log-level info: every line here too; --log-level error: errors only.
+    deployment <<EOF
+logger: {command: FAKE, args: [+argv, "+out:[12:00:00.001] [info] trial 0: reset", "+out:|table| trial 0 | 1.5e-3", "+err:[12:00:00.002] [warning] a warning", "+out:[12:00:00.003] [error] an error", "+err:[12:00:00.004] [debug] a debug line", "+out:not a log line", "+out:[12:00:00] [info] a near miss", "+sleep:0.5"], finishes_run: true}
+plant: {command: FAKE, args: ["+out:[12:00:00.005] [info] plant: every peer matched; ready", $sleeper]}
+EOF
+    level_of_roles() { awk 'prev == "--log-level" { print } { prev = $0 }' logger.argv; }
+    run --deployment run.yaml --out run
+    expect_status 0
+    head -n 1 err | grep -qF "[launch] [info] run directory run; deployment run.yaml: 2 roles" ||
+      fail "the first line does not name the run directory"
+    sed -n 2p err | grep -qF "[launch] [info] logs: run/logs/<role>.log (logger, plant; launch.log: this launcher); printed here: the table, warnings and errors (--log-level info: every line)" ||
+      fail "the second line does not say where the logs are"
+    expect_not_in out "trial 0: reset"
+    expect_not_in out "every peer matched"
+    expect_not_in err "started role"
+    expect_not_in err "run complete"
+    expect_line out "trial 0 | 1.5e-3"
+    expect_line err "[logger] [12:00:00.002] [warning] a warning"
+    expect_line out "[logger] [12:00:00.003] [error] an error"
+    expect_line out "[logger] not a log line"
+    expect_line out "[logger] [12:00:00] [info] a near miss"
+    [ "$(level_of_roles)" = info ] || fail "the roles log at '$(level_of_roles)', not info"
+    for f in logger plant launch; do [ -f "run/logs/$f.log" ] || fail "no run/logs/$f.log"; done
+    expect_line run/logs/logger.log "[12:00:00.001] [info] trial 0: reset"
+    expect_line run/logs/logger.log "trial 0 | 1.5e-3"
+    expect_line run/logs/logger.log "[12:00:00.002] [warning] a warning"
+    expect_line run/logs/logger.log "[12:00:00.004] [debug] a debug line"
+    expect_line run/logs/logger.log "not a log line"
+    expect_line run/logs/plant.log "[12:00:00.005] [info] plant: every peer matched; ready"
+    expect_not_in run/logs/plant.log "trial 0"
+    expect_in run/logs/launch.log "[launch] [info] started role logger (pid"
+    expect_in run/logs/launch.log "[launch] [info] run complete"
+    expect_in run/logs/launch.log "[launch] [info] logs: run/logs/<role>.log"
+    # --log-level info: today's output, every line on the terminal (and in the files).
+    run --deployment run.yaml --out run2 --log-level info
+    expect_status 0
+    expect_line out "[logger] [12:00:00.001] [info] trial 0: reset"
+    expect_line out "[plant] [12:00:00.005] [info] plant: every peer matched; ready"
+    expect_in err "[launch] [info] started role logger (pid"
+    expect_in err "[launch] [info] run complete"
+    expect_in err "[launch] [info] logs: run2/logs/<role>.log (logger, plant; launch.log: this launcher)"
+    expect_not_in err "printed here: the table"
+    expect_line run2/logs/logger.log "[12:00:00.001] [info] trial 0: reset"
+    [ "$(level_of_roles)" = info ] || fail "--log-level info: the roles log at '$(level_of_roles)'"
+    # --log-level error: the table and errors only, no notices; the roles log at error.
+    run --deployment run.yaml --out run3 --log-level error
+    expect_status 0
+    expect_line out "trial 0 | 1.5e-3"
+    expect_line out "[logger] [12:00:00.003] [error] an error"
+    expect_not_in err "a warning"
+    expect_not_in err "run directory"
+    [ "$(level_of_roles)" = error ] || fail "--log-level error: the roles log at '$(level_of_roles)'"
+    # A log file that cannot be opened (a directory in its place): a warning, then every line of that role on
+    # the terminal; the other roles' info stays in their files.
+    mkdir -p run4/logs/logger.log
+    run --deployment run.yaml --out run4
+    expect_status 0
+    expect_in err "cannot open run4/logs/logger.log: Is a directory: every line of role logger is printed here from now on"
+    expect_line out "[logger] [12:00:00.001] [info] trial 0: reset"
+    expect_not_in out "[plant] [12:00:00.005] [info]"
+    ;;
+
   role_fails)
     deployment <<EOF
 logger: {command: FAKE, args: [$sleeper], finishes_run: true}
@@ -337,16 +402,24 @@ EOF
     ;;
 
   bad_deployment)
-    check_refused() {  # file, expected message
+    check_refused() {  # file, expected message, more options of the launcher
+      local file=$1 message=$2
+      shift 2
       rm -rf run
-      run --deployment "$1" --out run
+      run --deployment "$file" --out run "$@"
       expect_status 2
-      expect_in err "$2"
-      [ -e run ] && fail "$1: the run directory was created"
-      [ -e logger.pid ] && fail "$1: a role was started"
+      expect_in err "$message"
+      [ -e run ] && fail "$file $*: the run directory was created"
+      [ -e logger.pid ] && fail "$file $*: a role was started"
       return 0
     }
     good="logger: {command: FAKE, args: [+argv], finishes_run: true}"
+    # A deployment with nothing wrong, for the options checked on their own: it runs.
+    printf '%s\n' "$good" | deployment good.yaml
+    rm -rf run
+    run --deployment good.yaml --out run
+    expect_status 0
+    rm -rf run logger.pid logger.argv
     printf '%s\n' "$good" "servo: {command: FAKE, colour: red}" | deployment unknown.yaml
     check_refused unknown.yaml "unknown.yaml: roles.servo.colour: unknown key"
     printf '%s\n' "$good" "servo: {args: [a]}" | deployment missing.yaml
@@ -360,8 +433,9 @@ EOF
     printf '%s\n' "$good" | deployment discovery.yaml
     echo "discovery: {mode: server}" >>discovery.yaml
     check_refused discovery.yaml "discovery.yaml: discovery.server: missing key"
-    run --deployment unknown.yaml --discovery-server localhost:11811 --out run
-    expect_status 2
+    # --discovery-server takes an IPv4 address and a port, not a name: refused, with a deployment that runs.
+    check_refused good.yaml "--discovery-server localhost:11811: " --discovery-server localhost:11811
+    check_refused good.yaml "--discovery-server 127.0.0.1:0: " --discovery-server 127.0.0.1:0
     printf '%s\n' "$good" "servo: {command: mrlc_no_such_role}" | deployment notfound.yaml
     check_refused notfound.yaml "notfound.yaml: roles.servo.command: role servo: command 'mrlc_no_such_role' not found"
     printf '%s\n' "$good" "servo: {command: ./no_such_file}" | deployment notfound2.yaml
@@ -369,8 +443,8 @@ EOF
     printf 'roles:\n  servo: {command: a\n' >syntax.yaml
     check_refused syntax.yaml "syntax.yaml:"
     check_refused absent.yaml "absent.yaml: deployment file not found"
-    run --deployment unknown.yaml --trials 0
-    expect_status 2
+    # --trials 0: refused by the option itself, with a deployment that runs.
+    check_refused good.yaml "--trials: Value 0 not in range" --trials 0
     run --no-such-option
     expect_status 2
     run --help
