@@ -164,7 +164,9 @@ int main(int argc, char** argv) {
   CLI::App app{"Starts the MRLC roles of a deployment as separate processes and supervises them until the run is "
                "complete, fails or is interrupted."};
   app.footer(kFooter);
-  app.add_option("--deployment", options.deployment, "deployment file: the roles, their commands and hosts")
+  app.add_option("--deployment", options.deployment,
+                 "deployment file: the roles, their commands and hosts (given more than once: the last one)")
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast)
       ->capture_default_str();
   app.add_option("--config", options.configs,
                  "configuration overlay passed to every role, in order (at least one; checked here before anything starts)");

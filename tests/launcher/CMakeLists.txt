@@ -14,7 +14,7 @@ foreach(case output terminal complete role_fails killed sigint ctrl_c launcher_k
 endforeach()
 
 # deploy/launch --robots N with a fake mrlc_launch: signals passed on by pid, once; the exit status.
-foreach(case sigint ctrl_c status)
+foreach(case sigint ctrl_c status out_refused)
   add_test(NAME launcher.deploy_robots.${case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/robots_test.sh ${PROJECT_SOURCE_DIR} ${case})
   set_tests_properties(launcher.deploy_robots.${case} PROPERTIES TIMEOUT 30)

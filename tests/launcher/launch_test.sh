@@ -518,6 +518,11 @@ EOF
     tail -n 10 logger.argv | tr '\n' ' ' >tail.argv
     [ "$(cat tail.argv)" = "--domain 0 --robot-id 0 --run-dir $dir --log-level info --role logger " ] ||
       fail "default arguments: $(cat tail.argv)"
+    # Of --deployment given twice the last one counts (deploy/launch puts the default first).
+    rm -f logger.argv
+    run --deployment no-such-deployment.yaml --deployment run.yaml --out run3
+    expect_status 0
+    [ -s logger.argv ] || fail "the last --deployment did not run"
     # Bad values are refused before anything starts.
     run --deployment run.yaml --config missing.yaml --out run2
     expect_status 2

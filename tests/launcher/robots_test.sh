@@ -3,7 +3,7 @@
 # set): the launchers get SIGINT by pid, once each, whether deploy/launch alone gets it or its whole process
 # group does (a terminal's Ctrl-C); their last lines are printed; the exit status is the first non-zero one.
 #
-#   robots_test.sh <source directory> <case: sigint | ctrl_c | status>
+#   robots_test.sh <source directory> <case: sigint | ctrl_c | status | out_refused>
 #
 # Every process the test starts is ended by pid at the end, even on failure.
 set -euo pipefail
@@ -102,6 +102,14 @@ check_stopped_once() {
   done
   return 0
 }
+# The value of the last OPTION among launcher r's arguments (mrlc_launch takes the last --deployment).
+last_value() { awk -v o="$2" 'prev == o { v = $0 } { prev = $0 } END { print v }' "$tmp/launch$1.args"; }
+expect_deployment() {  # the deployment every launcher runs
+  local r
+  for ((r = 0; r < robots; r++)); do
+    [ "$(last_value $r --deployment)" = "$1" ] || fail "launcher $r runs deployment '$(last_value $r --deployment)', not $1"
+  done
+}
 
 cd "$tmp"
 # deploy/launch ends processes by pid only, and runs no shared-memory clean.
@@ -111,7 +119,10 @@ case "$case_name" in
   sigint)
     # SIGINT to deploy/launch alone (kill -INT PID). env --default-signal: a background job of this script
     # would start with SIGINT ignored, which a shell cannot trap.
-    env --default-signal=INT "$src/deploy/launch" --robots $robots --out "$tmp/runs" --trials 2 >"$tmp/out" 2>"$tmp/err" &
+    # The options deploy/launch does not use itself reach every launcher as they are: --deployment after the
+    # default one, --log-level.
+    env --default-signal=INT "$src/deploy/launch" --robots $robots --deployment "$tmp/mine.yaml" --out "$tmp/runs" \
+      --trials 2 --log-level info >"$tmp/out" 2>"$tmp/err" &
     deploy_pid=$!
     wait_pids
     kill -INT "$deploy_pid"
@@ -119,6 +130,12 @@ case "$case_name" in
     [ "$status" -eq 0 ] || fail "exit status $status, expected 0"
     check_stopped_once
     expect_in err "received SIGINT: passing it on to the launchers"
+    expect_deployment "$tmp/mine.yaml"
+    for ((r = 0; r < robots; r++)); do
+      [ "$(last_value $r --log-level)" = info ] || fail "launcher $r: --log-level '$(last_value $r --log-level)'"
+      [ "$(last_value $r --trials)" = 2 ] || fail "launcher $r: --trials '$(last_value $r --trials)'"
+      [ "$(grep -cxF -- --out "$tmp/launch$r.args")" = 1 ] || fail "launcher $r got --out more than once"
+    done
     ;;
 
   ctrl_c)
@@ -131,6 +148,7 @@ case "$case_name" in
     wait_deploy
     [ "$status" -eq 0 ] || fail "exit status $status, expected 0"
     check_stopped_once
+    expect_deployment "$src/deploy/local.yaml"
     ;;
 
   status)
@@ -146,6 +164,22 @@ case "$case_name" in
     for r in 0 2; do
       [ "$(cat "$tmp/launch$r.signals")" = SIGTERM ] || fail "launcher $r got '$(cat "$tmp/launch$r.signals")', not SIGTERM"
       expect_in out "[robot$r] robot $r stopped after SIGTERM"
+    done
+    ;;
+
+  out_refused)
+    # An --out that holds anything is refused before any launcher starts (--out=DIR as well).
+    mkdir -p "$tmp/runs/robot0"
+    touch "$tmp/runs/robot0/summary.csv"
+    for form in "--out $tmp/runs" "--out=$tmp/runs"; do
+      set +e
+      # shellcheck disable=SC2086
+      "$src/deploy/launch" --robots $robots $form >"$tmp/out" 2>"$tmp/err"
+      status=$?
+      set -e
+      [ "$status" -eq 2 ] || fail "$form: exit status $status, expected 2"
+      expect_in err "deploy/launch: $tmp/runs exists and is not empty"
+      for ((r = 0; r < robots; r++)); do [ -e "$tmp/launch$r.pid" ] && fail "$form: launcher $r was started"; done
     done
     ;;
 
