@@ -1,4 +1,6 @@
 add_subdirectory(core)
+add_subdirectory(config)
+add_subdirectory(run_files)
 add_subdirectory(inprocess)
 add_subdirectory(common)
 add_subdirectory(dds)

@@ -25,7 +25,7 @@ add_executable(core_tests
   core/run_files_test.cc
   core/trial_assembly_test.cc
 )
-target_link_libraries(core_tests PRIVATE mrlc_core mrlc_config mrlc_runio GTest::gtest_main mrlc_warnings)
+target_link_libraries(core_tests PRIVATE mrlc_core mrlc_config mrlc_run_files GTest::gtest_main mrlc_warnings)
 target_compile_definitions(core_tests PRIVATE MRLC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 mrlc_unit_test(core_tests DISCOVERY_TIMEOUT 30)
 

@@ -22,11 +22,3 @@ add_library(mrlc_core
 )
 target_include_directories(mrlc_core PUBLIC include)
 target_link_libraries(mrlc_core PUBLIC Eigen3::Eigen PRIVATE mrlc_warnings)
-
-# Configuration: YAML -> validated mrlc::Config.
-add_library(mrlc_config src/closest_match.cc src/config_loader.cc)
-target_link_libraries(mrlc_config PUBLIC mrlc_core PRIVATE yaml-cpp mrlc_warnings)
-
-# Run directory files (CSV) and the live table, shared by the in-process runner and the logger.
-add_library(mrlc_runio src/run_files.cc src/table.cc)
-target_link_libraries(mrlc_runio PUBLIC mrlc_core PRIVATE mrlc_warnings)
