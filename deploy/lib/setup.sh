@@ -11,11 +11,12 @@ MRLC_PACKAGES=(
   cmake ninja-build g++ pkgconf procps   # procps: pgrep, pkill in the end-to-end tests
   libeigen3-dev libyaml-cpp-dev libspdlog-dev libgtest-dev libcli11-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
-  python3 python3-matplotlib python3-numpy   # deploy/report and its test
+  python3 python3-matplotlib python3-numpy python3-yaml   # deploy/report and its test (python3-yaml: config.yaml)
   iproute2 nftables   # ip netns, packet loss: tests/e2e/discovery_test.sh, hosts_test.sh
   cyclonedds-dev cyclonedds-tools   # Cyclone DDS and its idlc: tests/interop (another vendor reads the samples)
   tshark   # tests/interop: the RTPS traffic named by topic (installed noninteractively: no debconf question)
   openssl   # deploy/keys: the keys, certificates and signed documents of a secured deployment
+  jq   # deploy/bench: builds and reads its JSON
   libzstd-dev liblz4-dev   # components/mcap: the chunk compressions of mrlc_topic record
   nodejs $(command -v npm >/dev/null || echo npm)   # tests/mcap: Foxglove's readers (a nodejs that bundles npm conflicts with Debian's npm)
 )

@@ -83,6 +83,22 @@ PY
 all_png="impedance_error.png,tracking_error.png,contact_force.png,convergence.png"
 check "$run/report" "$run" "$all_png" || fail "report of $run"
 pass "four valid PNGs, index.md links them, its table equals summary.csv"
+# The configuration table: config.yaml's values as written there (scalars, flow sequences, nested keys).
+for row in '| `task.sample_rate_Hz` | f_s [Hz] | `244.0` |' '| `servo.kp` | K_p | `[240.0, 30.0, 7.0]` |' \
+  '| `surface.stiffness` | surface stiffness k | `1.0e4` |' '| `surface.enabled` | surface | `true` |' \
+  '| `timing.mode` | timing | `lockstep` |' '| `experiment.trials` | trials | `4` |' \
+  '| Delta | control period = control_period_samples / sample_rate_Hz | 0.0204918 s |'; do
+  grep -qxF -- "$row" "$run/report/index.md" || fail "index.md lacks the configuration row: $row"
+done
+PYTHONPATH="$src/deploy/lib/report" "$py" - "$run/config.yaml" <<'PY' || fail "parse_config of config.yaml"
+import sys
+from report import parse_config
+c = parse_config(sys.argv[1])
+assert c["learning.model_based.update"] == "norm_optimal", c.get("learning.model_based.update")
+assert c["force_noise"] == "[]", c["force_noise"]
+assert c["plant.effort_limit"] == "[400.0, 80.0, 40.0]", c["plant.effort_limit"]
+PY
+pass "index.md's configuration table holds config.yaml's values as written"
 grep -q '^```$' "$run/report/index.md" && grep -qF "$(head -1 "$run/analysis.txt")" "$run/report/index.md" ||
   fail "index.md does not hold analysis.txt in a code block"
 pass "index.md holds analysis.txt"
@@ -114,4 +130,8 @@ expect_2 "missing run directory" "$tmp/absent" "$tmp/absent"
 mkdir -p "$tmp/empty"
 expect_2 "missing summary.csv" "$tmp/empty/summary.csv" "$tmp/empty"
 expect_2 "a trial not in the run" "trial 7" "$run" --trials 7
+mkdir -p "$tmp/badconfig"
+cp "$run/summary.csv" "$tmp/badconfig/"
+printf 'task: {sample_rate_Hz: 244.0\n' >"$tmp/badconfig/config.yaml"
+expect_2 "a config.yaml that is no YAML" "$tmp/badconfig/config.yaml: not YAML" "$tmp/badconfig"
 echo "PASS"

@@ -54,60 +54,44 @@ def read_summary(path):
 
 
 def parse_config(path):
-    """A small reader of the effective config.yaml the runners write: top-level sections with 'key: value'
-    children. Returns {'section.key' or 'key': value text}, comments removed, the value's text kept as
-    written; a block list ("- model: uniform" lines) is written back in flow form, [{model: uniform, ...}]."""
-    values = {}
+    """The effective config.yaml the runners write, flattened: {'section.key' (nested: 'a.b.c'): value text}.
+    A scalar is its text as written (yaml.BaseLoader resolves no types: 1.0e4 stays 1.0e4); a sequence or a
+    mapping is written back in flow form, [0.0, 2.017, 1.885], [{model: uniform, bound_N: 0.1}]. A file that
+    is no YAML mapping is refused (exit 2, naming it)."""
     if not os.path.isfile(path):
-        return values
-    section = None
-    last_key = None    # the key a block list (lines "- ...") belongs to
-    blocks = {}        # key: the items of its block list, written back in flow form
-    list_indent = None  # indentation of the current block list's items
-    with open(path) as f:
-        for raw in f:
-            line = strip_comment(raw.rstrip("\n"))
-            if not line.strip():
-                continue
-            indent = len(line) - len(line.lstrip(" "))
-            text = line.strip()
-            if last_key is not None and (text.startswith("- ") or text == "-" or
-                                         (list_indent is not None and indent > list_indent)):
-                if text.startswith("-") and (list_indent is None or indent <= list_indent):
-                    list_indent = indent
-                    blocks.setdefault(last_key, []).append(text[1:].strip())
-                else:
-                    blocks[last_key][-1] += ", " + text
-                continue
-            list_indent = None
-            key, sep, value = text.partition(":")
-            if not sep:
-                continue
-            key, value = key.strip(), value.strip()
-            if indent == 0:
-                section = None if value else key
-                values[key] = value
-                last_key = key
-            elif section is not None:
-                last_key = f"{section}.{key}"
-                values[last_key] = value
-    for key, items in blocks.items():
-        values[key] = "[" + ", ".join(
-            "{" + item + "}" if ":" in item and not item.startswith(("{", "[")) else item for item in items) + "]"
+        return {}
+    try:
+        import yaml
+    except ImportError:
+        fail("PyYAML is missing: install the Debian package python3-yaml", status=1)
+    try:
+        with open(path) as f:
+            document = yaml.load(f, Loader=yaml.BaseLoader)
+    except yaml.YAMLError as e:
+        fail(f"{path}: not YAML: {e}")
+    if document is None:
+        return {}
+    if not isinstance(document, dict):
+        fail(f"{path}: expected a mapping of sections")
+    values = {}
+
+    def flatten(prefix, mapping):
+        for key, value in mapping.items():
+            if isinstance(value, dict) and value:
+                flatten(f"{prefix}{key}.", value)
+            else:
+                values[f"{prefix}{key}"] = flow(value)
+
+    flatten("", document)
     return values
 
 
-def strip_comment(line):
-    quote = None
-    for i, c in enumerate(line):
-        if quote:
-            if c == quote:
-                quote = None
-        elif c in "'\"":
-            quote = c
-        elif c == "#" and (i == 0 or line[i - 1] in " \t"):
-            return line[:i].rstrip()
-    return line
+def flow(node):
+    if isinstance(node, dict):
+        return "{" + ", ".join(f"{key}: {flow(value)}" for key, value in node.items()) + "}"
+    if isinstance(node, list):
+        return "[" + ", ".join(flow(value) for value in node) + "]"
+    return node
 
 
 def control_period(config, config_path):
