@@ -115,3 +115,6 @@ timing:                            # how the distributed plant keeps time (the i
 experiment:
   trials: 50                       # number of trials [-]
   seed: 1                          # random seed, unsigned 64-bit integer [-]
+
+recording:                         # what the distributed run records beside its CSV files (not the in-process runner)
+  mcap: false                      # the logger also writes run.mcap, every topic it reads, for Foxglove: true | false

@@ -113,6 +113,8 @@ void ExpectSameConfig(const Config& a, const Config& b) {
 
   EXPECT_EQ(a.experiment.trials, b.experiment.trials);
   EXPECT_EQ(a.experiment.seed, b.experiment.seed);
+
+  EXPECT_EQ(a.recording.mcap, b.recording.mcap);
 }
 
 std::string ReadText(const std::string& path) {
@@ -202,6 +204,32 @@ TEST_F(ConfigLoaderTest, RealtimeOverlayChangesTheTimingOnly) {
   expected.timing.realtime_priority = 50;
   expected.timing.keep_cpus_awake = true;
   ExpectSameConfig(load_config({kDefaultFile, overlay}, {}).config, expected);
+}
+
+TEST_F(ConfigLoaderTest, RecordingMcapIsOffByDefaultAndOnlyABoolean) {
+  EXPECT_FALSE(load_config({kDefaultFile}, {}).config.recording.mcap);
+  Config expected;
+  expected.recording.mcap = true;
+  ExpectSameConfig(load_config({kDefaultFile}, {"recording.mcap=true"}).config, expected);
+  const std::string layer = Write("record.yaml", "recording:\n  mcap: true\n");
+  EXPECT_TRUE(load_config({kDefaultFile, layer}, {}).config.recording.mcap);
+  EXPECT_FALSE(load_config({kDefaultFile, layer}, {"recording.mcap=false"}).config.recording.mcap);
+  for (const std::string value : {"1", "yes", "on", "'true'", "[true]"}) {
+    SCOPED_TRACE(value);
+    const ConfigError e = Refused({kDefaultFile}, {"recording.mcap=" + value});
+    EXPECT_EQ(e.key_path(), "recording.mcap");
+    EXPECT_TRUE(Contains(e.reason(), "expected true or false")) << e.what();
+  }
+  const ConfigError unknown = Refused({kDefaultFile}, {"recording.mcpa=true"});
+  EXPECT_EQ(unknown.key_path(), "recording.mcpa");
+  EXPECT_TRUE(Contains(unknown.reason(), "did you mean recording.mcap?")) << unknown.what();
+  const std::string without = WithoutLine(WithoutLine(ReadText(kDefaultFile), "recording:"), "  mcap:");
+  const ConfigError no_section = Refused({Write("base.yaml", without)});
+  EXPECT_EQ(no_section.key_path(), "recording");
+  EXPECT_TRUE(Contains(no_section.reason(), "missing key")) << no_section.what();
+  const ConfigError missing = Refused({Write("empty.yaml", without + "recording: {}\n")});
+  EXPECT_EQ(missing.key_path(), "recording.mcap");
+  EXPECT_TRUE(Contains(missing.reason(), "missing key")) << missing.what();
 }
 
 TEST_F(ConfigLoaderTest, LaterSequenceReplacesTheEarlierOneWholesale) {

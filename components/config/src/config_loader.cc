@@ -812,6 +812,8 @@ void read_experiment(Section& s, ExperimentConfig& c) {
   s.unsigned64("seed", c.seed);
 }
 
+void read_recording(Section& s, RecordingConfig& c) { s.boolean("mcap", c.mcap); }
+
 void read_config(Reader& reader, const Node& root, Config& c) {
   Section::read_map(reader, &root, "", [&](Section& s) {
     s.text("robot", c.robot);
@@ -839,6 +841,7 @@ void read_config(Reader& reader, const Node& root, Config& c) {
     s.map("analysis", [&](Section& t) { read_analysis(t, c.analysis); });
     s.map("timing", [&](Section& t) { read_timing(t, c.timing); });
     s.map("experiment", [&](Section& t) { read_experiment(t, c.experiment); });
+    s.map("recording", [&](Section& t) { read_recording(t, c.recording); });
   });
 }
 

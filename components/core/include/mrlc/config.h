@@ -182,6 +182,13 @@ struct ExperimentConfig {
   std::uint64_t seed = 1;
 };
 
+/// What the distributed run records beside its CSV files (the in-process runner ignores it).
+struct RecordingConfig {
+  /// The logger also writes run.mcap into the run directory: every topic of the robot it reads, as the
+  /// samples travelled (omgidl schemas, CDR messages), for Foxglove Studio and the MCAP tools.
+  bool mcap = false;
+};
+
 struct Config {
   std::string robot = "seiko_tt3000";
   TaskConfig task;
@@ -196,6 +203,7 @@ struct Config {
   AnalysisConfig analysis;
   TimingConfig timing;
   ExperimentConfig experiment;
+  RecordingConfig recording;
 };
 
 }  // namespace mrlc
