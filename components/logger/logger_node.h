@@ -26,6 +26,10 @@
 // never written in part. The run is recorded when the last trial is: exit 0 (1 if a trial was left out).
 // Its heartbeat's trial counts the trials written or given up; the learner paces the trials by it.
 //
+//   run.mcap       with recording.mcap: true, every sample of every topic read here (the status topics too),
+//                  as it travelled, for Foxglove Studio and the MCAP tools (run_recording.h); metadata.yaml's
+//                  mcap block counts its messages per topic
+//
 // The role's DDS node binds the recorder kernel (mrlc/kernels/recorder_kernel.h: the slots, the assembly,
 // the give-up policy, what is written) to its readers, and adds the clock, the files, the table and the
 // heartbeat. main.cc runs it (dds::run_role).
@@ -43,6 +47,7 @@
 #include <filesystem>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <system_error>
@@ -57,10 +62,12 @@
 #include "mrlc/run_files.h"
 #include "mrlc/sample_checks.h"
 #include "mrlc/table.h"
+#include "run_recording.h"
 
 namespace mrlc::logger {
 
 namespace fs = std::filesystem;
+namespace fdds = eprosima::fastdds::dds;
 using Clock = RecorderKernel::Clock;
 using Topic = RecordedTopic;
 
@@ -71,6 +78,8 @@ constexpr auto kLearnerConfirm = std::chrono::seconds(5);
 /// At a stop, how long a trial with its summary may still take to complete (the launcher's stop timeout
 /// before SIGKILL is 2 s by default).
 constexpr auto kDrainAtStop = std::chrono::milliseconds(800);
+/// The roles whose heartbeats the logger reads (and records), in McapChannel order.
+constexpr const char* kStatusRoles[] = {"plant", "servo", "force_sensor", "learner"};
 
 /// UTC now, to the millisecond: 2026-12-15T15:02:03.123Z.
 inline std::string utc_now() {
@@ -97,6 +106,7 @@ struct Report {
   RecorderReport recorded;
   std::uint64_t intruder_samples = 0;  ///< this logger's samples from writers not of this run (dds/peers.h)
   std::map<std::string, std::uint64_t> rejected_by_role;  ///< the other roles' heartbeats: samples rejected
+  std::optional<McapReport> mcap;  ///< run.mcap, when recording.mcap is on
 };
 
 /// metadata.yaml: written at the start, rewritten at the end (YAML by yaml-cpp's emitter).
@@ -147,7 +157,21 @@ class Metadata {
     for (const auto& trial : report.recorded.incomplete)
       out << YAML::Flow << YAML::BeginMap << YAML::Key << "trial" << YAML::Value << trial.trial << YAML::Key
           << "reason" << YAML::Value << YAML::DoubleQuoted << trial.reason << YAML::EndMap;
-    out << YAML::EndSeq << YAML::EndMap;
+    out << YAML::EndSeq;
+    if (report.mcap) {
+      const McapReport& m = *report.mcap;
+      out << YAML::Key << "mcap" << YAML::Comment("run.mcap: the messages written per topic, one per sample received")
+          << YAML::Value << YAML::BeginMap;
+      out << YAML::Key << "file" << YAML::Value << YAML::DoubleQuoted << m.file;
+      out << YAML::Key << "status" << YAML::Value << YAML::DoubleQuoted << m.status;
+      out << YAML::Key << "compression" << YAML::Value << m.compression;
+      out << YAML::Key << "bytes" << YAML::Value << m.bytes;
+      out << YAML::Key << "chunks" << YAML::Value << m.chunks;
+      out << YAML::Key << "messages" << YAML::Value << YAML::BeginMap;
+      for (const auto& [topic, count] : m.messages) out << YAML::Key << topic << YAML::Value << count;
+      out << YAML::EndMap << YAML::EndMap;
+    }
+    out << YAML::EndMap;
     write(out);
   }
 
@@ -210,22 +234,68 @@ class RunFiles {
   bool header_printed_ = false;
 };
 
+/// run.mcap's channels (McapChannel order): each topic read here, its type and its writer profile's QoS as
+/// channel metadata (the dds.* keys of mrlc_topic record, which mrlc_topic play reads back).
+inline std::vector<RunRecording::ChannelSpec> recording_channels(dds::Node& node) {
+  const auto seconds = [](const eprosima::fastrtps::Duration_t& d) -> std::string {
+    if (d == eprosima::fastrtps::c_TimeInfinite) return "infinite";
+    return fmt::format("{}", d.to_ns() * 1e-9);
+  };
+  std::vector<RunRecording::ChannelSpec> specs;
+  const auto add = [&](std::string leaf, std::string topic, std::string type_name, std::string_view profile) {
+    mcap::StringMap m;
+    m["dds.type_name"] = type_name;
+    m["dds.writers"] = "1";
+    m["dds.qos_profile"] = std::string(profile);
+    fdds::DataWriterQos qos;
+    if (node.participant().publisher()->get_datawriter_qos_from_profile(std::string(profile), qos) ==
+        ReturnCode_t::RETCODE_OK) {
+      const bool reliable = qos.reliability().kind == fdds::RELIABLE_RELIABILITY_QOS;
+      m["dds.reliability"] = reliable ? "RELIABLE" : "BEST_EFFORT";
+      if (reliable) m["dds.max_blocking_time_s"] = seconds(qos.reliability().max_blocking_time);
+      m["dds.durability"] = qos.durability().kind == fdds::TRANSIENT_LOCAL_DURABILITY_QOS ? "TRANSIENT_LOCAL" : "VOLATILE";
+      m["dds.history"] = qos.history().kind == fdds::KEEP_ALL_HISTORY_QOS
+                             ? std::string("KEEP_ALL")
+                             : "KEEP_LAST " + std::to_string(qos.history().depth);
+      m["dds.deadline_s"] = seconds(qos.deadline().period);
+      m["dds.ownership"] = "SHARED";
+      m["dds.keyed"] = "false";
+    }
+    specs.push_back({std::move(leaf), std::move(topic), std::move(type_name), std::move(m)});
+  };
+  const auto robot_topic = [&](const dds::TopicSpec& spec, std::string type_name) {
+    add(std::string(spec.leaf), dds::topic_name(node.robot_id(), spec), std::move(type_name), spec.writer_profile);
+  };
+  robot_topic(dds::topics::kPlantTrace, msg::PlantTracePubSubType().getName());
+  robot_topic(dds::topics::kForceTrace, msg::ForceTracePubSubType().getName());
+  robot_topic(dds::topics::kFeedforward, msg::FeedforwardProfilePubSubType().getName());
+  robot_topic(dds::topics::kTrialSummary, msg::TrialSummaryPubSubType().getName());
+  robot_topic(dds::topics::kTrialControl, msg::TrialControlPubSubType().getName());
+  for (const char* role : kStatusRoles)
+    add(std::string("status/") + role, dds::status_topic_name(node.robot_id(), role),
+        msg::ComponentStatusPubSubType().getName(), dds::topics::kStatus.writer_profile);
+  return specs;
+}
+
 /// The DDS binding of the recorder kernel. The callbacks (Fast DDS threads) check a sample, hand it to the
 /// kernel and wake the main thread; the main thread writes the trials, in order, as the kernel says.
 class Recorder {
  public:
-  /// first_trial: where a resumed run continues (0 for a new run).
-  Recorder(const Config& config, dds::Node& node, RunFiles& files, Report& report, int first_trial)
+  /// first_trial: where a resumed run continues (0 for a new run). recording: run.mcap, or null.
+  Recorder(const Config& config, dds::Node& node, RunFiles& files, Report& report, int first_trial,
+           RunRecording* recording = nullptr)
       : steps_(config.task.steps),
         trials_(config.experiment.trials),
         checks_(config.plant),
         node_(node),
         files_(files),
         report_(report),
+        recording_(recording),
         kernel_(config, first_trial, component::silence_limit(node.options()), Clock::now()),
         plant_trace_reader_(node.reader<msg::PlantTracePubSubType>(
             dds::topics::kPlantTrace,
-            [this](const msg::PlantTrace& chunk, const auto&) {
+            [this](const msg::PlantTrace& chunk, const auto& info) {
+              record<msg::PlantTracePubSubType>(McapChannel::kPlantTrace, chunk, info);
               on_chunk(Topic::kPlantTrace, chunk, [&](TrialAssembler& assembler, std::vector<char>& held) {
                 const auto verdict = dds::add_chunk(chunk, assembler, /*with_commands=*/true);
                 if (verdict == TrialAssembler::Verdict::kAccepted)
@@ -235,18 +305,34 @@ class Recorder {
             })),
         force_trace_reader_(node.reader<msg::ForceTracePubSubType>(
             dds::topics::kForceTrace,
-            [this](const msg::ForceTrace& chunk, const auto&) {
+            [this](const msg::ForceTrace& chunk, const auto& info) {
+              record<msg::ForceTracePubSubType>(McapChannel::kForceTrace, chunk, info);
               on_chunk(Topic::kForceTrace, chunk,
                        [&](TrialAssembler& assembler, std::vector<char>&) { return dds::add_chunk(chunk, assembler); });
             })),
         feedforward_reader_(node.reader<msg::FeedforwardProfilePubSubType>(
-            dds::topics::kFeedforward, [this](const msg::FeedforwardProfile& p, const auto&) { on_profile(p); })),
+            dds::topics::kFeedforward,
+            [this](const msg::FeedforwardProfile& p, const auto& info) {
+              record<msg::FeedforwardProfilePubSubType>(McapChannel::kFeedforward, p, info);
+              on_profile(p);
+            })),
         summary_reader_(node.reader<msg::TrialSummaryPubSubType>(
-            dds::topics::kTrialSummary, [this](const msg::TrialSummary& s, const auto&) { on_summary(s); })),
+            dds::topics::kTrialSummary,
+            [this](const msg::TrialSummary& s, const auto& info) {
+              record<msg::TrialSummaryPubSubType>(McapChannel::kSummary, s, info);
+              on_summary(s);
+            })),
         control_reader_(node.reader<msg::TrialControlPubSubType>(
-            dds::topics::kTrialControl, [this](const msg::TrialControl& c, const auto&) { on_control(c); })) {
-    for (const char* role : {"plant", "servo", "force_sensor", "learner"}) {
-      status_readers_.push_back(node.status_reader(role, [this, role](const msg::ComponentStatus& st, const auto&) {
+            dds::topics::kTrialControl, [this](const msg::TrialControl& c, const auto& info) {
+              record<msg::TrialControlPubSubType>(McapChannel::kControl, c, info);
+              on_control(c);
+            })) {
+    for (std::size_t r = 0; r < std::size(kStatusRoles); ++r) {
+      const char* role = kStatusRoles[r];
+      const auto channel = static_cast<McapChannel>(static_cast<std::size_t>(McapChannel::kStatusPlant) + r);
+      status_readers_.push_back(node.status_reader(role, [this, role, channel](const msg::ComponentStatus& st,
+                                                                              const auto& info) {
+        record<msg::ComponentStatusPubSubType>(channel, st, info);
         std::lock_guard<std::mutex> lock(mutex_);
         report_.rejected_by_role[role] = st.samples_rejected();
         if (std::string_view(role) == "learner" && st.state() == msg::COMPONENT_STOPPING &&
@@ -324,7 +410,14 @@ class Recorder {
   }
 
  private:
-  // ---- DDS callbacks (Fast DDS threads): check, hand to the kernel, wake the main thread.
+  // ---- DDS callbacks (Fast DDS threads): record, check, hand to the kernel, wake the main thread.
+
+  /// Every sample the callbacks get goes to run.mcap first, as it came, whatever the kernel makes of it
+  /// (its own lock: never with mutex_ held).
+  template <class PubSubT>
+  void record(McapChannel channel, const typename PubSubT::type& sample, const fdds::SampleInfo& info) {
+    if (recording_ != nullptr) recording_->add<PubSubT>(channel, sample, info);
+  }
 
   template <class Chunk, class Add>
   void on_chunk(Topic topic, const Chunk& chunk, Add&& add) {
@@ -427,6 +520,7 @@ class Recorder {
       spdlog::error("trial {}: the servo's feedforward differs from the learner's m_{} at {} of {} steps", k, k,
                     written.mismatches, steps_);
     files_.write(written);
+    if (recording_ != nullptr) recording_->flush();  // a kill leaves run.mcap with every trial of steps.csv
     lock.lock();
     kernel_.end_write(slot, written);
     report_progress();
@@ -464,6 +558,7 @@ class Recorder {
   dds::Node& node_;
   RunFiles& files_;
   Report& report_;
+  RunRecording* recording_;  // run.mcap, or null
   std::mutex mutex_;  // the kernel's inputs come from the DDS callbacks, its outputs go to the main thread
   std::condition_variable wake_;
   RecorderKernel kernel_;
