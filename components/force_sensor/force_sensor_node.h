@@ -9,20 +9,22 @@
 // per-step plant_state would only add a third process woken every step, on the critical path's cores.
 // Each chunk in gives one force_trace chunk out, of the same steps, and its steps one by one on `force`.
 // A sensor of one's own does the same: the learner and the logger read force_trace.
-// The noise itself is a template parameter, so that the configured chain (mrlc_force_sensor) and the
-// replayed trace (mrlc_force_replay) share everything else. A NoiseModel has
-//   void start_trial(int k);  Vec3 measure(const Vec3& f_true, int k, int j);
+// The DDS adapter of the force-sensor kernel (mrlc/kernels/force_sensor_kernel.h, the code the in-process run
+// calls a step at a time). The noise is a template parameter, so that the configured chain
+// (mrlc_force_sensor) and the replayed trace (mrlc_force_replay) share everything else.
 #pragma once
 
 #include <spdlog/spdlog.h>
 
 #include <mutex>
 #include <utility>
+#include <vector>
 
 #include "mrlc/component.h"
 #include "mrlc/dds/convert.h"
 #include "mrlc/dds/node.h"
 #include "mrlc/dds/trace.h"
+#include "mrlc/kernels/force_sensor_kernel.h"
 
 namespace mrlc {
 
@@ -31,7 +33,7 @@ class ForceSensorNode {
  public:
   /// The task's N (where the last chunk of a trial ends) and the plant's bounds come from the configuration.
   ForceSensorNode(NoiseModel noise, const Config& config, dds::Node& node)
-      : noise_(std::move(noise)),
+      : kernel_(std::move(noise), config.task.steps),
         steps_(config.task.steps),
         checks_(config.plant),
         node_(node),
@@ -64,37 +66,30 @@ class ForceSensorNode {
     node_.counters().received++;
     if (const char* why = dds::chunk_error(chunk, node_.robot_id(), steps_, checks_)) return node_.reject(why);
     const int k = static_cast<int>(chunk.trial()), first = static_cast<int>(chunk.step());
-    if (first == 0) {  // a new trial: restart the noise streams
-      trial_ = k;
-      next_step_ = 0;
-      noise_.start_trial(k);
-    }
-    if (k != trial_ || first != next_step_) return node_.reject("plant trace chunk out of order");
-    dds::start_chunk(trace_, node_.robot_id(), chunk.trial(), chunk.step());
     const int states = dds::chunk_states(first, steps_);
-    for (int r = 0; r < states; ++r) {  // in step order: the noise streams are drawn as in the in-process run
-      const int j = first + r;
-      const Vec3 measured = noise_.measure(dds::true_force(chunk, r), k, j);
-      dds::stamp(force_, node_.robot_id(), chunk.trial(), static_cast<std::uint32_t>(j));
+    for (int r = 0; r < states; ++r) f_true_[static_cast<std::size_t>(r)] = dds::true_force(chunk, r);
+    if (const char* why = kernel_.measure(k, first, f_true_.data(), states, f_hat_.data())) return node_.reject(why);
+    dds::start_chunk(trace_, node_.robot_id(), chunk.trial(), chunk.step());
+    for (int r = 0; r < states; ++r) {
+      const Vec3& measured = f_hat_[static_cast<std::size_t>(r)];
+      dds::stamp(force_, node_.robot_id(), chunk.trial(), static_cast<std::uint32_t>(first + r));
       dds::from_vec3(measured, force_.force());
       (void)node_.publish(force_writer_, force_);  // a tap for tools: counted if refused
       dds::append_force(trace_, measured);
     }
-    next_step_ = first + states;
     node_.publish_required(trace_writer_, trace_);  // the learner and the logger wait on it
     node_.set_state(msg::COMPONENT_RUNNING);
     node_.counters().published += static_cast<std::uint64_t>(states) + 1;
     node_.counters().trial = chunk.trial();
-    node_.counters().step = static_cast<std::uint32_t>(next_step_ - 1);
+    node_.counters().step = static_cast<std::uint32_t>(kernel_.next_step() - 1);
   }
 
-  NoiseModel noise_;
+  ForceSensorKernel<NoiseModel> kernel_;
   const int steps_;
   const SampleChecks checks_;
   dds::Node& node_;
   std::mutex mutex_;
-  int trial_ = -1;
-  int next_step_ = 0;
+  std::vector<Vec3> f_true_ = std::vector<Vec3>(dds::kTraceChunkSteps), f_hat_ = f_true_;  // a chunk's, in and out
   msg::ForceMeasurement force_;
   msg::ForceTrace trace_;  // the chunk being filled
   dds::Writer<msg::ForceMeasurementPubSubType> force_writer_;

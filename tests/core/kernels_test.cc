@@ -10,6 +10,7 @@
 
 #include "mrlc/disturbance.h"
 #include "mrlc/experiment.h"
+#include "mrlc/kernels/force_sensor_kernel.h"
 #include "mrlc/kernels/learner_kernel.h"
 #include "mrlc/kernels/plant_kernel.h"
 #include "mrlc/kernels/servo_kernel.h"
@@ -275,6 +276,44 @@ TEST(LearnerKernel, ANonFiniteUpdateIsRefusedNotPassedOn) {
   EXPECT_NE(outcome.refused.find("trial 0: the learning update produced a non-finite value"), std::string::npos)
       << outcome.refused;
   EXPECT_NE(outcome.refused.find("m_1"), std::string::npos);
+}
+
+// ---- The force-sensor kernel.
+
+TEST(ForceSensorKernel, ChunksOfAnySizeGiveTheInProcessMeasuredForces) {
+  // `paper` has force noise: the measured forces are the true ones plus seeded streams, drawn in step order.
+  const Config config = short_paper();
+  Experiment experiment(config);
+  TrialRecord record;
+  experiment.run_trial(2, FeedforwardProfile(kSteps, Vec3::Zero()), record);
+  ASSERT_NE(record.force_measured, record.force_true) << "the scenario must have force noise";
+  ForceSensorKernel<ConfiguredForceNoise> sensor(ConfiguredForceNoise(config), kSteps);
+  std::vector<Vec3> measured(kSteps + 1);
+  for (int first = 0; first <= kSteps; first += 16) {  // chunks of 16 steps, the last one shorter
+    const int count = std::min(16, kSteps + 1 - first);
+    ASSERT_EQ(sensor.measure(2, first, &record.force_true[first], count, &measured[first]), nullptr) << first;
+  }
+  EXPECT_EQ(measured, record.force_measured);
+  EXPECT_EQ(sensor.next_step(), kSteps + 1);
+}
+
+TEST(ForceSensorKernel, RefusesStepsOutOfOrderAndRestartsItsStreamsAtStepZero) {
+  const Config config = short_paper();
+  ForceSensorKernel<ConfiguredForceNoise> sensor(ConfiguredForceNoise(config), kSteps);
+  const std::vector<Vec3> f(kSteps + 1, Vec3(3.0, 0.5, -0.2));
+  std::vector<Vec3> first_run(kSteps + 1), again(kSteps + 1), other(kSteps + 1);
+  EXPECT_STREQ(sensor.measure(0, 8, f.data(), 8, first_run.data()), "plant trace chunk out of order")
+      << "no trial has started: only step 0 starts one";
+  ASSERT_EQ(sensor.measure(1, 0, f.data(), 8, first_run.data()), nullptr);
+  EXPECT_STREQ(sensor.measure(1, 16, f.data(), 8, first_run.data() + 16), "plant trace chunk out of order")
+      << "steps 8-15 are missing";
+  EXPECT_STREQ(sensor.measure(2, 8, f.data(), 8, other.data()), "plant trace chunk out of order") << "another trial";
+  ASSERT_EQ(sensor.measure(1, 8, f.data(), kSteps - 7, first_run.data() + 8), nullptr);
+  EXPECT_STREQ(sensor.measure(1, kSteps, f.data(), 2, other.data()), "steps beyond the trial");
+  ASSERT_EQ(sensor.measure(1, 0, f.data(), kSteps + 1, again.data()), nullptr) << "trial 1 run again";
+  EXPECT_EQ(again, first_run) << "the streams restart with the trial";
+  ASSERT_EQ(sensor.measure(2, 0, f.data(), kSteps + 1, other.data()), nullptr);
+  EXPECT_NE(other, first_run) << "each trial has streams of its own";
 }
 
 }  // namespace

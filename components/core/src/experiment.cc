@@ -17,7 +17,7 @@ void TrialRecord::resize(int steps) {
 Experiment::Experiment(const Config& config)
     : config_(config),
       plant_(config),
-      force_noise_(config.force_noise, config.task.control_period_s()),
+      force_sensor_(ConfiguredForceNoise(config), config.task.steps),
       servo_(config),
       learner_(config) {}
 
@@ -27,7 +27,6 @@ void Experiment::run_trial(int trial, const FeedforwardProfile& feedforward, Tri
   record.trial = trial;
   const PlantOutput* out = &plant_.start_trial(trial);
   record.surface_height = plant_.surface_height();
-  force_noise_.reset(config_.experiment.seed, trial);
   servo_.set_profile(trial, feedforward);
 
   for (int j = 0; j <= N; ++j) {
@@ -36,7 +35,7 @@ void Experiment::run_trial(int trial, const FeedforwardProfile& feedforward, Tri
     record.true_state[s] = out->true_state;
     record.force_true[s] = out->force_true;
     record.measured[s] = out->measured;
-    record.force_measured[s] = force_noise_.apply(record.force_true[s]);
+    (void)force_sensor_.measure(trial, j, &record.force_true[s], 1, &record.force_measured[s]);  // in order
     if (j == N) break;  // x(N) closes the last impedance error; no command at N
     const ServoOutput command = servo_.command(j, record.measured[s]);
     record.feedforward[s] = command.feedforward;

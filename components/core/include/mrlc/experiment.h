@@ -1,14 +1,15 @@
 // One MRLC experiment in a single process: the plant, its sensors, the servo and the learner of one robot,
 // trial after trial, with no middleware. The plant, the servo and the learner are the role kernels the DDS
-// processes run (kernels/plant_kernel.h, servo_kernel.h, learner_kernel.h), and the force noise the same
-// object as the force sensor's: the in-process and the distributed run execute the same step code in the
-// same order, which is what makes their results equal bit for bit.
+// processes run (kernels/plant_kernel.h, force_sensor_kernel.h, servo_kernel.h, learner_kernel.h): the
+// in-process and the distributed run execute the same step code in the same order, which is what makes
+// their results equal bit for bit.
 #pragma once
 
 #include <vector>
 
 #include "mrlc/config.h"
 #include "mrlc/disturbance.h"
+#include "mrlc/kernels/force_sensor_kernel.h"
 #include "mrlc/kernels/learner_kernel.h"
 #include "mrlc/kernels/plant_kernel.h"
 #include "mrlc/kernels/servo_kernel.h"
@@ -51,7 +52,7 @@ class Experiment {
  private:
   Config config_;
   PlantKernel plant_;
-  ForceNoise force_noise_;
+  ForceSensorKernel<ConfiguredForceNoise> force_sensor_;
   ServoKernel servo_;
   LearnerKernel learner_;
 };

@@ -1,0 +1,66 @@
+// The force-sensor role's kernel: the true contact force f_k(j) of each step through a noise model into the
+// measured f_hat_k(j) (A6), the steps of a trial in order, since the noise streams are drawn in step order.
+// No DDS, no threads, no clock: Experiment::run_trial (a step at a time) and the DDS force sensors
+// (components/force_sensor: a trace chunk at a time, the configured chain or a replayed trace) call it.
+//
+//   inputs   measure(k, j, f_true[0..n))   the true forces of steps j .. j + n - 1 of trial k (plant_trace);
+//                                          steps from 0 start trial k: the noise streams restart
+//   outputs  f_hat[0..n)                    the measured forces of the same steps (force, force_trace), or why
+//                                          the steps were refused (not the next ones of the trial)
+//
+// A NoiseModel has  void start_trial(int k);  Vec3 measure(const Vec3& f_true, int k, int j);
+#pragma once
+
+#include <cstdint>
+#include <utility>
+
+#include "mrlc/config.h"
+#include "mrlc/measurement.h"
+#include "mrlc/types.h"
+
+namespace mrlc {
+
+/// The noise chain of the configuration (force_noise:), its streams seeded by (seed, trial).
+class ConfiguredForceNoise {
+ public:
+  explicit ConfiguredForceNoise(const Config& config)
+      : seed_(config.experiment.seed), chain_(config.force_noise, config.task.control_period_s()) {}
+  void start_trial(int k) { chain_.reset(seed_, k); }
+  Vec3 measure(const Vec3& f, int /*k*/, int /*j*/) { return chain_.apply(f); }
+
+ private:
+  std::uint64_t seed_;
+  ForceNoise chain_;
+};
+
+template <class NoiseModel>
+class ForceSensorKernel {
+ public:
+  ForceSensorKernel(NoiseModel noise, int steps) : noise_(std::move(noise)), steps_(steps) {}
+
+  /// f_hat of steps first .. first + count - 1 of trial k into f_hat[0 .. count). nullptr, or why refused:
+  /// steps that are not the next ones of the trial, or beyond N.
+  const char* measure(int trial, int first, const Vec3* f_true, int count, Vec3* f_hat) {
+    if (first < 0 || count < 0 || first + count > steps_ + 1) return "steps beyond the trial";
+    if (first == 0) {  // a new trial (or one run again): restart the noise streams
+      trial_ = trial;
+      next_step_ = 0;
+      noise_.start_trial(trial);
+    }
+    if (trial != trial_ || first != next_step_) return "plant trace chunk out of order";
+    for (int r = 0; r < count; ++r) f_hat[r] = noise_.measure(f_true[r], trial, first + r);
+    next_step_ = first + count;
+    return nullptr;
+  }
+
+  int trial() const { return trial_; }          ///< -1 before the first
+  int next_step() const { return next_step_; }  ///< the step the next chunk of the trial starts at
+
+ private:
+  NoiseModel noise_;
+  int steps_;
+  int trial_ = -1;
+  int next_step_ = 0;
+};
+
+}  // namespace mrlc
