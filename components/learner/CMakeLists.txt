@@ -1,2 +1,2 @@
 add_executable(mrlc_learner main.cc)
-target_link_libraries(mrlc_learner PRIVATE mrlc_dds mrlc_run_files mrlc_warnings)
+target_link_libraries(mrlc_learner PRIVATE mrlc_dds mrlc_run_files yaml-cpp mrlc_warnings)

@@ -22,6 +22,7 @@
 #pragma once
 
 #include <spdlog/spdlog.h>
+#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <charconv>
@@ -129,14 +130,17 @@ class LearnerNode {
     node_.beat();
     const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - experiment_start).count();
     const double simulated_s = (config_.experiment.trials - first) * config_.task.steps * config_.task.control_period_s();
-    write_text_file(fs::path(node_.options().run_dir) / "learner_timing.yaml",
-                    "# from START of the first trial to the end of the last, this learner's trials only\ntrials: " +
-                        std::to_string(config_.experiment.trials - first) + "\nexperiment_wall_s: " +
-                        std::to_string(wall_s) + "\nsimulated_s: " + std::to_string(simulated_s) +
-                        "\nrealtime_factor: " + std::to_string(simulated_s / wall_s) +
-                        "\n# of the wall time: START(k) to the trial's last sample, and waiting for the logger "
-                        "before START(k)\ntrials_s: " + std::to_string(trials_s) +
-                        "\nlogger_wait_s: " + std::to_string(logger_wait_s) + "\n");
+    YAML::Emitter timing;
+    timing << YAML::Comment(
+                  "from START of the first trial to the end of the last, this learner's trials only; of the wall "
+                  "time:\ntrials_s: START(k) to the trial's last sample; logger_wait_s: waiting for the logger "
+                  "before START(k)")
+           << YAML::BeginMap << YAML::Key << "trials" << YAML::Value << config_.experiment.trials - first
+           << YAML::Key << "experiment_wall_s" << YAML::Value << wall_s << YAML::Key << "simulated_s"
+           << YAML::Value << simulated_s << YAML::Key << "realtime_factor" << YAML::Value << simulated_s / wall_s
+           << YAML::Key << "trials_s" << YAML::Value << trials_s << YAML::Key << "logger_wait_s" << YAML::Value
+           << logger_wait_s << YAML::EndMap;
+    write_text_file(run_dir / "learner_timing.yaml", std::string(timing.c_str()) + "\n");
     spdlog::info("{:.1f} s simulated in {:.2f} s ({:.0f}x real time)", simulated_s, wall_s, simulated_s / wall_s);
     // Let the logger and the plant acknowledge the last samples before the participant goes away.
     summary_writer_.wait_for_acknowledgments(std::chrono::seconds(5));

@@ -26,11 +26,13 @@
 #pragma once
 
 #include <spdlog/spdlog.h>
+#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <filesystem>
+#include <limits>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -269,30 +271,40 @@ class PlantNode {
 
  public:
   /// The step period and the command latency (median, p99, max), and in realtime mode the deadline counts,
-  /// as YAML.
+  /// as YAML (yaml-cpp's emitter).
   std::string timing_report() {
     std::lock_guard<std::mutex> lock(mutex_);
-    auto figures = [](std::vector<double> v, const std::string& prefix) {
-      if (v.empty()) return prefix + "median_us: .nan\n";
+    YAML::Emitter out;
+    out << YAML::Comment(
+        "step_*: the step period, from x(j) going out to x(j + 1) going out, the whole cost of a step in\n"
+        "lockstep (in realtime mode the tick) [us]; latency_*: the command latency, from x(j) going out to u(j)\n"
+        "coming in [us]" +
+        std::string(realtime_ ? "\nrealtime: deadline_misses: commands held for being late; dds_deadline_misses: "
+                                "Fast DDS's requested-deadline misses;\ntick_overruns: ticks the plant itself woke "
+                                "too late for (schedule restarted, not counted as misses);\n"
+                                "slow_command_deliveries: commands that took more than half a period from the "
+                                "servo's write() to the plant"
+                              : ""));
+    out << YAML::BeginMap << YAML::Key << "steps" << YAML::Value << period_us_.size();
+    auto figures = [&out](std::vector<double> v, const std::string& prefix) {
+      if (v.empty()) {
+        out << YAML::Key << prefix + "median_us" << YAML::Value << std::numeric_limits<double>::quiet_NaN();
+        return;
+      }
       std::sort(v.begin(), v.end());
-      auto at = [&](double q) { return std::to_string(v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))]); };
-      return prefix + "median_us: " + at(0.5) + "\n" + prefix + "p99_us: " + at(0.99) + "\n" + prefix +
-             "max_us: " + std::to_string(v.back()) + "\n";
+      const auto at = [&](double q) { return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))]; };
+      out << YAML::Key << prefix + "median_us" << YAML::Value << at(0.5) << YAML::Key << prefix + "p99_us"
+          << YAML::Value << at(0.99) << YAML::Key << prefix + "max_us" << YAML::Value << v.back();
     };
-    std::string text = "# step period: from x(j) going out to x(j + 1) going out, the whole cost of a step in\n"
-                       "# lockstep (in realtime mode the tick) [us]\nsteps: " + std::to_string(period_us_.size()) +
-                       "\n" + figures(period_us_, "step_") +
-                       "# command latency: from x(j) going out to u(j) coming in [us]\n" +
-                       figures(latency_us_, "latency_");
+    figures(period_us_, "step_");
+    figures(latency_us_, "latency_");
     if (realtime_)
-      text += "# realtime: commands held for being late, and Fast DDS's requested-deadline misses\n"
-              "deadline_misses: " + std::to_string(deadline_misses_total_) +
-              "\ndds_deadline_misses: " + std::to_string(dds_deadline_misses_total_) +
-              "\n# ticks the plant itself woke too late for (schedule restarted, not counted as misses)\n"
-              "tick_overruns: " + std::to_string(overruns_) +
-              "\n# commands that took more than half a period from the servo's write() to the plant\n"
-              "slow_command_deliveries: " + std::to_string(slow_deliveries_.count()) + "\n";
-    return text;
+      out << YAML::Key << "deadline_misses" << YAML::Value << deadline_misses_total_ << YAML::Key
+          << "dds_deadline_misses" << YAML::Value << dds_deadline_misses_total_ << YAML::Key << "tick_overruns"
+          << YAML::Value << overruns_ << YAML::Key << "slow_command_deliveries" << YAML::Value
+          << slow_deliveries_.count();
+    out << YAML::EndMap;
+    return std::string(out.c_str()) + "\n";
   }
 
  private:
