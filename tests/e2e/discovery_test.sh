@@ -67,8 +67,9 @@ case "$case" in
     multicast=$(nft_packets "$ns" multicast_dropped)
     echo "packets to the server's port: $to_server; multicast packets dropped: $multicast"
     [ "$to_server" -gt 0 ] || fail "no packet went to the server's port $port"
-    grep -q "started role discovery_server" "$tmp/launch.log" || fail "the launcher did not start the server"
-    grep -q "mrlc discovery server running" "$tmp/launch.log" || fail "the server did not say it runs"
+    # Info lines are in the run's log files (the terminal shows the table, warnings and errors).
+    grep -q "started role discovery_server" "$tmp/run/logs/launch.log" || fail "the launcher did not start the server"
+    grep -q "mrlc discovery server running" "$tmp/run/logs/discovery_server.log" || fail "the server did not say it runs"
     grep -q "^discovery: server 127.0.0.1:$port (started on local)" "$tmp/run/launch.yaml" ||
       fail "launch.yaml does not record the discovery server"
     grep -q "MRLC_DDS_DISCOVERY_SERVER=127.0.0.1:$port" "$tmp/run/launch.yaml" || fail "the roles did not get the server"

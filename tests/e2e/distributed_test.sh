@@ -172,8 +172,14 @@ stopped_by: self"
     trials=$(($(wc -l <"$tmp/run/summary.csv") - 1))
     [ "$trials" -ge 2 ] || fail "only $trials trials in summary.csv"
     [ -s "$tmp/run/learner_state.csv" ] || fail "no learner state to resume from"
+    # The committed state says how many trials the learner knows recorded; one more may be recorded and its
+    # state still pending (learner_state.next.csv), if the run stopped before the logger's report reached
+    # the learner: --resume commits it then (run_files.h, prepare_resume).
     completed=$(head -1 "$tmp/run/learner_state.csv" | cut -d, -f2)
-    [ "$trials" -eq "$completed" ] || fail "summary.csv has $trials trials, the learner completed $completed"
+    pending=""
+    if [ -s "$tmp/run/learner_state.next.csv" ]; then pending=$(head -1 "$tmp/run/learner_state.next.csv" | cut -d, -f2); fi
+    [ "$trials" -eq "$completed" ] || { [ -n "$pending" ] && [ "$trials" -eq "$pending" ]; } ||
+      fail "summary.csv has $trials trials, the learner completed $completed (pending: ${pending:-none})"
     ;;
 
   resume)
@@ -184,7 +190,7 @@ stopped_by: self"
     check "mrlc_launch --resume continues from trial $done_trials"
     "$bin/mrlc_launch" --resume --deployment "$src/deploy/local.yaml" --config "$robot" --config "$ideal" \
       --domain "$domain" --out "$tmp/run" --trials 6 >"$tmp/resume.log" 2>&1 || fail "the resumed run failed"
-    grep -q "resuming from .*trial $done_trials is next" "$tmp/resume.log" || fail "the learner did not resume"
+    grep -q "resuming from .*trial $done_trials is next" "$tmp/run/logs/learner.log" || fail "the learner did not resume"
     check "the resumed run's steps.csv equals the uninterrupted in-process run's, byte for byte"
     cmp "$tmp/reference/steps.csv" "$tmp/run/steps.csv" || fail "steps.csv differs"
     cols=$(head -1 "$tmp/reference/summary.csv" | awk -F, '{print NF}')

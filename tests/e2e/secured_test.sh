@@ -72,7 +72,7 @@ case "$case" in
     same_as_inprocess "$tmp/run"
     grep -q "^security: .*keystore $keys" "$tmp/run/launch.yaml" || fail "launch.yaml does not record the keystore"
     for role in plant servo force_sensor learner logger; do
-      grep -q "^\[$role\] .*DDS Security on: identity and permissions of enclave robot0/$role" "$tmp/launch.log" ||
+      grep -q "DDS Security on: identity and permissions of enclave robot0/$role" "$tmp/run/logs/$role.log" ||
         fail "the $role did not say it runs secured"
     done
     ;;
