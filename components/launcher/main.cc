@@ -93,6 +93,8 @@ Optional top-level keys:
                                      to the deployment file): each role authenticates as itself and
                                      may write only its own topics (MRLC_DDS_KEYSTORE). Required (or
                                      none, with a warning) when the roles span more than one host.
+  pause_tolerance_s: S               every role's --pause-tolerance-s: how long a stopped peer (SIGSTOP,
+                                     a suspended machine) is waited for (default 20)
 
 Every role announces this launch's random token (MRLC_RUN_TOKEN) in discovery and uses a sample only
 when its writer is this launch's process of the role that owns the topic; other writers' samples are

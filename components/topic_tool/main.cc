@@ -407,7 +407,7 @@ int main(int argc, char** argv) {
   Options o;
   CLI::App app{"The topics of a Fast DDS domain: list them, print their samples (echo), measure their rate (hz), "
                "show their type and QoS (info). Types are learnt from the TypeObjects the writers announce. "
-               "Joins the domain as a reader only."};
+               "Joins the domain as a reader; only play writes."};
   app.require_subcommand(1);
   app.option_defaults()->always_capture_default();
   app.add_option("--domain", o.domain, "DDS domain id")->check(CLI::Range(0, 232));

@@ -31,7 +31,7 @@ struct TrialRecord {
 struct TrialSummary {
   int trial = 0;
   Vec3 w_inf = Vec3::Zero();  ///< sup_j |w_hat_2(j)| per joint, (52), from measurements [m/s, rad/s, rad/s]
-  Vec3 w_true_inf = Vec3::Zero();  ///< the same from the true state and force: the w_k that (17) bounds
+  Vec3 w_true_inf = Vec3::Zero();  ///< the same from the true state and force (w_2 only: (17) bounds all six rows of w)
   Vec3 e_inf = Vec3::Zero();  ///< sup_j |theta_d(j) - theta_hat(j)| per joint [m, rad, rad]
   double f_max = 0.0;         ///< max true contact force f1 [N]
   int contact_first_step = -1;  ///< first step with f1 > 0, -1 if none
