@@ -519,8 +519,10 @@ class Recorder {
     if (written.mismatches > 0)
       spdlog::error("trial {}: the servo's feedforward differs from the learner's m_{} at {} of {} steps", k, k,
                     written.mismatches, steps_);
+    // Every sample of the trial is in run.mcap already (recorded before the kernel saw it): on disk before
+    // the trial is in steps.csv, so that a kill leaves run.mcap with every trial of steps.csv.
+    if (recording_ != nullptr) recording_->flush();
     files_.write(written);
-    if (recording_ != nullptr) recording_->flush();  // a kill leaves run.mcap with every trial of steps.csv
     lock.lock();
     kernel_.end_write(slot, written);
     report_progress();

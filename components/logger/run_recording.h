@@ -1,0 +1,127 @@
+// run.mcap: the logger's recording of every topic of the robot it reads (recording.mcap: true), beside the
+// CSV files, in the format Foxglove Studio and the MCAP tools open (mrlc_mcap, the project's own writer).
+//
+//   one schema per type       encoding omgidl, the text of idl/mrlc.idl (embedded at build time: the file the
+//                             type support is generated from), named as the type (mrlc::msg::PlantTrace)
+//   one channel per topic     mrlc/robot<R>/plant_trace, ..., status/<role>; message encoding cdr; metadata:
+//                             the type name and the QoS of the topic's writer profile (dds.*, as
+//                             mrlc_topic record writes them, so that mrlc_topic play republishes it)
+//   one message per sample    its serialized CDR payload (encapsulation header first), as the logger's
+//                             callback received it; publish time the writer's source timestamp, log time
+//                             the reception time (non-decreasing), sequence the writer's sequence number
+//   at the end                a Metadata record "mrlc_logger" (the messages written per topic, the logger's
+//                             received counts), the summary section (statistics, chunk indexes)
+//
+// The chunk in progress is written out (flush) before every trial the logger writes to steps.csv: a
+// SIGKILL leaves a file without summary section whose chunks hold every sample of the trials already in
+// steps.csv; McapStreamReader reads it up to the cut.
+//
+// Thread-safe: Fast DDS calls add() from its threads, the main thread flush() and close(); one mutex
+// around the Writer (which is not). A write error (a full disk) gives up the recording, never the run:
+// the run's CSV files do not depend on it; the error is in metadata.yaml's mcap block.
+#pragma once
+
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/rtps/common/SerializedPayload.h>
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "mrlc/mcap/writer.h"
+
+namespace mrlc::logger {
+
+/// The recorded topics, one channel each, in this order.
+enum class McapChannel : std::size_t {
+  kPlantTrace,
+  kForceTrace,
+  kFeedforward,
+  kSummary,
+  kControl,
+  kStatusPlant,
+  kStatusServo,
+  kStatusForceSensor,
+  kStatusLearner,
+};
+constexpr std::size_t kMcapChannels = 9;
+
+/// What run.mcap holds, for metadata.yaml.
+struct McapReport {
+  std::string file;         ///< "run.mcap"
+  std::string compression;  ///< "zstd"
+  std::string status;       ///< "closed", "open" (still being written), "failed: ..."
+  std::uint64_t bytes = 0;  ///< the file's size
+  std::uint32_t chunks = 0;
+  std::vector<std::pair<std::string, std::uint64_t>> messages;  ///< per topic leaf (plant_trace, status/plant)
+};
+
+class RunRecording {
+ public:
+  /// One channel's topic and type, and its writer's QoS (channel metadata).
+  struct ChannelSpec {
+    std::string leaf;       ///< "plant_trace", "status/plant"
+    std::string topic;      ///< "mrlc/robot0/plant_trace"
+    std::string type_name;  ///< "mrlc::msg::PlantTrace"
+    mcap::StringMap metadata;
+  };
+
+  /// Creates `path` (truncating it) with the schemas and channels of `channels` (in McapChannel order).
+  RunRecording(std::filesystem::path path, const std::vector<ChannelSpec>& channels,
+               mcap::Compression compression = mcap::Compression::zstd);
+  ~RunRecording();
+  RunRecording(const RunRecording&) = delete;
+  RunRecording& operator=(const RunRecording&) = delete;
+
+  /// One received sample, serialized again by its type support (Fast DDS serializes a @final type in plain
+  /// CDR the same way each time: the bytes that travelled).
+  template <class PubSubT>
+  void add(McapChannel channel, const typename PubSubT::type& sample, const eprosima::fastdds::dds::SampleInfo& info) {
+    PubSubT type;
+    auto* data = const_cast<typename PubSubT::type*>(&sample);  // serialize() takes void*; it only reads
+    eprosima::fastrtps::rtps::SerializedPayload_t payload(type.getSerializedSizeProvider(data)());
+    if (!type.serialize(data, &payload)) return failed_to_serialize(channel);
+    add_serialized(channel, payload.data, payload.length, info);
+  }
+  /// The serialized payload of one sample (encapsulation header first).
+  void add_serialized(McapChannel channel, const void* data, std::size_t size,
+                      const eprosima::fastdds::dds::SampleInfo& info);
+
+  /// Writes the chunk in progress out and flushes the file (main thread, after a trial is written).
+  void flush();
+  /// The Metadata record `kMetadataName` (the messages per topic, and `extra`), the summary, the footer.
+  /// Call once no callback adds any more (the readers gone). Never throws: an error is in report().
+  void close(const mcap::StringMap& extra);
+
+  /// Messages written per channel so far.
+  std::array<std::uint64_t, kMcapChannels> counts() const;
+  McapReport report() const;
+  const std::vector<ChannelSpec>& channels() const { return specs_; }
+
+  static constexpr const char* kFileName = "run.mcap";
+  static constexpr const char* kMetadataName = "mrlc_logger";
+
+ private:
+  void failed_to_serialize(McapChannel channel);
+  void give_up(const std::string& what);  // mutex held
+
+  std::filesystem::path path_;
+  std::vector<ChannelSpec> specs_;
+  std::string compression_;
+  mutable std::mutex mutex_;
+  mcap::Writer writer_;
+  std::array<std::uint16_t, kMcapChannels> ids_{};
+  std::array<std::uint64_t, kMcapChannels> counts_{};
+  std::uint64_t last_log_time_ = 0;
+  std::string status_ = "open";
+  bool writing_ = true;  // false once closed or given up
+};
+
+/// The text of idl/mrlc.idl, as built (mrlc_idl_text.cc, generated by CMake).
+extern const char* const kMrlcIdlText;
+
+}  // namespace mrlc::logger
