@@ -30,3 +30,11 @@ foreach(case foreign)
   set_tests_properties(mcap.recording.${case} PROPERTIES RUN_SERIAL TRUE TIMEOUT 400 SKIP_RETURN_CODE 77)
   math(EXPR mrlc_mcap_domain "${mrlc_mcap_domain} + 1")
 endforeach()
+
+# The logger's run.mcap (recording.mcap: true), on domain 226: a 5-trial run read by Foxglove's readers
+# and equal to steps.csv, what its writers sent and what the logger received; a logger killed by SIGKILL
+# leaves a file the stream reader reads; a 20-trial run's size against steps.csv and the wall time with and
+# without recording (printed).
+add_test(NAME mcap.logger_recording
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/logger_recording_test.sh $<TARGET_FILE_DIR:mrlc_logger> ${PROJECT_SOURCE_DIR} 226)
+set_tests_properties(mcap.logger_recording PROPERTIES RUN_SERIAL TRUE TIMEOUT 400 SKIP_RETURN_CODE 77)

@@ -2,14 +2,23 @@
 // reader: structure, CRCs, summary, indexes), @foxglove/omgidl-parser and @foxglove/omgidl-serialization (the
 // `omgidl` schemas and their `cdr` messages). CommonJS and nothing newer than Node 18 (Debian 12's nodejs).
 //
-//   node check_recording.cjs FILE.mcap [--steps STEPS.CSV --trials K] [--expect-topic TOPIC=COUNT ...]
-//                            [--values TOPIC=JSONL]
+//   node check_recording.cjs FILE.mcap [--steps STEPS.CSV --trials K [--steps-topics T,...] [--true-state-measured]]
+//                            [--expect-topic TOPIC=COUNT ...] [--values TOPIC=JSONL] [--contiguous TOPIC ...]
+//                            [--metadata-counts NAME] [--no-summary]
 //
 // Always: the file reads through McapStreamReader (every record, every chunk CRC) and McapIndexedReader
 // (footer, summary CRC, chunk and message indexes); Data End holds the CRC of the data section; every
 // schema parses and yields a reader; every message decodes; the statistics count what was read.
 // --steps: joint_state, servo_command and plant_trace equal the run's steps.csv exactly, every step of
-// trials 0..K-1 (doubles compared as the numbers the CSV text reads back to: exactly, no tolerance).
+// trials 0..K-1 (doubles compared as the numbers the CSV text reads back to: exactly, no tolerance);
+// --steps-topics names the topics (leaves) to compare, of joint_state, servo_command, plant_trace and
+// force_trace (f_hat against f_1..3); --true-state-measured: plant_trace's true_state equals the measured
+// state too (a run with exact sensors: steps.csv has no column of the true state).
+// --contiguous: that topic's sequence numbers are 1, 2, ..., n (n messages: every sample its writer sent).
+// --metadata-counts NAME: the Metadata record NAME holds messages.<topic> for every channel, equal to the
+// statistics (the writer's own count of what it wrote).
+// --no-summary: a file cut short (a killed recorder): only the stream reader, up to where the file ends;
+// every complete record reads, every message in it decodes; the summary checks are skipped.
 // --expect-topic: that topic has exactly COUNT messages (COUNT "+": at least one).
 // --values: the decoded messages of TOPIC equal, in order, the JSON objects of the file (one a line).
 // Prints one line per check and "N passed, 0 failed" at the end; exit 1 at the first failure.
@@ -35,12 +44,17 @@ function check(ok, what) {
 }
 
 function parseArgs(argv) {
-  const args = { file: argv[0], expect: [], values: [] };
+  const args = { file: argv[0], expect: [], values: [], contiguous: [], stepsTopics: ["joint_state", "servo_command", "plant_trace"] };
   for (let i = 1; i < argv.length; ++i) {
     if (argv[i] === "--steps") args.steps = argv[++i];
     else if (argv[i] === "--trials") args.trials = Number(argv[++i]);
     else if (argv[i] === "--expect-topic") args.expect.push(argv[++i]);
     else if (argv[i] === "--values") args.values.push(argv[++i]);
+    else if (argv[i] === "--steps-topics") args.stepsTopics = argv[++i].split(",");
+    else if (argv[i] === "--true-state-measured") args.trueStateMeasured = true;
+    else if (argv[i] === "--contiguous") args.contiguous.push(argv[++i]);
+    else if (argv[i] === "--metadata-counts") args.metadataCounts = argv[++i];
+    else if (argv[i] === "--no-summary") args.noSummary = true;
     else throw new Error("unknown argument " + argv[i]);
   }
   return args;
@@ -61,10 +75,15 @@ async function main() {
   stream.append(bytes);
   const counts = { Header: 0, Footer: 0, DataEnd: 0, Message: 0 };
   let dataEnd;
+  const streamSchemas = new Map(), streamChannels = new Map(), streamMessages = [];
   for (let record; (record = stream.nextRecord()); ) {
     counts[record.type] = (counts[record.type] || 0) + 1;
     if (record.type === "DataEnd") dataEnd = record;
+    if (record.type === "Schema") streamSchemas.set(record.id, record);
+    if (record.type === "Channel") streamChannels.set(record.id, record);
+    if (record.type === "Message" && args.noSummary) streamMessages.push(record);
   }
+  if (args.noSummary) return checkCut(args, counts, streamSchemas, streamChannels, streamMessages);
   check(stream.done(), "the stream reader reads the whole file, up to the trailing magic");
   check(counts.Header === 1 && counts.Footer === 1 && counts.DataEnd === 1, "one Header, one Data End, one Footer");
 
@@ -118,6 +137,7 @@ async function main() {
       check(false, channel.topic + ": message " + message.sequence + " decodes: " + e.message);
     }
     value.__logTime = message.logTime;
+    value.__sequence = message.sequence;
     value.__publishTime = message.publishTime;
     decoded.get(channel.topic).push(value);
   }
@@ -132,10 +152,23 @@ async function main() {
   }
   check(ordered, "log times never go back within a topic");
 
-  for (const e of args.expect) {
-    const [topic, count] = e.split("=");
-    const n = (decoded.get(topic) || []).length;
-    check(count === "+" ? n > 0 : n === Number(count), topic + ": " + n + " messages (expected " + count + ")");
+  expectCounts(args, decoded);
+  for (const topic of args.contiguous) {
+    const seqs = (decoded.get(topic) || []).map((m) => m.__sequence);
+    check(seqs.length > 0 && seqs.every((s, i) => s === i + 1),
+          topic + ": sequence numbers 1.." + seqs.length + ", none missing (every sample its writer sent)");
+  }
+  if (args.metadataCounts) {
+    const records = [];
+    for await (const m of reader.readMetadata({ name: args.metadataCounts })) records.push(m);
+    check(records.length === 1, "one Metadata record " + args.metadataCounts);
+    const md = records[0].metadata;
+    for (const [id, n] of reader.statistics.channelMessageCounts) {
+      const topic = reader.channelsById.get(id).topic;
+      check(md.get("messages." + topic) === String(n),
+            "metadata " + args.metadataCounts + ": messages." + topic + " = " + md.get("messages." + topic) +
+            ", the statistics " + n);
+    }
   }
   for (const v of args.values) {
     const [topic, file] = v.split("=");
@@ -149,6 +182,43 @@ async function main() {
     }
     check(true, topic + ": every message equals the expected one, in order");
   }
+  if (args.steps) checkSteps(args, decoded);
+  console.log(passed + " passed, 0 failed");
+}
+
+function expectCounts(args, decoded) {
+  for (const e of args.expect) {
+    const [topic, count] = e.split("=");
+    const n = (decoded.get(topic) || []).length;
+    check(count === "+" ? n > 0 : n === Number(count), topic + ": " + n + " messages (expected " + count + ")");
+  }
+}
+
+// A file cut short: what the stream reader read (schemas, channels, messages) parses and decodes.
+function checkCut(args, counts, schemas, channels, messages) {
+  check(counts.Header === 1, "one Header");
+  check(counts.Footer === 0 && counts.DataEnd === 0, "no Data End, no Footer: the file is cut short");
+  const readers = new Map();
+  for (const [id, schema] of schemas) {
+    readers.set(id, new MessageReader(schema.name, parseIDL(new TextDecoder().decode(schema.data))));
+  }
+  check(schemas.size > 0 && channels.size > 0, schemas.size + " schemas parse, " + channels.size + " channels");
+  const decoded = new Map();
+  for (const message of messages) {
+    const channel = channels.get(message.channelId);
+    check(channel !== undefined, "message of channel " + message.channelId + " after its Channel record");
+    if (!decoded.has(channel.topic)) decoded.set(channel.topic, []);
+    let value;
+    try {
+      value = readers.get(channel.schemaId).readMessage(message.data);
+    } catch (e) {
+      check(false, channel.topic + ": message " + message.sequence + " decodes: " + e.message);
+    }
+    value.__sequence = message.sequence;
+    decoded.get(channel.topic).push(value);
+  }
+  check(true, messages.length + " messages in the complete chunks decode");
+  expectCounts(args, decoded);
   if (args.steps) checkSteps(args, decoded);
   console.log(passed + " passed, 0 failed");
 }
@@ -198,7 +268,9 @@ function checkSteps(args, decoded) {
     return set;
   };
 
+  const wanted = (topic) => args.stepsTopics.includes(topic);
   let n = 0;
+  if (wanted("joint_state")) {
   for (const s of decoded.get("mrlc/robot0/joint_state") || []) {
     const row = rows.get(s.trial + "," + s.step);
     if (!row) continue;  // the state at j = N, or a trial past the ones recorded in the CSV
@@ -207,8 +279,10 @@ function checkSteps(args, decoded) {
   }
   const js = seen("joint_state");
   check([...rows.keys()].every((k) => js.has(k)), "joint_state: every step of steps.csv recorded (" + n + " equal)");
+  }
 
   n = 0;
+  if (wanted("servo_command")) {
   for (const s of decoded.get("mrlc/robot0/servo_command") || []) {
     const row = rows.get(s.trial + "," + s.step);
     if (!row) continue;
@@ -217,17 +291,20 @@ function checkSteps(args, decoded) {
   }
   const sc = seen("servo_command");
   check([...rows.keys()].every((k) => sc.has(k)), "servo_command: every step recorded (" + n + " equal)");
+  }
 
   n = 0;
+  if (wanted("plant_trace")) {
   const covered = new Set();
   for (const c of decoded.get("mrlc/robot0/plant_trace") || []) {
-    const count = c.measured.length / 6;  // true_state has no column in steps.csv
+    const count = c.measured.length / 6;  // true_state has no column in steps.csv (but see --true-state-measured)
     for (let i = 0; i < count; ++i) {
       const j = c.step + i;
       const row = rows.get(c.trial + "," + j);
       if (!row) continue;
       const where = "plant_trace trial " + c.trial + " step " + j;
       same(Array.from(c.measured.slice(6 * i, 6 * i + 6)), row, x_hat, where);
+      if (args.trueStateMeasured) same(Array.from(c.true_state.slice(6 * i, 6 * i + 6)), row, x_hat, where + " true_state");
       same(Array.from(c.force_true.slice(3 * i, 3 * i + 3)), row, f, where);
       if (3 * i < c.command.length) {
         same(Array.from(c.command.slice(3 * i, 3 * i + 3)), row, u, where);
@@ -237,7 +314,26 @@ function checkSteps(args, decoded) {
       ++n;
     }
   }
-  check([...rows.keys()].every((k) => covered.has(k)), "plant_trace: every step of steps.csv in a chunk (" + n + " equal)");
+  check([...rows.keys()].every((k) => covered.has(k)), "plant_trace: every step of steps.csv in a chunk (" + n + " equal)" +
+        (args.trueStateMeasured ? ", true_state too" : ""));
+  }
+
+  n = 0;
+  if (wanted("force_trace")) {
+  const covered = new Set();
+  const f_hat = ["f_1", "f_2", "f_3"];
+  for (const c of decoded.get("mrlc/robot0/force_trace") || []) {
+    for (let i = 0; i < c.force.length / 3; ++i) {
+      const j = c.step + i;
+      const row = rows.get(c.trial + "," + j);
+      if (!row) continue;
+      same(Array.from(c.force.slice(3 * i, 3 * i + 3)), row, f_hat, "force_trace trial " + c.trial + " step " + j);
+      covered.add(c.trial + "," + j);
+      ++n;
+    }
+  }
+  check([...rows.keys()].every((k) => covered.has(k)), "force_trace: every step of steps.csv in a chunk (" + n + " equal)");
+  }
 }
 
 main().catch((e) => {
