@@ -19,20 +19,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string describe_error(const std::string& source, const std::string& key_path, const std::string& reason) {
-  return key_path.empty() ? source + ": " + reason : source + ": " + key_path + ": " + reason;
-}
-
-}  // namespace
-
-DeploymentError::DeploymentError(std::string source, std::string key_path, std::string reason)
-    : std::runtime_error(describe_error(source, key_path, reason)),
-      source_(std::move(source)),
-      key_path_(std::move(key_path)),
-      reason_(std::move(reason)) {}
-
-namespace {
-
 std::string join(const std::vector<std::string>& parts, const std::string& separator) {
   std::string out;
   for (std::size_t i = 0; i < parts.size(); ++i) out += (i == 0 ? "" : separator) + parts[i];

@@ -39,19 +39,13 @@
 #include <string>
 #include <vector>
 
+#include "mrlc/validation_error.h"
+
 namespace mrlc::launch {
 
-/// A deployment that was refused: "<source>: <key.path>: <reason>" (or "<source>: <reason>").
-class DeploymentError : public std::runtime_error {
- public:
-  DeploymentError(std::string source, std::string key_path, std::string reason);
-  const std::string& source() const { return source_; }
-  const std::string& key_path() const { return key_path_; }
-  const std::string& reason() const { return reason_; }
-
- private:
-  std::string source_, key_path_, reason_;
-};
+/// A deployment that was refused: "<source>: <key.path>: <reason>" (or "<source>: <reason>"), the same error
+/// as a refused configuration's.
+using DeploymentError = ValidationError;
 
 /// Where a role runs.
 struct Host {

@@ -38,20 +38,6 @@ namespace mrlc {
 
 namespace {
 
-std::string describe_error(const std::string& source, const std::string& key_path, const std::string& reason) {
-  return key_path.empty() ? source + ": " + reason : source + ": " + key_path + ": " + reason;
-}
-
-}  // namespace
-
-ConfigError::ConfigError(std::string source, std::string key_path, std::string reason)
-    : std::runtime_error(describe_error(source, key_path, reason)),
-      source_(std::move(source)),
-      key_path_(std::move(key_path)),
-      reason_(std::move(reason)) {}
-
-namespace {
-
 constexpr const char* kOverrideSource = "--set";
 
 // ---------------------------------------------------------------------------------------------------------

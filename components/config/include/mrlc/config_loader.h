@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "mrlc/config.h"
+#include "mrlc/validation_error.h"
 
 namespace mrlc {
 
@@ -19,16 +20,7 @@ namespace mrlc {
 /// that gave the offending value (or "--set" for an override, or the file list for a missing key); a YAML
 /// syntax error reads "<file>:<line>:<column>: YAML syntax error: <reason>", and so does a refused anchor,
 /// alias or nesting ("<file>:<line>:<column>: YAML anchors (&a) and aliases are not allowed ...").
-class ConfigError : public std::runtime_error {
- public:
-  ConfigError(std::string source, std::string key_path, std::string reason);
-  const std::string& source() const { return source_; }
-  const std::string& key_path() const { return key_path_; }
-  const std::string& reason() const { return reason_; }
-
- private:
-  std::string source_, key_path_, reason_;
-};
+using ConfigError = ValidationError;
 
 struct LoadedConfig {
   Config config;
