@@ -487,7 +487,8 @@ int main(int argc, char** argv) {
   play->add_option("--topics", play_options.patterns, "only these topic patterns (shell globs)")->expected(1, -1);
   play->add_flag("--loop", play_options.loop, "start again at the end, until SIGINT/SIGTERM");
   play->add_option("--match-timeout-s", play_options.match_timeout_s,
-                   "wait up to S seconds for a subscriber on every topic before the first sample")
+                   "wait up to S seconds for a subscriber on every topic before the first sample, and (at least "
+                   "2 s) for the reliable ones to acknowledge every sample at the end")
       ->check(CLI::NonNegativeNumber);
 
   app.footer("Exit status: 0 done or interrupted, 1 unknown topic after the discovery time or an undecodable "

@@ -216,17 +216,29 @@ class Recording {
 
 class RecordListener final : public eprosima::fastdds::dds::DataReaderListener {
  public:
-  RecordListener(Recording& recording, std::uint16_t channel) : recording_(recording), channel_(channel) {}
+  RecordListener(Recording& recording, std::uint16_t channel, std::string topic)
+      : recording_(recording), channel_(channel), topic_(std::move(topic)) {}
   void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
     eprosima::fastdds::dds::SampleInfo info;
     while (reader->take_next_sample(&sample_, &info) == ReturnCode_t::RETCODE_OK) {
       if (info.valid_data) recording_.add(channel_, sample_, info);
     }
   }
+  /// "mrlc_topic: matched TOPIC (N writers)" each time a writer matches: from then on every sample it sends
+  /// is recorded (a volatile writer's earlier ones are not). A run started only after that line misses
+  /// nothing (tests/mcap/recording_test.sh holds its run until then).
+  void on_subscription_matched(eprosima::fastdds::dds::DataReader*,
+                               const eprosima::fastdds::dds::SubscriptionMatchedStatus& status) override {
+    if (status.current_count_change <= 0) return;
+    std::cerr << ("mrlc_topic: matched " + topic_ + " (" + std::to_string(status.current_count) + " writer" +
+                  (status.current_count == 1 ? ")\n" : "s)\n"))
+              << std::flush;
+  }
 
  private:
   Recording& recording_;
   std::uint16_t channel_;
+  std::string topic_;
   RawSample sample_;
 };
 
@@ -321,7 +333,7 @@ int run_record(const Options& o, const RecordOptions& r) {
                 << (schema != 0 ? "from " + schema_from
                                 : std::string("none (no complete TypeObject; give its IDL with --idl FILE)"))
                 << std::endl;
-      listeners.push_back(std::make_unique<RecordListener>(recording, channel));
+      listeners.push_back(std::make_unique<RecordListener>(recording, channel, topic));
       const ReaderSetup setup = reader_setup(endpoints, ReaderChoice{"auto", "auto", 5000});
       session.create_reader(topic, fdds::TypeSupport(new RawType(type_name, 1024)), setup.qos, setup.partitions,
                             listeners.back().get());
@@ -545,8 +557,11 @@ int run_play(const Options& o, const PlayOptions& p) {
     });
   } while (p.loop && !stop_requested());
 
-  // Let reliable readers acknowledge what was sent before the writers go.
-  for (auto& [id, c] : played) c.writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2.0));
+  // Let reliable readers acknowledge what was sent before the writers go: what a writer has not delivered
+  // when it is deleted is lost to its readers. At least 2 s, and as long as --match-timeout-s: a reader on a
+  // loaded machine took longer than 2 s (mrlc_topic echo, 309 of 3605 samples lost at a load average of 5).
+  const double ack_wait_s = std::max(2.0, p.match_timeout_s);
+  for (auto& [id, c] : played) c.writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(ack_wait_s));
   for (const auto& [id, c] : played) {
     std::cerr << "  " << summary.channels.at(id).topic << ": " << c.sent << " samples sent\n";
   }

@@ -161,7 +161,9 @@ class Session {
     fdds::Subscriber* subscriber = participant_->create_subscriber(subscriber_qos);
     fdds::Topic* t = subscriber == nullptr ? nullptr : topic_of(topic, type.get_type_name());
     fdds::DataReader* reader =
-        t == nullptr ? nullptr : subscriber->create_datareader(t, qos, listener, fdds::StatusMask::data_available());
+        t == nullptr ? nullptr
+                     : subscriber->create_datareader(
+                           t, qos, listener, fdds::StatusMask::data_available() << fdds::StatusMask::subscription_matched());
     if (reader == nullptr) fail(kExitNotFound, "cannot create a reader of '" + topic + "'");
     readers_.emplace_back(subscriber, reader);
     return reader;
