@@ -17,13 +17,12 @@ set_target_properties(mrlc_cyclone_foreign_writer PROPERTIES C_STANDARD 11 C_STA
 target_link_libraries(mrlc_cyclone_foreign_writer PRIVATE mrlc_mcap_foreign_idl CycloneDDS::ddsc)
 
 # End to end, with Foxglove's readers under Node (npm packages from package-lock.json, node_setup.sh; exit 77
-# only when npm cannot reach its registry): a foreign Cyclone writer recorded (domain 230). The 5-trial run
-# recorded, checked against steps.csv and played back (`recording_test.sh BIN SRC run 231`) is not in the
-# suite yet: on a loaded machine the recorder sometimes receives nothing of a topic whose writer is there
-# from the start (0 samples of plant_trace in about 1 run of 3 at a load average of 6), so it fails its
-# three attempts; to be found before it is registered.
+# only when npm cannot reach its registry): a foreign Cyclone writer recorded (domain 230); a 5-trial run
+# recorded, checked against steps.csv and played back (domain 231). The run holds trial 0 until the
+# recorder has matched every writer (recording_gate.sh): without, the recorder joined late, 0 samples of
+# plant_trace in about 1 run of 3 under load. 10 of 10 passed at a load average of 5-7.
 set(mrlc_mcap_domain 230)
-foreach(case foreign)
+foreach(case foreign run)
   add_test(NAME mcap.recording.${case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/recording_test.sh $<TARGET_FILE_DIR:mrlc_topic> ${PROJECT_SOURCE_DIR}
                    ${case} ${mrlc_mcap_domain})

@@ -8,7 +8,9 @@
 #               is recorded (schema from --idl: Cyclone announces no TypeObject Fast DDS 2.9 reads), for each
 #               compression; every message decodes and equals what the program wrote, in order.
 #      run:     a 5-trial lockstep run of the five processes, every topic of the robot recorded (the enum
-#               types' schema from idl/mrlc.idl, the others from their TypeObjects); the file validates, every
+#               types' schema from idl/mrlc.idl, the others from their TypeObjects); the run holds trial 0
+#               until the recorder has matched every writer of the run (recording_gate.sh, the deployment's
+#               logger command), so that the recorder receives every sample; the file validates, every
 #               schema parses, joint_state, servo_command and plant_trace equal steps.csv exactly, nothing
 #               lost; `mrlc_topic info FILE.mcap` reports it. Then play: joint_state played back at rate 4
 #               reaches `mrlc_topic echo` (which learns the type from the TypeObject play announces again)
@@ -77,31 +79,41 @@ case $case in
     check "record every topic of robot 0 during a 5-trial lockstep run"
     # Every reliable topic whole (the status heartbeats are best effort: a drop there is allowed, and counted).
     lockstep='joint_state|servo_command|plant_trace|force_trace|plant_state|force|feedforward|trial_control|trial_summary'
-    # The recorder is a volatile reader that joins a run it does not hold up: when a reader of it matches only
-    # after a writer's first samples (the lockstep run takes 2-3 s, discovery under load can take as long), it
-    # says so ("sent before the first received", or no sample of a topic). Such a run is run again, up to 3
-    # times; what the recorder did receive must be right every time (checked below for the last run).
-    for attempt in 1 2 3; do
-      rm -rf "$tmp/run" "$tmp/run.mcap"
-      "$topic_tool" --domain "$domain" record --topics 'mrlc/robot0/*' --out "$tmp/run.mcap" --idl "$src/idl/mrlc.idl" \
-        --discovery-s 1 >"$tmp/record.log" 2>&1 &
-      recorder=$!
-      pids+=("$recorder")
-      sleep 1
-      "$bin/mrlc_launch" --deployment "$src/deploy/local.yaml" --config "$src/config/seiko_tt3000.yaml" \
-        --trials 5 --domain "$domain" --out "$tmp/run" >"$tmp/launch.log" 2>&1 || fail "the run failed"
-      sleep 1
-      stop "$recorder"
-      [ "$status" -eq 0 ] || fail "record exited $status"
-      late=$(grep -E "^  mrlc/robot0/($lockstep): (0 samples|.*sent before the first received)" "$tmp/record.log" || true)
-      for t in ${lockstep//|/ }; do  # a topic the recorder did not even discover in time joined late too
-        grep -q "^  mrlc/robot0/$t: " "$tmp/record.log" || late+=$'\n'"  mrlc/robot0/$t: not recorded"
-      done
-      late=$(sed '/^$/d' <<<"$late")
-      [ -z "$late" ] && break
-      echo "  attempt $attempt: the recorder joined late:"; echo "$late"
-      [ "$attempt" -lt 3 ] || fail "the recorder joined every run late"
+    # The recorder is a volatile reader of volatile writers: it gets what a writer sends after their match.
+    # The run does not wait for it (it is not a role), and under load its discovery of one of the run's
+    # participants took longer than the whole 5-trial run (0 samples of plant_trace in 1 run of 3). So the
+    # run's logger is recording_gate.sh: it holds the logger, and with it trial 0, until the recorder has
+    # printed "matched TOPIC" for every lockstep topic, then execs mrlc_logger. Nothing is sent before.
+    rm -rf "$tmp/run" "$tmp/run.mcap"
+    # Nor does the run wait for a recorder that falls behind: a KEEP_LAST writer replaces what the recorder has
+    # not acknowledged yet (feedforward keeps 1 profile: lost when the recorder is a trial behind), and a
+    # writer that exits takes along what it had not delivered. On a loaded machine the recorder is starved of
+    # CPU beside the run's five processes (measured at a load average of 5-7: 1 profile lost in 5 runs of 10,
+    # joint_state short by 350-550 samples in 2). It runs at a higher priority where it may (root).
+    prio=()
+    if nice -n -10 true 2>/dev/null; then prio=(nice -n -10); fi
+    "${prio[@]}" "$topic_tool" --domain "$domain" record --topics 'mrlc/robot0/*' --out "$tmp/run.mcap" --idl "$src/idl/mrlc.idl" \
+      --discovery-s 1 >"$tmp/record.log" 2>&1 &
+    recorder=$!
+    pids+=("$recorder")
+    sed "s|command: mrlc_logger,|command: $here/recording_gate.sh,|" "$src/deploy/local.yaml" >"$tmp/gated.yaml"
+    grep -q "recording_gate.sh" "$tmp/gated.yaml" || fail "deploy/local.yaml has no mrlc_logger command to replace"
+    gate_topics=""
+    for t in ${lockstep//|/ }; do gate_topics+=" mrlc/robot0/$t"; done
+    MRLC_GATE_LOG="$tmp/record.log" MRLC_GATE_TOPICS="$gate_topics" MRLC_GATE_EXEC="$bin/mrlc_logger" \
+      "$bin/mrlc_launch" --deployment "$tmp/gated.yaml" --config "$src/config/seiko_tt3000.yaml" \
+      --trials 5 --domain "$domain" --out "$tmp/run" >"$tmp/launch.log" 2>&1 || fail "the run failed"
+    grep -q "recording_gate:" "$tmp/run/logs/logger.log" && fail "the recorder did not match every writer in time"
+    sleep 1  # what is still in flight to the recorder
+    stop "$recorder"
+    [ "$status" -eq 0 ] || fail "record exited $status"
+    sed -n '/^recorded /,$p' "$tmp/record.log" >"$tmp/final.log"  # the final report (not the progress lines)
+    late=$(grep -E "^  mrlc/robot0/($lockstep): (0 samples|.*sent before the first received)" "$tmp/final.log" || true)
+    for t in ${lockstep//|/ }; do
+      grep -q "^  mrlc/robot0/$t: " "$tmp/final.log" || late+=$'\n'"  mrlc/robot0/$t: not recorded"
     done
+    late=$(sed '/^$/d' <<<"$late")
+    [ -z "$late" ] || fail "the recorder missed samples: $late"
     [ "$(($(wc -l <"$tmp/run/steps.csv") - 1))" -eq 3600 ] || fail "steps.csv has not 5 x 720 rows"
     grep -q "mrlc/robot0/plant_trace: .*, 0 lost" "$tmp/record.log" || fail "record does not report plant_trace, 0 lost"
     if grep -E "^  mrlc/robot0/($lockstep): .*, [1-9][0-9]* lost" "$tmp/record.log"; then fail "samples lost"; fi
@@ -140,7 +152,11 @@ assert info["messages"] == sum(t["messages"] for t in topics.values())
     "$topic_tool" --domain "$domain" play "$tmp/run.mcap" --topics mrlc/robot0/joint_state --rate 4 \
       --match-timeout-s 20 >"$tmp/play.log" 2>&1 || fail "play exited $?"
     grep -q "mrlc/robot0/joint_state: 3605 samples sent" "$tmp/play.log" || fail "play did not send 3605 samples"
-    sleep 1
+    # echo prints a JSON line a sample, and falls behind on a loaded machine (1030 of 3605 printed 1 s after
+    # play ended, at a load average of 5): what it received is in its reader, so wait until it has printed
+    # them all (at most 30 s).
+    for _ in $(seq 300); do [ "$(wc -l <"$tmp/echo.jsonl")" -ge 3605 ] && break; sleep 0.1; done
+    sleep 0.2
     stop "$echo_pid"
     node -e '
       const fs = require("fs");
