@@ -8,5 +8,5 @@ int main(int argc, char** argv) {
       argc, argv, "force_sensor", "MRLC force sensor: true contact force plus the configured noise chain.");
   const mrlc::LoadedConfig loaded = mrlc::component::load_configuration(options);
   return mrlc::ForceSensorNode<mrlc::ConfiguredForceNoise>::run(options, loaded.config,
-                                                             mrlc::ConfiguredForceNoise(loaded.config));
+                                                                mrlc::ConfiguredForceNoise(loaded.config));
 }

@@ -53,7 +53,9 @@ int main(int argc, char** argv) {
   std::string trace;
   const auto options = mrlc::component::parse_command_line(
       argc, argv, "force_sensor", "MRLC force sensor replaying a recorded noise trace (CSV n1,n2,n3).",
-      [&](CLI::App& app) { app.add_option("--trace", trace, "noise trace, CSV with header n1,n2,n3 [N]")->required(); });
+      [&](CLI::App& app) {
+        app.add_option("--trace", trace, "noise trace, CSV with header n1,n2,n3 [N]")->required();
+      });
   const mrlc::LoadedConfig loaded = mrlc::component::load_configuration(options);
   try {
     ReplayedNoise noise(trace, loaded.config.task.steps);

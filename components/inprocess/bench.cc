@@ -3,8 +3,8 @@
 // realtime factor = trials x N x Delta (simulated seconds) / wall seconds. Each configuration is timed
 // `--repeats` times in this one run and the median is reported, for the compute alone and with the run
 // files written (steps.csv dominates). Prints a table; with --out writes DIR/bench_inprocess.json.
-#include <CLI/CLI.hpp>
 #include <unistd.h>
+#include <CLI/CLI.hpp>
 
 #include <algorithm>
 #include <chrono>

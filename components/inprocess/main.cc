@@ -6,8 +6,8 @@
 // Exit status: 0 success (or convergence predicted, with --check), 1 failure at run time (or convergence
 // not predicted, with --check, numerical instability included), 2 a refused command line, configuration
 // or run directory (checked before anything runs: nothing was run).
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
 
 #include <chrono>
 #include <cstdio>
@@ -48,7 +48,8 @@ mrlc::ConvergenceAnalysis analyse_before_trials(const mrlc::Config& config) {
     const double lifted = 3.0 * config.task.steps;
     throw std::runtime_error("out of memory in the convergence analysis: its lifted map of a " +
                              std::to_string(config.task.steps) + "-step trial (task.steps) needs at least " +
-                             std::to_string(static_cast<long long>(2.0 * lifted * lifted * sizeof(double) / 1e6)) + " MB");
+                             std::to_string(static_cast<long long>(2.0 * lifted * lifted * sizeof(double) / 1e6)) +
+                             " MB");
   }
 }
 
@@ -116,8 +117,9 @@ int run_trials(const mrlc::LoadedConfig& loaded, const Options& options, const s
 
 int main(int argc, char** argv) {
   Options options;
-  CLI::App app{"MRLC experiment in one process (no DDS): trials of the discrete-time model reference learning "
-               "controller on the simulated SCARA arm."};
+  CLI::App app{
+      "MRLC experiment in one process (no DDS): trials of the discrete-time model reference learning "
+      "controller on the simulated SCARA arm."};
   app.add_option("--robot", options.robot, "base configuration: the robot and its task")->capture_default_str();
   app.add_option("--config", options.configs, "overlay configuration file(s), applied in order, key by key");
   app.add_option("--set", options.overrides, "override one value: key.path=value (YAML), after all files");

@@ -27,11 +27,16 @@ std::string join(const std::vector<std::string>& parts, const std::string& separ
 
 std::string describe(const YAML::Node& node) {
   switch (node.Type()) {
-    case YAML::NodeType::Null: return "null";
-    case YAML::NodeType::Map: return "a map";
-    case YAML::NodeType::Sequence: return "a sequence";
-    case YAML::NodeType::Scalar: return "'" + node.Scalar() + "'";
-    case YAML::NodeType::Undefined: break;
+    case YAML::NodeType::Null:
+      return "null";
+    case YAML::NodeType::Map:
+      return "a map";
+    case YAML::NodeType::Sequence:
+      return "a sequence";
+    case YAML::NodeType::Scalar:
+      return "'" + node.Scalar() + "'";
+    case YAML::NodeType::Undefined:
+      break;
   }
   return "nothing";
 }
@@ -46,12 +51,14 @@ std::string unknown_key_reason(const std::string& key, const std::vector<std::st
 bool valid_host_word(const std::string& word) {
   if (word.empty() || word[0] == '-' || word[0] == '.') return false;
   return std::all_of(word.begin(), word.end(), [](char c) {
-    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '.' || c == '-';
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '.' ||
+           c == '-';
   });
 }
 
 bool valid_role_name(const std::string& name) {
-  return !name.empty() && std::all_of(name.begin(), name.end(), [](char c) { return (c >= 'a' && c <= 'z') || c == '_'; });
+  return !name.empty() &&
+         std::all_of(name.begin(), name.end(), [](char c) { return (c >= 'a' && c <= 'z') || c == '_'; });
 }
 
 class Parser {
@@ -63,8 +70,8 @@ class Parser {
     try {
       root = YAML::Load(text);
     } catch (const YAML::ParserException& e) {
-      throw DeploymentError(source_ + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1), "",
-                            "YAML syntax error: " + e.msg);
+      throw DeploymentError(source_ + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1),
+                            "", "YAML syntax error: " + e.msg);
     } catch (const YAML::Exception& e) {
       throw DeploymentError(source_, "", "cannot parse YAML: " + e.msg);
     }
@@ -118,17 +125,25 @@ class Parser {
                "this role name is taken by the discovery server that the launcher starts (discovery.start_server)");
     if (have_transport) {
       const std::string value = string_of(transport, "transport");
-      if (value == "auto") deployment.transport = TransportMode::kAuto;
-      else if (value == "builtin") deployment.transport = TransportMode::kBuiltin;
-      else if (value == "udp") deployment.transport = TransportMode::kUdp;
-      else fail("transport", "expected auto, builtin or udp, got " + describe(transport));
+      if (value == "auto")
+        deployment.transport = TransportMode::kAuto;
+      else if (value == "builtin")
+        deployment.transport = TransportMode::kBuiltin;
+      else if (value == "udp")
+        deployment.transport = TransportMode::kUdp;
+      else
+        fail("transport", "expected auto, builtin or udp, got " + describe(transport));
     }
     if (have_network) {
       const std::string value = string_of(network, "network");
-      if (value == "auto") deployment.network = NetworkMode::kAuto;
-      else if (value == "host") deployment.network = NetworkMode::kHost;
-      else if (value == "lan") deployment.network = NetworkMode::kLan;
-      else fail("network", "expected auto, host or lan, got " + describe(network));
+      if (value == "auto")
+        deployment.network = NetworkMode::kAuto;
+      else if (value == "host")
+        deployment.network = NetworkMode::kHost;
+      else if (value == "lan")
+        deployment.network = NetworkMode::kLan;
+      else
+        fail("network", "expected auto, host or lan, got " + describe(network));
     }
     if (have_security) deployment.security = parse_security(security);
     if (have_pause_tolerance) {
@@ -147,30 +162,35 @@ class Parser {
     if (!node.IsMap()) fail(path, "expected a map with the key mode (multicast or server), got " + describe(node));
     DiscoverySpec spec;
     bool have_server = false;
-    const std::vector<std::string> seen = for_each_key(
-        node, path, {"mode", "server", "start_server", "host", "command"},
-        [&](const std::string& key, const std::string& key_path, const YAML::Node& value) {
-      if (key == "mode") {
-        const std::string mode = string_of(value, key_path);
-        if (mode == "multicast") spec.mode = DiscoveryMode::kMulticast;
-        else if (mode == "server") spec.mode = DiscoveryMode::kServer;
-        else fail(key_path, "expected multicast or server, got " + describe(value));
-      } else if (key == "server") {
-        spec.server = string_of(value, key_path);
-        std::string reason;
-        if (!parse_server_address(spec.server, spec.address, spec.port, reason)) fail(key_path, reason);
-        have_server = true;
-      } else if (key == "start_server") {
-        spec.start_server = bool_of(value, key_path);
-      } else if (key == "command") {
-        spec.command = string_of(value, key_path);
-      } else {
-        spec.host = string_of(value, key_path);
-        Host host;
-        std::string reason;
-        if (!parse_host(spec.host, host, reason)) fail(key_path, "host '" + spec.host + "': " + reason);
-      }
-    });
+    const std::vector<std::string> seen =
+        for_each_key(node, path, {"mode", "server", "start_server", "host", "command"},
+                     [&](const std::string& key, const std::string& key_path, const YAML::Node& value) {
+                       if (key == "mode") {
+                         const std::string mode = string_of(value, key_path);
+                         if (mode == "multicast")
+                           spec.mode = DiscoveryMode::kMulticast;
+                         else if (mode == "server")
+                           spec.mode = DiscoveryMode::kServer;
+                         else
+                           fail(key_path, "expected multicast or server, got " + describe(value));
+                       } else if (key == "server") {
+                         spec.server = string_of(value, key_path);
+                         std::string reason;
+                         if (!parse_server_address(spec.server, spec.address, spec.port, reason))
+                           fail(key_path, reason);
+                         have_server = true;
+                       } else if (key == "start_server") {
+                         spec.start_server = bool_of(value, key_path);
+                       } else if (key == "command") {
+                         spec.command = string_of(value, key_path);
+                       } else {
+                         spec.host = string_of(value, key_path);
+                         Host host;
+                         std::string reason;
+                         if (!parse_host(spec.host, host, reason))
+                           fail(key_path, "host '" + spec.host + "': " + reason);
+                       }
+                     });
     if (spec.mode == DiscoveryMode::kServer && !have_server)
       fail(path + ".server", "missing key: mode server needs the server's address, IPv4:port (e.g. 127.0.0.1:11811)");
     if (spec.mode == DiscoveryMode::kMulticast) {
@@ -188,11 +208,13 @@ class Parser {
       return spec;
     }
     if (!node.IsMap())
-      fail("security", "expected none or a map {keystore: DIR} (deploy/keys init DIR makes one), got " + describe(node));
-    for_each_key(node, "security", {"keystore"}, [&](const std::string&, const std::string& key_path, const YAML::Node& value) {
-      const fs::path keystore = string_of(value, key_path);
-      spec.keystore = (keystore.is_absolute() ? keystore : directory_ / keystore).lexically_normal();
-    });
+      fail("security",
+           "expected none or a map {keystore: DIR} (deploy/keys init DIR makes one), got " + describe(node));
+    for_each_key(node, "security", {"keystore"},
+                 [&](const std::string&, const std::string& key_path, const YAML::Node& value) {
+                   const fs::path keystore = string_of(value, key_path);
+                   spec.keystore = (keystore.is_absolute() ? keystore : directory_ / keystore).lexically_normal();
+                 });
     if (spec.keystore.empty()) fail("security.keystore", "missing key");
     spec.mode = SecurityMode::kKeystore;
     return spec;
@@ -202,30 +224,32 @@ class Parser {
     if (!node.IsMap()) fail(path, "expected a map with the key command, got " + describe(node));
     RoleSpec role;
     role.name = name;
-    const std::vector<std::string> seen = for_each_key(
-        node, path, {"command", "args", "host", "finishes_run", "required"},
-        [&](const std::string& key, const std::string& key_path, const YAML::Node& value) {
-      if (key == "command") {
-        role.command = string_of(value, key_path);
-      } else if (key == "host") {
-        role.host = string_of(value, key_path);
-        Host host;
-        std::string reason;
-        if (!parse_host(role.host, host, reason)) fail(key_path, "role " + name + ": host '" + role.host + "': " + reason);
-      } else if (key == "args") {
-        if (!value.IsSequence()) fail(key_path, "expected a sequence of strings, got " + describe(value));
-        for (std::size_t i = 0; i < value.size(); ++i) {
-          const YAML::Node item = value[i];
-          const std::string item_path = key_path + "[" + std::to_string(i) + "]";
-          if (!item.IsScalar()) fail(item_path, "expected a string, got " + describe(item));
-          role.args.push_back(item.Scalar());
-        }
-      } else if (key == "finishes_run") {
-        role.finishes_run = bool_of(value, key_path);
-      } else {
-        role.required = bool_of(value, key_path);
-      }
-    });
+    const std::vector<std::string> seen =
+        for_each_key(node, path, {"command", "args", "host", "finishes_run", "required"},
+                     [&](const std::string& key, const std::string& key_path, const YAML::Node& value) {
+                       if (key == "command") {
+                         role.command = string_of(value, key_path);
+                       } else if (key == "host") {
+                         role.host = string_of(value, key_path);
+                         Host host;
+                         std::string reason;
+                         if (!parse_host(role.host, host, reason))
+                           fail(key_path, "role " + name + ": host '" + role.host + "': " + reason);
+                       } else if (key == "args") {
+                         if (!value.IsSequence())
+                           fail(key_path, "expected a sequence of strings, got " + describe(value));
+                         for (std::size_t i = 0; i < value.size(); ++i) {
+                           const YAML::Node item = value[i];
+                           const std::string item_path = key_path + "[" + std::to_string(i) + "]";
+                           if (!item.IsScalar()) fail(item_path, "expected a string, got " + describe(item));
+                           role.args.push_back(item.Scalar());
+                         }
+                       } else if (key == "finishes_run") {
+                         role.finishes_run = bool_of(value, key_path);
+                       } else {
+                         role.required = bool_of(value, key_path);
+                       }
+                     });
     if (std::find(seen.begin(), seen.end(), "command") == seen.end()) fail(path + ".command", "missing key");
     return role;
   }
@@ -322,7 +346,8 @@ bool parse_server_address(const std::string& text, std::string& address, int& po
     reason = "0.0.0.0 is not an address the clients can reach: name the server's own address";
     return false;
   }
-  if (port_text.size() > 5 || !std::all_of(port_text.begin(), port_text.end(), [](char c) { return c >= '0' && c <= '9'; }) ||
+  if (port_text.size() > 5 ||
+      !std::all_of(port_text.begin(), port_text.end(), [](char c) { return c >= '0' && c <= '9'; }) ||
       std::stoi(port_text) < 1 || std::stoi(port_text) > 65535) {
     reason = "port '" + port_text + "' is not a number from 1 to 65535 (" + expected + ")";
     return false;
@@ -333,9 +358,12 @@ bool parse_server_address(const std::string& text, std::string& address, int& po
 
 const char* network_mode_name(NetworkMode mode) {
   switch (mode) {
-    case NetworkMode::kAuto: return "auto";
-    case NetworkMode::kHost: return "host";
-    case NetworkMode::kLan: return "lan";
+    case NetworkMode::kAuto:
+      return "auto";
+    case NetworkMode::kHost:
+      return "host";
+    case NetworkMode::kLan:
+      return "lan";
   }
   return "auto";
 }
@@ -344,9 +372,12 @@ const char* discovery_mode_name(DiscoveryMode mode) { return mode == DiscoveryMo
 
 const char* transport_mode_name(TransportMode mode) {
   switch (mode) {
-    case TransportMode::kAuto: return "auto";
-    case TransportMode::kBuiltin: return "builtin";
-    case TransportMode::kUdp: return "udp";
+    case TransportMode::kAuto:
+      return "auto";
+    case TransportMode::kBuiltin:
+      return "builtin";
+    case TransportMode::kUdp:
+      return "udp";
   }
   return "auto";
 }
@@ -410,7 +441,8 @@ fs::path resolve_command(const Deployment& deployment, const RoleSpec& role, con
   const fs::path command(role.command);
   resolved = (command.is_absolute() ? command : deployment.directory / command).lexically_normal();
   std::error_code error;
-  if (!fs::exists(resolved, error)) throw DeploymentError(deployment.file, key_path, who + " not found (" + resolved.string() + ")");
+  if (!fs::exists(resolved, error))
+    throw DeploymentError(deployment.file, key_path, who + " not found (" + resolved.string() + ")");
   if (!is_executable_file(resolved))
     throw DeploymentError(deployment.file, key_path, who + " is not an executable file (" + resolved.string() + ")");
   return resolved;

@@ -85,11 +85,11 @@ inline constexpr const char* kDiscoveryServerRole = "discovery_server";
 
 struct RoleSpec {
   std::string name;
-  std::string command;             ///< as written in the file
-  std::vector<std::string> args;   ///< the role's own arguments, before the common ones
+  std::string command;            ///< as written in the file
+  std::vector<std::string> args;  ///< the role's own arguments, before the common ones
   std::string host = "local";
-  bool finishes_run = false;       ///< the run is complete when every such role has exited 0
-  bool required = true;            ///< its death before the run is complete fails the run
+  bool finishes_run = false;  ///< the run is complete when every such role has exited 0
+  bool required = true;       ///< its death before the run is complete fails the run
 };
 
 struct Deployment {

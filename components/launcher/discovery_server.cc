@@ -22,11 +22,11 @@
 #include <sstream>
 #include <string>
 
+#include <fastdds/rtps/attributes/ServerAttributes.h>
+#include <fastrtps/utils/IPLocator.h>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
-#include <fastdds/rtps/attributes/ServerAttributes.h>
-#include <fastrtps/utils/IPLocator.h>
 
 namespace {
 
@@ -92,8 +92,8 @@ int main(int argc, char** argv) {
   fdds::DomainParticipantFactory* factory = fdds::DomainParticipantFactory::get_instance();
   fdds::DomainParticipant* participant = factory->create_participant(0, qos);
   if (participant == nullptr) {
-    std::fprintf(stderr, "mrlc_discovery_server: cannot create the server participant on UDPv4 %s:%ld\n", address.c_str(),
-                 port);
+    std::fprintf(stderr, "mrlc_discovery_server: cannot create the server participant on UDPv4 %s:%ld\n",
+                 address.c_str(), port);
     return 1;
   }
   std::ostringstream prefix;

@@ -10,9 +10,9 @@
 // Exit status: 0 the run completed (or was interrupted) and every role ended cleanly, 1 a role failed or
 // did not end cleanly, 2 a refused command line, configuration, deployment or run directory (checked before
 // any process starts: nothing was started).
-#include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
+#include <CLI/CLI.hpp>
 
 #include <chrono>
 #include <exception>
@@ -163,15 +163,17 @@ std::string current_directory() {
 
 int main(int argc, char** argv) {
   Options options;
-  CLI::App app{"Starts the MRLC roles of a deployment as separate processes and supervises them until the run is "
-               "complete, fails or is interrupted."};
+  CLI::App app{
+      "Starts the MRLC roles of a deployment as separate processes and supervises them until the run is "
+      "complete, fails or is interrupted."};
   app.footer(kFooter);
   app.add_option("--deployment", options.deployment,
                  "deployment file: the roles, their commands and hosts (given more than once: the last one)")
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeLast)
       ->capture_default_str();
-  app.add_option("--config", options.configs,
-                 "configuration overlay passed to every role, in order (at least one; checked here before anything starts)");
+  app.add_option(
+      "--config", options.configs,
+      "configuration overlay passed to every role, in order (at least one; checked here before anything starts)");
   app.add_option("--set", options.overrides, "override key.path=value passed to every role, in order");
   app.add_option("--trials", options.trials, "number of trials: adds --set experiment.trials=K after the --set")
       ->check(CLI::PositiveNumber);
@@ -239,10 +241,11 @@ int main(int argc, char** argv) {
           throw DeploymentError(deployment.file, "roles." + role.name,
                                 "this role name is taken by the discovery server that the launcher starts");
     }
-    info.discovery = deployment.discovery.mode == DiscoveryMode::kServer
-                         ? std::string("server ") + deployment.discovery.server +
-                               (deployment.discovery.start_server ? " (started on " + deployment.discovery.host + ")" : "")
-                         : std::string("multicast");
+    info.discovery =
+        deployment.discovery.mode == DiscoveryMode::kServer
+            ? std::string("server ") + deployment.discovery.server +
+                  (deployment.discovery.start_server ? " (started on " + deployment.discovery.host + ")" : "")
+            : std::string("multicast");
     if (!options.keystore.empty()) {
       deployment.security.mode = SecurityMode::kKeystore;
       deployment.security.keystore = fs::absolute(options.keystore).lexically_normal();
@@ -253,8 +256,9 @@ int main(int argc, char** argv) {
                         ? "keystore " + deployment.security.keystore.string()
                         : std::string("none");
     if (deployment.security.mode == SecurityMode::kNone && spans_hosts(deployment))
-      spdlog::warn("security: none, and the roles span more than one host: any program on that network can read "
-                   "every topic and command the robot (a keystore prevents it: deploy/keys init DIR)");
+      spdlog::warn(
+          "security: none, and the roles span more than one host: any program on that network can read "
+          "every topic and command the robot (a keystore prevents it: deploy/keys init DIR)");
     info.deployment = fs::absolute(options.deployment).lexically_normal().string();
     run_directory = options.out.empty() ? mrlc::default_run_directory() : fs::path(options.out);
     CommonArguments common;

@@ -35,14 +35,16 @@ HostPrograms HostPrograms::find(const SearchPaths& search) {
 
 std::string shell_quote(const std::string& word) {
   const bool safe = !word.empty() && std::all_of(word.begin(), word.end(), [](char c) {
-    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '-' || c == '.' ||
-           c == '/' || c == ':' || c == '=' || c == '@' || c == ',' || c == '+';
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '-' ||
+           c == '.' || c == '/' || c == ':' || c == '=' || c == '@' || c == ',' || c == '+';
   });
   if (safe) return word;
   std::string out = "'";
   for (char c : word) {
-    if (c == '\'') out += "'\\''";
-    else out += c;
+    if (c == '\'')
+      out += "'\\''";
+    else
+      out += c;
   }
   return out + "'";
 }
@@ -93,7 +95,8 @@ void check_host_program(const Deployment& deployment, const std::string& key_pat
   std::string reason;
   if (!parse_host(host_text, host, reason)) return;
   if (host.kind == Host::Kind::kNetns && programs.ip.find('/') == std::string::npos)
-    throw DeploymentError(deployment.file, key_path, "host '" + host_text + "': ip not found on PATH (Debian package iproute2)");
+    throw DeploymentError(deployment.file, key_path,
+                          "host '" + host_text + "': ip not found on PATH (Debian package iproute2)");
   if (host.kind == Host::Kind::kSsh && programs.ssh.find('/') == std::string::npos)
     throw DeploymentError(deployment.file, key_path,
                           "host '" + host_text + "': ssh not found on PATH (Debian package openssh-client)");
@@ -134,9 +137,10 @@ void check_network_and_security(const Deployment& deployment, int robot_id) {
                           "makes one), or say security: none to run unsecured");
   if (security.mode != SecurityMode::kKeystore) return;
   if (deployment.discovery.mode == DiscoveryMode::kServer)
-    throw DeploymentError(deployment.file, "security",
-                          "DDS Security with a Discovery Server is not supported yet (the server would need an identity "
-                          "of its own): use multicast discovery with a keystore");
+    throw DeploymentError(
+        deployment.file, "security",
+        "DDS Security with a Discovery Server is not supported yet (the server would need an identity "
+        "of its own): use multicast discovery with a keystore");
   std::vector<std::string> files = {"public/identity_ca.cert.pem", "public/permissions_ca.cert.pem",
                                     "public/governance.p7s"};
   for (const auto& role : deployment.roles) {
@@ -182,15 +186,21 @@ RolePlan discovery_server_plan(const Deployment& deployment, const SearchPaths& 
   try {
     plan.command = resolve_command(deployment, server, search);
   } catch (const DeploymentError& e) {
-    throw DeploymentError(deployment.file, "discovery.command",
-                          "the discovery server: " + e.reason() +
-                              " (mrlc_discovery_server is built beside mrlc_launch; or set start_server: false and start "
-                              "a server yourself)");
+    throw DeploymentError(
+        deployment.file, "discovery.command",
+        "the discovery server: " + e.reason() +
+            " (mrlc_discovery_server is built beside mrlc_launch; or set start_server: false and start "
+            "a server yourself)");
   }
   plan.host = server.host;
   plan.required = true;
   plan.finishes_run = false;
-  const std::vector<std::string> command = {plan.command.string(), "-i", "0", "-l", deployment.discovery.address, "-p",
+  const std::vector<std::string> command = {plan.command.string(),
+                                            "-i",
+                                            "0",
+                                            "-l",
+                                            deployment.discovery.address,
+                                            "-p",
                                             std::to_string(deployment.discovery.port)};
   plan.argv = host_command(server.host, command, {}, common.working_directory, programs);
   return plan;
@@ -198,7 +208,8 @@ RolePlan discovery_server_plan(const Deployment& deployment, const SearchPaths& 
 
 }  // namespace
 
-std::vector<RolePlan> plan_roles(const Deployment& deployment, const SearchPaths& search, const CommonArguments& common) {
+std::vector<RolePlan> plan_roles(const Deployment& deployment, const SearchPaths& search,
+                                 const CommonArguments& common) {
   check_network_and_security(deployment, common.robot_id);
   std::vector<RolePlan> plans;
   const HostPrograms programs = HostPrograms::find(search);

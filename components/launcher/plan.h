@@ -29,16 +29,16 @@ namespace mrlc::launch {
 
 /// The arguments every role receives after its own.
 struct CommonArguments {
-  std::vector<std::string> configs;    ///< --config F, each, in order
-  std::vector<std::string> overrides;  ///< --set k=v, each, in order
-  std::optional<int> trials;           ///< adds --set experiment.trials=K after the overrides
+  std::vector<std::string> configs;         ///< --config F, each, in order
+  std::vector<std::string> overrides;       ///< --set k=v, each, in order
+  std::optional<int> trials;                ///< adds --set experiment.trials=K after the overrides
   std::optional<double> pause_tolerance_s;  ///< --pause-tolerance-s S (the deployment's pause_tolerance_s)
   int domain = 0;
   int robot_id = 0;
   std::string run_directory;
   std::string log_level = "info";
-  std::string working_directory;       ///< where ssh roles cd to first (the launcher's); empty: the remote home
-  std::string run_token;               ///< MRLC_RUN_TOKEN of every role; empty: none
+  std::string working_directory;  ///< where ssh roles cd to first (the launcher's); empty: the remote home
+  std::string run_token;          ///< MRLC_RUN_TOKEN of every role; empty: none
 };
 
 /// The common arguments of one role, in the documented order.
@@ -88,8 +88,8 @@ std::vector<std::string> role_environment(const Deployment& deployment);
 
 struct RolePlan {
   std::string name;
-  std::filesystem::path command;  ///< resolved, absolute
-  std::vector<std::string> argv;  ///< what is executed; argv[0] is the program run
+  std::filesystem::path command;         ///< resolved, absolute
+  std::vector<std::string> argv;         ///< what is executed; argv[0] is the program run
   std::vector<std::string> environment;  ///< K=V added to the launcher's environment (local and netns hosts)
   std::string host;
   bool finishes_run = false;
@@ -100,6 +100,7 @@ struct RolePlan {
 /// server and start_server, the first plan is the role discovery_server: <discovery.command> -i 0 -l IP -p PORT
 /// on discovery.host (mrlc_discovery_server by default, found like a role's command), required, not finishing the
 /// run.
-std::vector<RolePlan> plan_roles(const Deployment& deployment, const SearchPaths& search, const CommonArguments& common);
+std::vector<RolePlan> plan_roles(const Deployment& deployment, const SearchPaths& search,
+                                 const CommonArguments& common);
 
 }  // namespace mrlc::launch

@@ -16,7 +16,8 @@ std::optional<char> parse_stat_state(const std::string& stat_line) {
   if (stat_line.size() < close + 3 || stat_line[close + 1] != ' ') return std::nullopt;
   const char state = stat_line[close + 2];
   if (!std::isalpha(static_cast<unsigned char>(state))) return std::nullopt;
-  if (close + 3 < stat_line.size() && !std::isspace(static_cast<unsigned char>(stat_line[close + 3]))) return std::nullopt;
+  if (close + 3 < stat_line.size() && !std::isspace(static_cast<unsigned char>(stat_line[close + 3])))
+    return std::nullopt;
   return state;
 }
 

@@ -37,7 +37,8 @@ SignalChannel::SignalChannel() {
   sigaction(SIGTERM, &action, nullptr);
   sigset_t set = handled_signals();
   sigaddset(&set, SIGPIPE);
-  if (sigprocmask(SIG_BLOCK, &set, nullptr) != 0) throw std::runtime_error(std::string("sigprocmask: ") + std::strerror(errno));
+  if (sigprocmask(SIG_BLOCK, &set, nullptr) != 0)
+    throw std::runtime_error(std::string("sigprocmask: ") + std::strerror(errno));
   const sigset_t read_set = handled_signals();
   fd_ = signalfd(-1, &read_set, SFD_NONBLOCK | SFD_CLOEXEC);
   if (fd_ < 0) throw std::runtime_error(std::string("signalfd: ") + std::strerror(errno));
@@ -75,8 +76,8 @@ std::vector<std::string> merged_environment(const std::vector<std::string>& addi
   return out;
 }
 
-pid_t spawn_process(const std::vector<std::string>& argv, int out_fd, int err_fd, std::string& error, std::string& exec_error,
-                    const std::vector<std::string>& environment) {
+pid_t spawn_process(const std::vector<std::string>& argv, int out_fd, int err_fd, std::string& error,
+                    std::string& exec_error, const std::vector<std::string>& environment) {
   error.clear();
   exec_error.clear();
   if (argv.empty()) {
@@ -88,7 +89,8 @@ pid_t spawn_process(const std::vector<std::string>& argv, int out_fd, int err_fd
   for (const auto& arg : argv) args.push_back(const_cast<char*>(arg.c_str()));
   args.push_back(nullptr);
   // Built before fork: the child may only make async-signal-safe calls.
-  const std::vector<std::string> env_strings = environment.empty() ? std::vector<std::string>{} : merged_environment(environment);
+  const std::vector<std::string> env_strings =
+      environment.empty() ? std::vector<std::string>{} : merged_environment(environment);
   std::vector<char*> env;
   for (const auto& assignment : env_strings) env.push_back(const_cast<char*>(assignment.c_str()));
   env.push_back(nullptr);

@@ -34,8 +34,8 @@ class SignalChannel {
 /// launcher's process group. Returns the pid, or -1 with error set when fork failed. When exec fails the
 /// child exits 127 and exec_error says why. environment (K=V each) is added to the launcher's own, replacing a
 /// variable of the same name.
-pid_t spawn_process(const std::vector<std::string>& argv, int out_fd, int err_fd, std::string& error, std::string& exec_error,
-                    const std::vector<std::string>& environment = {});
+pid_t spawn_process(const std::vector<std::string>& argv, int out_fd, int err_fd, std::string& error,
+                    std::string& exec_error, const std::vector<std::string>& environment = {});
 
 /// The launcher's environment with the given K=V assignments added (replacing variables of the same name).
 std::vector<std::string> merged_environment(const std::vector<std::string>& additions);

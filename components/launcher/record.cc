@@ -27,10 +27,14 @@ std::string iso_utc(WallTime time) {
 
 const char* outcome_name(Outcome outcome) {
   switch (outcome) {
-    case Outcome::kRunning: return "running";
-    case Outcome::kComplete: return "complete";
-    case Outcome::kInterrupted: return "interrupted";
-    case Outcome::kFailed: return "failed";
+    case Outcome::kRunning:
+      return "running";
+    case Outcome::kComplete:
+      return "complete";
+    case Outcome::kInterrupted:
+      return "interrupted";
+    case Outcome::kFailed:
+      return "failed";
   }
   return "unknown";
 }
@@ -60,8 +64,10 @@ namespace {
 
 void emit_optional_time(YAML::Emitter& out, const char* key, bool present, WallTime time) {
   out << YAML::Key << key << YAML::Value;
-  if (present) out << iso_utc(time);
-  else out << YAML::Null;
+  if (present)
+    out << iso_utc(time);
+  else
+    out << YAML::Null;
 }
 
 }  // namespace
@@ -88,8 +94,10 @@ std::string format_launch_record(const LaunchInfo& info, const RunState& state, 
   out << YAML::Key << "outcome" << YAML::Value << outcome_name(state.outcome);
   out << YAML::Key << "reason" << YAML::Value << state.reason;
   out << YAML::Key << "exit_status" << YAML::Value;
-  if (state.exit_status) out << *state.exit_status;
-  else out << YAML::Null;
+  if (state.exit_status)
+    out << *state.exit_status;
+  else
+    out << YAML::Null;
   out << YAML::Key << "problems" << YAML::Value;
   if (state.problems.empty()) out << YAML::Flow;
   out << YAML::BeginSeq;
@@ -107,23 +115,33 @@ std::string format_launch_record(const LaunchInfo& info, const RunState& state, 
     out << YAML::Key << "required" << YAML::Value << role.plan.required;
     out << YAML::Key << "finishes_run" << YAML::Value << role.plan.finishes_run;
     out << YAML::Key << "pid" << YAML::Value;
-    if (role.started) out << role.pid;
-    else out << YAML::Null;
+    if (role.started)
+      out << role.pid;
+    else
+      out << YAML::Null;
     emit_optional_time(out, "started", role.started, role.start_time);
     emit_optional_time(out, "ended", role.started && !role.running, role.end_time);
     out << YAML::Key << "status" << YAML::Value << status_text(role);
     out << YAML::Key << "exit_status" << YAML::Value;
-    if (role.exit_status) out << *role.exit_status;
-    else out << YAML::Null;
+    if (role.exit_status)
+      out << *role.exit_status;
+    else
+      out << YAML::Null;
     out << YAML::Key << "signal" << YAML::Value;
-    if (role.signal) out << *role.signal;
-    else out << YAML::Null;
+    if (role.signal)
+      out << *role.signal;
+    else
+      out << YAML::Null;
     out << YAML::Key << "stopped_by" << YAML::Value;
-    if (role.started && !role.running) out << (role.stopped_by_launcher ? "launcher" : "self");
-    else out << YAML::Null;
+    if (role.started && !role.running)
+      out << (role.stopped_by_launcher ? "launcher" : "self");
+    else
+      out << YAML::Null;
     out << YAML::Key << "peak_rss_mb" << YAML::Value;
-    if (role.peak_rss_kb) out << static_cast<double>(*role.peak_rss_kb) / 1024.0;
-    else out << YAML::Null;
+    if (role.peak_rss_kb)
+      out << static_cast<double>(*role.peak_rss_kb) / 1024.0;
+    else
+      out << YAML::Null;
     if (!role.start_error.empty()) out << YAML::Key << "start_error" << YAML::Value << role.start_error;
     out << YAML::EndMap;
   }
@@ -136,7 +154,8 @@ std::string format_launch_record(const LaunchInfo& info, const RunState& state, 
 void write_file_atomically(const fs::path& path, const std::string& text) {
   const fs::path temporary = path.string() + ".tmp";
   std::FILE* file = std::fopen(temporary.c_str(), "w");
-  if (file == nullptr) throw std::runtime_error("cannot open " + temporary.string() + " for writing: " + std::strerror(errno));
+  if (file == nullptr)
+    throw std::runtime_error("cannot open " + temporary.string() + " for writing: " + std::strerror(errno));
   const bool written = std::fwrite(text.data(), 1, text.size(), file) == text.size();
   const bool closed = std::fclose(file) == 0;
   if (!written || !closed) {
@@ -145,7 +164,8 @@ void write_file_atomically(const fs::path& path, const std::string& text) {
   }
   std::error_code error;
   fs::rename(temporary, path, error);
-  if (error) throw std::runtime_error("cannot rename " + temporary.string() + " to " + path.string() + ": " + error.message());
+  if (error)
+    throw std::runtime_error("cannot rename " + temporary.string() + " to " + path.string() + ": " + error.message());
 }
 
 }  // namespace mrlc::launch

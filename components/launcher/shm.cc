@@ -67,17 +67,22 @@ SegmentRemoval remove_dead_segments(const std::vector<std::string>& segments, co
       continue;
     }
     if (fd >= 0 && flock(fd, LOCK_EX | LOCK_NB) != 0) {
-      result.kept.push_back(segment + (errno == EWOULDBLOCK ? std::string(": a live process holds its lock")
-                                                            : ": cannot lock " + lock_name + ": " + std::strerror(errno)));
+      result.kept.push_back(segment + (errno == EWOULDBLOCK
+                                           ? std::string(": a live process holds its lock")
+                                           : ": cannot lock " + lock_name + ": " + std::strerror(errno)));
       close(fd);
       continue;
     }
     // No process holds the lock (or it is gone with its owner): the segment is dead.
-    if (unlink(segment_path.c_str()) == 0) result.removed.push_back(segment);
-    else if (errno != ENOENT) result.kept.push_back(segment + ": cannot remove it: " + std::strerror(errno));
+    if (unlink(segment_path.c_str()) == 0)
+      result.removed.push_back(segment);
+    else if (errno != ENOENT)
+      result.kept.push_back(segment + ": cannot remove it: " + std::strerror(errno));
     if (fd >= 0) {
-      if (unlink(lock_path.c_str()) == 0) result.removed.push_back(lock_name);
-      else if (errno != ENOENT) result.kept.push_back(segment + ": cannot remove " + lock_name + ": " + std::strerror(errno));
+      if (unlink(lock_path.c_str()) == 0)
+        result.removed.push_back(lock_name);
+      else if (errno != ENOENT)
+        result.kept.push_back(segment + ": cannot remove " + lock_name + ": " + std::strerror(errno));
       close(fd);  // releases the lock, now on a file without a name
     }
   }

@@ -176,7 +176,8 @@ void Supervisor::start_role(std::size_t index) {
   } else {
     spdlog::info("started role {} (pid {}): {}", role.plan.name, pid, role.plan.command.string());
     spdlog::debug("role {} argv: {}", role.plan.name, join(role.plan.argv));
-    if (!role.plan.environment.empty()) spdlog::debug("role {} environment: {}", role.plan.name, join(role.plan.environment));
+    if (!role.plan.environment.empty())
+      spdlog::debug("role {} environment: {}", role.plan.name, join(role.plan.environment));
   }
 }
 
@@ -222,8 +223,10 @@ void Supervisor::on_end(std::size_t index, int wait_status, long peak_rss_kb) {
   role.peak_rss_kb = peak_rss_kb;
   role.end_time = std::chrono::system_clock::now();
   role.end_steady = std::chrono::steady_clock::now();
-  if (WIFEXITED(wait_status)) role.exit_status = WEXITSTATUS(wait_status);
-  else if (WIFSIGNALED(wait_status)) role.signal = WTERMSIG(wait_status);
+  if (WIFEXITED(wait_status))
+    role.exit_status = WEXITSTATUS(wait_status);
+  else if (WIFSIGNALED(wait_status))
+    role.signal = WTERMSIG(wait_status);
   role.stopped_by_launcher = role.term_sent || role.kill_sent;
   // Its last words first, then the news of its end.
   read_pipe(index, Stream::kOut, true);
@@ -266,7 +269,8 @@ void Supervisor::on_end(std::size_t index, int wait_status, long peak_rss_kb) {
     spdlog::info("{} exited: {} {}; it is not required, the run continues", who, status, when);
   } else {
     spdlog::warn("{} died: {} {}; it is not required, the run continues", who, status, when);
-    state_.problems.push_back("role " + role.plan.name + " (not required) died: " + status + " at " + iso_utc(role.end_time));
+    state_.problems.push_back("role " + role.plan.name + " (not required) died: " + status + " at " +
+                              iso_utc(role.end_time));
   }
   if (role.signal) remove_shared_memory(role);
   write_record();
@@ -284,9 +288,9 @@ void Supervisor::begin_stop() {
     any = true;
   }
   if (any)
-    kill_deadline_ = std::chrono::steady_clock::now() +
-                     std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                         std::chrono::duration<double>(std::max(0.0, options_.stop_timeout_s)));
+    kill_deadline_ =
+        std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                               std::chrono::duration<double>(std::max(0.0, options_.stop_timeout_s)));
 }
 
 void Supervisor::kill_all(const std::string& why) {
@@ -317,15 +321,15 @@ void Supervisor::watch_roles(SteadyTime now) {
     RoleRun& role = roles_[i];
     if (!role.running || now < next_watch_[i]) continue;  // not reaped yet: the pid is still this role's
     next_watch_[i] = now + (now - role.start_steady < options_.startup_watch_period ? options_.startup_watch_interval
-                                                                                     : options_.watch_interval);
+                                                                                    : options_.watch_interval);
     if (const std::optional<char> state = process_state(role.pid)) {
       if (is_stopped_state(*state) && !role.stopped_since) {
         role.stopped_since = now;
         spdlog::warn("role {} (pid {}) is stopped (process state {}: SIGSTOP, SIGTSTP or a debugger)", role.plan.name,
                      role.pid, *state);
       } else if (!is_stopped_state(*state) && role.stopped_since) {
-        spdlog::warn("role {} resumed after {:.1f} s (pid {})", role.plan.name, seconds_between(*role.stopped_since, now),
-                     role.pid);
+        spdlog::warn("role {} resumed after {:.1f} s (pid {})", role.plan.name,
+                     seconds_between(*role.stopped_since, now), role.pid);
         role.stopped_since.reset();
       }
     }

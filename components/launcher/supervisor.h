@@ -42,10 +42,10 @@ struct SupervisorOptions {
   double stop_timeout_s = 2.0;
   std::filesystem::path record_path;  ///< launch.yaml; empty: no record
   LaunchInfo info;
-  bool remove_crashed_shm = true;     ///< false: leave a crashed role's segments (--keep-shm)
+  bool remove_crashed_shm = true;  ///< false: leave a crashed role's segments (--keep-shm)
   std::filesystem::path shm_directory = kFastDdsShmDirectory;
-  std::chrono::milliseconds watch_interval{200};  ///< how often the running roles are looked at in /proc
-                                                  ///< (their segments, and whether they are stopped)
+  std::chrono::milliseconds watch_interval{200};         ///< how often the running roles are looked at in /proc
+                                                         ///< (their segments, and whether they are stopped)
   std::chrono::milliseconds startup_watch_interval{20};  ///< the same, in a role's first startup_watch_period
   std::chrono::milliseconds startup_watch_period{3000};  ///< so that a role killed early is seen with its segment
   std::filesystem::path log_directory;  ///< each role's lines into <dir>/<role>.log, appended; empty: no files
@@ -55,7 +55,8 @@ struct SupervisorOptions {
 
 class Supervisor {
  public:
-  Supervisor(std::vector<RolePlan> plans, SupervisorOptions options, SignalChannel& signals, LineSink sink = print_line);
+  Supervisor(std::vector<RolePlan> plans, SupervisorOptions options, SignalChannel& signals,
+             LineSink sink = print_line);
   /// SIGKILLs and reaps any role still running (only after an exception).
   ~Supervisor();
   Supervisor(const Supervisor&) = delete;

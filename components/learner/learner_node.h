@@ -4,7 +4,8 @@
 //   reads   mrlc/robot<r>/plant_trace      PlantTrace          trace        x_hat_k(j), j = 0..N, and
 //                                                                           x_k(j), f_k(j) (summary only) <- plant
 //           mrlc/robot<r>/force_trace      ForceTrace          trace        f_hat_k(j)             <- force_sensor
-//           mrlc/robot<r>/status/<role>    ComponentStatus     status       READY before trial 0   <- plant, servo, force_sensor, logger
+//           mrlc/robot<r>/status/<role>    ComponentStatus     status       READY before trial 0   <- plant, servo,
+//           force_sensor, logger
 //   writes  mrlc/robot<r>/feedforward      FeedforwardProfile  feedforward  m_k (late joiners get it) -> servo, logger
 //           mrlc/robot<r>/trial_control    TrialControl        control      START(k), END(k), ABORT   -> plant, logger
 //           mrlc/robot<r>/trial_summary    TrialSummary        control      per-trial figures          -> logger
@@ -68,24 +69,25 @@ class LearnerNode {
               });
             })),
         force_trace_reader_(node.reader<msg::ForceTracePubSubType>(
-            dds::topics::kForceTrace,
-            [this](const msg::ForceTrace& chunk, const auto&) {
+            dds::topics::kForceTrace, [this](const msg::ForceTrace& chunk, const auto&) {
               add(chunk, [&] { return dds::add_chunk(chunk, kernel_.assembler()); });
             })) {
     for (const char* role : {"plant", "servo", "force_sensor", "logger"}) {
       status_readers_.push_back(node.status_reader(role, [this](const msg::ComponentStatus& s, const auto&) {
-            std::lock_guard<std::mutex> lock(mutex_);
-            peer_state_[s.role().to_string()] = s.state();
-            if (s.role().to_string() == "logger") logger_done_ = static_cast<int>(s.trial());
-            wake_.notify_all();
-          }));
+        std::lock_guard<std::mutex> lock(mutex_);
+        peer_state_[s.role().to_string()] = s.state();
+        if (s.role().to_string() == "logger") logger_done_ = static_cast<int>(s.trial());
+        wake_.notify_all();
+      }));
     }
   }
 
   int run() {
-    std::vector<std::pair<const dds::Endpoint*, int>> needs = {
-        {&profile_writer_, 2}, {&control_writer_, 2}, {&summary_writer_, 1},
-        {&plant_trace_reader_, 1}, {&force_trace_reader_, 1}};
+    std::vector<std::pair<const dds::Endpoint*, int>> needs = {{&profile_writer_, 2},
+                                                               {&control_writer_, 2},
+                                                               {&summary_writer_, 1},
+                                                               {&plant_trace_reader_, 1},
+                                                               {&force_trace_reader_, 1}};
     for (const auto& reader : status_readers_) needs.push_back({&reader, 1});
     if (!node_.wait_for_peers(needs)) return 0;
     if (!wait_until_peers_ready()) return component::stop_requested() ? 0 : 1;
@@ -129,17 +131,17 @@ class LearnerNode {
     node_.set_state(msg::COMPONENT_STOPPING);
     node_.beat();
     const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - experiment_start).count();
-    const double simulated_s = (config_.experiment.trials - first) * config_.task.steps * config_.task.control_period_s();
+    const double simulated_s =
+        (config_.experiment.trials - first) * config_.task.steps * config_.task.control_period_s();
     YAML::Emitter timing;
     timing << YAML::Comment(
                   "from START of the first trial to the end of the last, this learner's trials only; of the wall "
                   "time:\ntrials_s: START(k) to the trial's last sample; logger_wait_s: waiting for the logger "
                   "before START(k)")
-           << YAML::BeginMap << YAML::Key << "trials" << YAML::Value << config_.experiment.trials - first
-           << YAML::Key << "experiment_wall_s" << YAML::Value << wall_s << YAML::Key << "simulated_s"
-           << YAML::Value << simulated_s << YAML::Key << "realtime_factor" << YAML::Value << simulated_s / wall_s
-           << YAML::Key << "trials_s" << YAML::Value << trials_s << YAML::Key << "logger_wait_s" << YAML::Value
-           << logger_wait_s << YAML::EndMap;
+           << YAML::BeginMap << YAML::Key << "trials" << YAML::Value << config_.experiment.trials - first << YAML::Key
+           << "experiment_wall_s" << YAML::Value << wall_s << YAML::Key << "simulated_s" << YAML::Value << simulated_s
+           << YAML::Key << "realtime_factor" << YAML::Value << simulated_s / wall_s << YAML::Key << "trials_s"
+           << YAML::Value << trials_s << YAML::Key << "logger_wait_s" << YAML::Value << logger_wait_s << YAML::EndMap;
     write_text_file(run_dir / "learner_timing.yaml", std::string(timing.c_str()) + "\n");
     spdlog::info("{:.1f} s simulated in {:.2f} s ({:.0f}x real time)", simulated_s, wall_s, simulated_s / wall_s);
     // Let the logger and the plant acknowledge the last samples before the participant goes away.
@@ -261,9 +263,9 @@ class LearnerNode {
         last_missing = kernel_.missing();
         last_progress = std::chrono::steady_clock::now();
       } else if (std::chrono::steady_clock::now() - last_progress > stall) {
-        const std::string reason =
-            "no samples for " + std::to_string(std::chrono::duration_cast<std::chrono::seconds>(stall).count()) +
-            " s; missing " + kernel_.describe_missing();
+        const std::string reason = "no samples for " +
+                                   std::to_string(std::chrono::duration_cast<std::chrono::seconds>(stall).count()) +
+                                   " s; missing " + kernel_.describe_missing();
         spdlog::error("trial {} aborted: {}", k, reason);
         lock.unlock();
         publish_control(k, msg::TRIAL_ABORT, reason.substr(0, 64));
@@ -297,7 +299,7 @@ class LearnerNode {
   LearnerKernel kernel_;
   std::map<std::string, msg::ComponentState> peer_state_;
   std::uint32_t deadline_misses_ = 0;  // of the trial being assembled
-  std::string integrity_error_;  // a conflicting duplicate: the run stops
+  std::string integrity_error_;        // a conflicting duplicate: the run stops
   msg::FeedforwardProfile profile_;
   msg::TrialControl control_;
   msg::TrialSummary summary_;

@@ -106,7 +106,7 @@ struct Report {
   RecorderReport recorded;
   std::uint64_t intruder_samples = 0;  ///< this logger's samples from writers not of this run (dds/peers.h)
   std::map<std::string, std::uint64_t> rejected_by_role;  ///< the other roles' heartbeats: samples rejected
-  std::optional<McapReport> mcap;  ///< run.mcap, when recording.mcap is on
+  std::optional<McapReport> mcap;                         ///< run.mcap, when recording.mcap is on
 };
 
 /// metadata.yaml: written at the start, rewritten at the end (YAML by yaml-cpp's emitter).
@@ -139,24 +139,24 @@ class Metadata {
     out << YAML::Key << "trials_written" << YAML::Value << report.recorded.trials_written;
     out << YAML::Key << "samples" << YAML::Value << YAML::BeginMap;
     for (std::size_t t = 0; t < kRecordedTopics; ++t)
-      out << YAML::Key << topic_name(static_cast<Topic>(t)) << YAML::Value << YAML::Flow << YAML::BeginMap
-          << YAML::Key << "received" << YAML::Value << report.recorded.counts[t].received << YAML::Key
-          << "rejected" << YAML::Value << report.recorded.counts[t].rejected << YAML::EndMap;
+      out << YAML::Key << topic_name(static_cast<Topic>(t)) << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key
+          << "received" << YAML::Value << report.recorded.counts[t].received << YAML::Key << "rejected" << YAML::Value
+          << report.recorded.counts[t].rejected << YAML::EndMap;
     out << YAML::EndMap;
     out << YAML::Key << "feedforward_mismatches" << YAML::Value << report.recorded.feedforward_mismatches;
     out << YAML::Key << "intruder_samples" << YAML::Value << report.intruder_samples
         << YAML::Comment("samples of writers that are not this run's own, rejected by the logger");
     out << YAML::Key << "rejected_by_role"
-        << YAML::Comment("every sample a role rejected (intruders' included), as of its last heartbeat")
-        << YAML::Value << YAML::BeginMap;
+        << YAML::Comment("every sample a role rejected (intruders' included), as of its last heartbeat") << YAML::Value
+        << YAML::BeginMap;
     for (const auto& [role, count] : report.rejected_by_role) out << YAML::Key << role << YAML::Value << count;
     out << YAML::EndMap;
     out << YAML::Key << "incomplete_trials" << YAML::Value;
     if (report.recorded.incomplete.empty()) out << YAML::Flow;
     out << YAML::BeginSeq;
     for (const auto& trial : report.recorded.incomplete)
-      out << YAML::Flow << YAML::BeginMap << YAML::Key << "trial" << YAML::Value << trial.trial << YAML::Key
-          << "reason" << YAML::Value << YAML::DoubleQuoted << trial.reason << YAML::EndMap;
+      out << YAML::Flow << YAML::BeginMap << YAML::Key << "trial" << YAML::Value << trial.trial << YAML::Key << "reason"
+          << YAML::Value << YAML::DoubleQuoted << trial.reason << YAML::EndMap;
     out << YAML::EndSeq;
     if (report.mcap) {
       const McapReport& m = *report.mcap;
@@ -253,7 +253,8 @@ inline std::vector<RunRecording::ChannelSpec> recording_channels(dds::Node& node
       const bool reliable = qos.reliability().kind == fdds::RELIABLE_RELIABILITY_QOS;
       m["dds.reliability"] = reliable ? "RELIABLE" : "BEST_EFFORT";
       if (reliable) m["dds.max_blocking_time_s"] = seconds(qos.reliability().max_blocking_time);
-      m["dds.durability"] = qos.durability().kind == fdds::TRANSIENT_LOCAL_DURABILITY_QOS ? "TRANSIENT_LOCAL" : "VOLATILE";
+      m["dds.durability"] =
+          qos.durability().kind == fdds::TRANSIENT_LOCAL_DURABILITY_QOS ? "TRANSIENT_LOCAL" : "VOLATILE";
       m["dds.history"] = qos.history().kind == fdds::KEEP_ALL_HISTORY_QOS
                              ? std::string("KEEP_ALL")
                              : "KEEP_LAST " + std::to_string(qos.history().depth);
@@ -316,12 +317,12 @@ class Recorder {
               record<msg::FeedforwardProfilePubSubType>(McapChannel::kFeedforward, p, info);
               on_profile(p);
             })),
-        summary_reader_(node.reader<msg::TrialSummaryPubSubType>(
-            dds::topics::kTrialSummary,
-            [this](const msg::TrialSummary& s, const auto& info) {
-              record<msg::TrialSummaryPubSubType>(McapChannel::kSummary, s, info);
-              on_summary(s);
-            })),
+        summary_reader_(node.reader<msg::TrialSummaryPubSubType>(dds::topics::kTrialSummary,
+                                                                 [this](const msg::TrialSummary& s, const auto& info) {
+                                                                   record<msg::TrialSummaryPubSubType>(
+                                                                       McapChannel::kSummary, s, info);
+                                                                   on_summary(s);
+                                                                 })),
         control_reader_(node.reader<msg::TrialControlPubSubType>(
             dds::topics::kTrialControl, [this](const msg::TrialControl& c, const auto& info) {
               record<msg::TrialControlPubSubType>(McapChannel::kControl, c, info);
@@ -330,17 +331,17 @@ class Recorder {
     for (std::size_t r = 0; r < std::size(kStatusRoles); ++r) {
       const char* role = kStatusRoles[r];
       const auto channel = static_cast<McapChannel>(static_cast<std::size_t>(McapChannel::kStatusPlant) + r);
-      status_readers_.push_back(node.status_reader(role, [this, role, channel](const msg::ComponentStatus& st,
-                                                                              const auto& info) {
-        record<msg::ComponentStatusPubSubType>(channel, st, info);
-        std::lock_guard<std::mutex> lock(mutex_);
-        report_.rejected_by_role[role] = st.samples_rejected();
-        if (std::string_view(role) == "learner" && st.state() == msg::COMPONENT_STOPPING &&
-            static_cast<int>(st.trial()) >= trials_) {
-          learner_done_ = true;
-          wake_.notify_all();
-        }
-      }));
+      status_readers_.push_back(
+          node.status_reader(role, [this, role, channel](const msg::ComponentStatus& st, const auto& info) {
+            record<msg::ComponentStatusPubSubType>(channel, st, info);
+            std::lock_guard<std::mutex> lock(mutex_);
+            report_.rejected_by_role[role] = st.samples_rejected();
+            if (std::string_view(role) == "learner" && st.state() == msg::COMPONENT_STOPPING &&
+                static_cast<int>(st.trial()) >= trials_) {
+              learner_done_ = true;
+              wake_.notify_all();
+            }
+          }));
     }
     profile_.resize(static_cast<std::size_t>(steps_));
   }
@@ -375,8 +376,10 @@ class Recorder {
       if (const auto gap = pause.poll(); gap > Clock::duration::zero()) kernel_.leave_out(gap);
       const RecorderKernel::Action action = kernel_.poll(Clock::now());
       if (action.kind == RecorderKernel::Action::kDone) break;
-      if (action.kind == RecorderKernel::Action::kGaveUp) gave_up(action);
-      else if (action.kind == RecorderKernel::Action::kWait) wake_.wait_for(lock, std::chrono::milliseconds(100));
+      if (action.kind == RecorderKernel::Action::kGaveUp)
+        gave_up(action);
+      else if (action.kind == RecorderKernel::Action::kWait)
+        wake_.wait_for(lock, std::chrono::milliseconds(100));
     }
     if (kernel_.next_trial() < trials_) {
       spdlog::info("stopping at trial {} of {}: writing the complete trials still pending", kernel_.next_trial(),
@@ -437,7 +440,8 @@ class Recorder {
     if (profile.robot_id() != node_.robot_id())
       return rejected(Topic::kFeedforward, profile, kernel_.refused(Topic::kFeedforward, "profile of another robot"));
     if (dds::profile_steps(profile) != steps_)
-      return rejected(Topic::kFeedforward, profile, kernel_.refused(Topic::kFeedforward, "profile of the wrong length"));
+      return rejected(Topic::kFeedforward, profile,
+                      kernel_.refused(Topic::kFeedforward, "profile of the wrong length"));
     dds::to_profile(profile, profile_);
     if (const char* why = kernel_.profile(static_cast<int>(profile.trial()), profile_, Clock::now()))
       rejected(Topic::kFeedforward, profile, why);
@@ -463,8 +467,10 @@ class Recorder {
     switch (control.command()) {
       case msg::TRIAL_START: {
         if (static_cast<int>(control.num_steps()) != steps_)
-          spdlog::error("START({}) announces {} steps, the configuration has {}: is every role on the same "
-                        "configuration?", k, control.num_steps(), steps_);
+          spdlog::error(
+              "START({}) announces {} steps, the configuration has {}: is every role on the same "
+              "configuration?",
+              k, control.num_steps(), steps_);
         bool restarted = false;
         why = kernel_.start(k, static_cast<int>(control.num_steps()), Clock::now(), &restarted);
         if (restarted) spdlog::warn("trial {} started again: its record starts over", k);
@@ -536,9 +542,12 @@ class Recorder {
     for (;;) {
       const RecorderKernel::Action action = kernel_.poll_at_stop(Clock::now(), drain_until);
       if (action.kind == RecorderKernel::Action::kDone) break;
-      if (action.kind == RecorderKernel::Action::kWrite) write(lock);
-      else if (action.kind == RecorderKernel::Action::kGaveUp) gave_up(action);
-      else wake_.wait_until(lock, drain_until);
+      if (action.kind == RecorderKernel::Action::kWrite)
+        write(lock);
+      else if (action.kind == RecorderKernel::Action::kGaveUp)
+        gave_up(action);
+      else
+        wake_.wait_until(lock, drain_until);
     }
     for (const auto& trial : kernel_.close_in_flight())
       spdlog::warn("trial {} not recorded: {}", trial.trial, trial.reason);
@@ -561,11 +570,11 @@ class Recorder {
   RunFiles& files_;
   Report& report_;
   RunRecording* recording_;  // run.mcap, or null
-  std::mutex mutex_;  // the kernel's inputs come from the DDS callbacks, its outputs go to the main thread
+  std::mutex mutex_;         // the kernel's inputs come from the DDS callbacks, its outputs go to the main thread
   std::condition_variable wake_;
   RecorderKernel kernel_;
   FeedforwardProfile profile_;  // a received profile, converted
-  bool learner_done_ = false;  // the learner heard that every trial is recorded (its STOPPING heartbeat)
+  bool learner_done_ = false;   // the learner heard that every trial is recorded (its STOPPING heartbeat)
 
   // Last: destroyed first, so that no callback runs on a member already gone.
   dds::Reader<msg::PlantTracePubSubType> plant_trace_reader_;

@@ -20,7 +20,8 @@ int main(int argc, char** argv) {
     for (const char* file : {"summary.csv", "steps.csv", "learner_state.csv", "learner_state.next.csv"})
       resuming = resuming || fs::exists(dir / file);
     if (resuming) {
-      first_trial = mrlc::prepare_resume(dir, loaded.config.task.steps, /*with_steps=*/true, /*repair=*/false).next_trial;
+      first_trial =
+          mrlc::prepare_resume(dir, loaded.config.task.steps, /*with_steps=*/true, /*repair=*/false).next_trial;
       std::ifstream previous(dir / "config.yaml");
       const std::string before((std::istreambuf_iterator<char>(previous)), std::istreambuf_iterator<char>());
       if (before != loaded.effective_yaml)

@@ -11,9 +11,9 @@ namespace mrlc::logger {
 namespace {
 
 std::uint64_t now_ns() {
-  return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
-                                        std::chrono::system_clock::now().time_since_epoch())
-                                        .count());
+  return static_cast<std::uint64_t>(
+      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+          .count());
 }
 
 }  // namespace
@@ -75,7 +75,8 @@ void RunRecording::close(const mcap::StringMap& extra) {
   writing_ = false;
   try {
     mcap::StringMap metadata = extra;
-    for (std::size_t c = 0; c < kMcapChannels; ++c) metadata["messages." + specs_[c].topic] = std::to_string(counts_[c]);
+    for (std::size_t c = 0; c < kMcapChannels; ++c)
+      metadata["messages." + specs_[c].topic] = std::to_string(counts_[c]);
     writer_.add_metadata(kMetadataName, metadata);
     writer_.close();
     status_ = "closed";

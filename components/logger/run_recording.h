@@ -21,8 +21,8 @@
 // the run's CSV files do not depend on it; the error is in metadata.yaml's mcap block.
 #pragma once
 
-#include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/rtps/common/SerializedPayload.h>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
 
 #include <array>
 #include <cstdint>

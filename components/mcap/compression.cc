@@ -25,7 +25,8 @@ void compress(const std::string& compression, int zstd_level, const std::uint8_t
 
 void decompress(const std::string& compression, const Bytes& in, std::uint64_t uncompressed_size, Bytes& out) {
   if (compression.empty()) {
-    if (in.size() != uncompressed_size) throw FormatError("an uncompressed chunk whose size is not its uncompressed_size");
+    if (in.size() != uncompressed_size)
+      throw FormatError("an uncompressed chunk whose size is not its uncompressed_size");
     out = in;
     return;
   }

@@ -77,14 +77,22 @@ void Reader::open(const std::string& path) {
         summary_.statistics = parse_statistics(r);
         summary_.has_statistics = true;
         break;
-      case Op::chunk_index: summary_.chunk_indexes.push_back(parse_chunk_index(r)); break;
-      case Op::attachment_index: summary_.attachment_indexes.push_back(parse_attachment_index(r)); break;
-      case Op::metadata_index: summary_.metadata_indexes.push_back(parse_metadata_index(r)); break;
-      default: break;  // records of later versions
+      case Op::chunk_index:
+        summary_.chunk_indexes.push_back(parse_chunk_index(r));
+        break;
+      case Op::attachment_index:
+        summary_.attachment_indexes.push_back(parse_attachment_index(r));
+        break;
+      case Op::metadata_index:
+        summary_.metadata_indexes.push_back(parse_metadata_index(r));
+        break;
+      default:
+        break;  // records of later versions
     }
   }
-  std::stable_sort(summary_.chunk_indexes.begin(), summary_.chunk_indexes.end(),
-                   [](const ChunkIndex& a, const ChunkIndex& b) { return a.message_start_time < b.message_start_time; });
+  std::stable_sort(
+      summary_.chunk_indexes.begin(), summary_.chunk_indexes.end(),
+      [](const ChunkIndex& a, const ChunkIndex& b) { return a.message_start_time < b.message_start_time; });
 }
 
 std::vector<Metadata> Reader::metadata(const std::string& name) {
@@ -134,9 +142,8 @@ void Reader::for_each_message(const std::function<bool(const MessageView&)>& f) 
       m.channel = &channel->second;
       messages.push_back(m);
     }
-    std::stable_sort(messages.begin(), messages.end(), [](const MessageView& a, const MessageView& b) {
-      return a.fields.log_time < b.fields.log_time;
-    });
+    std::stable_sort(messages.begin(), messages.end(),
+                     [](const MessageView& a, const MessageView& b) { return a.fields.log_time < b.fields.log_time; });
     for (const MessageView& m : messages) {
       if (!f(m)) return;
     }

@@ -59,7 +59,8 @@ std::size_t open_record(Bytes& out, Op op) {
 }
 void close_record(Bytes& out, std::size_t length_at) {
   const std::uint64_t length = out.size() - length_at - 8;
-  for (int i = 0; i < 8; ++i) out[length_at + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(length >> (8 * i));
+  for (int i = 0; i < 8; ++i)
+    out[length_at + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(length >> (8 * i));
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -111,8 +112,7 @@ class Cursor {
   std::size_t remaining() const { return static_cast<std::size_t>(end_ - p_); }
 
  private:
-  Cursor(const Cursor& outer, const std::uint8_t* start)
-      : p_(start), end_(outer.p_), what_(outer.what_) {}
+  Cursor(const Cursor& outer, const std::uint8_t* start) : p_(start), end_(outer.p_), what_(outer.what_) {}
   static std::uint64_t little(const std::uint8_t* b, int n) {
     std::uint64_t v = 0;
     for (int i = n - 1; i >= 0; --i) v = v << 8 | b[i];

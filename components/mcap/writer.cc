@@ -12,18 +12,25 @@ namespace mrlc::mcap {
 
 const char* compression_name(Compression c) {
   switch (c) {
-    case Compression::none: return "none";
-    case Compression::lz4: return "lz4";
-    case Compression::zstd: return "zstd";
+    case Compression::none:
+      return "none";
+    case Compression::lz4:
+      return "lz4";
+    case Compression::zstd:
+      return "zstd";
   }
   return "?";
 }
 
 bool parse_compression(std::string_view text, Compression& out) {
-  if (text == "none") out = Compression::none;
-  else if (text == "lz4") out = Compression::lz4;
-  else if (text == "zstd") out = Compression::zstd;
-  else return false;
+  if (text == "none")
+    out = Compression::none;
+  else if (text == "lz4")
+    out = Compression::lz4;
+  else if (text == "zstd")
+    out = Compression::zstd;
+  else
+    return false;
   return true;
 }
 
@@ -92,8 +99,8 @@ std::uint16_t Writer::add_schema(const std::string& name, const std::string& enc
   return schemas_.back().id;
 }
 
-std::uint16_t Writer::add_channel(std::uint16_t schema_id, const std::string& topic, const std::string& message_encoding,
-                                  const StringMap& metadata) {
+std::uint16_t Writer::add_channel(std::uint16_t schema_id, const std::string& topic,
+                                  const std::string& message_encoding, const StringMap& metadata) {
   if (file_ == nullptr) throw std::logic_error("mrlc::mcap::Writer::add_channel: not open");
   if (schema_id != 0 && schema_id > schemas_.size()) throw std::logic_error("mrlc::mcap::Writer: unknown schema id");
   if (channels_.size() >= 0xFFFF) throw std::runtime_error("mrlc::mcap::Writer: too many channels");

@@ -21,9 +21,8 @@ int main(int argc, char** argv) {
     }
     mrlc::write_text_file(std::filesystem::path(options.run_dir) / "plant_timing.yaml", plant.timing_report());
     plant.flush();
-    spdlog::info("stopped: {} samples published, {} commands received, {} rejected",
-                 node.counters().published.load(), node.counters().received.load(),
-                 node.counters().rejected.load());
+    spdlog::info("stopped: {} samples published, {} commands received, {} rejected", node.counters().published.load(),
+                 node.counters().received.load(), node.counters().rejected.load());
     return 0;
   });
 }

@@ -80,10 +80,8 @@ class PlantNode {
 
   bool wait_for_peers() {
     // joint_state: servo; plant_trace: force sensor, learner, logger (plant_state has no required reader).
-    return node_.wait_for_peers({{&joint_state_writer_, 1},
-                                 {&trace_writer_, 3},
-                                 {&command_reader_, 1},
-                                 {&control_reader_, 1}});
+    return node_.wait_for_peers(
+        {{&joint_state_writer_, 1}, {&trace_writer_, 3}, {&command_reader_, 1}, {&control_reader_, 1}});
   }
 
  private:
@@ -171,8 +169,8 @@ class PlantNode {
     dds_deadline_misses_total_ += dds_misses;
     deadline_misses_total_ += late;
     auto level = late > 0 || dds_misses > 0 ? spdlog::level::warn : spdlog::level::info;
-    spdlog::log(level, "trial {}: {} commands late (held); DDS deadline QoS: {} requested-deadline misses", trial,
-                late, dds_misses);
+    spdlog::log(level, "trial {}: {} commands late (held); DDS deadline QoS: {} requested-deadline misses", trial, late,
+                dds_misses);
   }
 
  public:
@@ -215,19 +213,18 @@ class PlantNode {
         tick = woke + period;
         if (component::worth_logging(++overruns_))
           spdlog::warn("trial {} step {}: the plant woke {:.0f} us after its tick; schedule restarted ({} so far)",
-                       trial_, next_command_,
-                       std::chrono::duration<double, std::micro>(woke - due).count(), overruns_);
+                       trial_, next_command_, std::chrono::duration<double, std::micro>(woke - due).count(), overruns_);
       }
       const bool held = !command_ready_;
       if (held) {
         ++deadline_misses_;
         node_.counters().deadline_misses++;
         if (component::worth_logging(deadline_misses_))
-          spdlog::warn("trial {} step {}: command late, holding the last one ({} late this trial; woke {:.0f} us "
-                       "after the tick, {:.0f} us after x(j) went out)",
-                       trial_, next_command_, deadline_misses_,
-                       std::chrono::duration<double, std::micro>(woke - due).count(),
-                       std::chrono::duration<double, std::micro>(woke - published_at_).count());
+          spdlog::warn(
+              "trial {} step {}: command late, holding the last one ({} late this trial; woke {:.0f} us "
+              "after the tick, {:.0f} us after x(j) went out)",
+              trial_, next_command_, deadline_misses_, std::chrono::duration<double, std::micro>(woke - due).count(),
+              std::chrono::duration<double, std::micro>(woke - published_at_).count());
       }
       command_ready_ = false;
       advance(held);
@@ -235,7 +232,6 @@ class PlantNode {
   }
 
  private:
-
   /// Publishes the measured and the true state of step j. The servo waits on the first: it goes first.
   /// Then the trace: the chunk that ended with command j - 1, and at j = N the last one.
   void publish(int j) {
@@ -308,7 +304,6 @@ class PlantNode {
   }
 
  private:
-
   const Config config_;
   const SampleChecks checks_;
   std::string failure_;  // under mutex_
@@ -322,13 +317,13 @@ class PlantNode {
   Vec3 last_command_ = Vec3::Zero();
   Vec3 last_feedforward_ = Vec3::Zero();  // m(j) that came with last_command_
   bool command_ready_ = false;
-  std::uint32_t deadline_misses_ = 0;            // this trial
-  bool report_pending_ = false;                  // a realtime trial ended: report_trial_deadlines is due
+  std::uint32_t deadline_misses_ = 0;  // this trial
+  bool report_pending_ = false;        // a realtime trial ended: report_trial_deadlines is due
   int finished_trial_ = 0;
   std::uint32_t finished_late_ = 0;
-  std::uint64_t deadline_misses_total_ = 0;      // every trial, for plant_timing.yaml
+  std::uint64_t deadline_misses_total_ = 0;  // every trial, for plant_timing.yaml
   std::uint64_t dds_deadline_misses_total_ = 0;
-  std::uint64_t overruns_ = 0;                   // realtime ticks the plant woke too late for
+  std::uint64_t overruns_ = 0;           // realtime ticks the plant woke too late for
   dds::SlowDeliveries slow_deliveries_;  // realtime: commands that took over half a period to come
   bool new_trial_ = false;
   using Clock = std::chrono::steady_clock;

@@ -36,12 +36,11 @@ class ServoNode {
         kernel_(config),
         command_writer_(node.writer<msg::ServoCommandPubSubType>(
             dds::topics::kServoCommand, dds::command_deadline<dds::fdds::DataWriterQos>(config.timing))),
-        joint_state_reader_(node.reader<msg::JointStatePubSubType>(
-            dds::topics::kJointState,
-            [this](const msg::JointState& s, const auto& info) {
-              slow_deliveries_.note(s, info);
-              on_joint_state(s);
-            })),
+        joint_state_reader_(node.reader<msg::JointStatePubSubType>(dds::topics::kJointState,
+                                                                   [this](const msg::JointState& s, const auto& info) {
+                                                                     slow_deliveries_.note(s, info);
+                                                                     on_joint_state(s);
+                                                                   })),
         profile_reader_(node.reader<msg::FeedforwardProfilePubSubType>(
             dds::topics::kFeedforward, [this](const msg::FeedforwardProfile& p, const auto&) { on_profile(p); })) {
     incoming_.reserve(static_cast<std::size_t>(steps_));
@@ -84,8 +83,10 @@ class ServoNode {
     if (static_cast<int>(state.step()) >= steps_) return;  // x_hat(N) closes the trial; no command for it
     if (static_cast<int>(state.trial()) != kernel_.profile_trial()) {
       // Its profile is on its way. In lockstep one state waits; in realtime the plant goes on ticking.
-      if (pending_.size() < pending_.capacity()) pending_.push_back(state);
-      else node_.reject("joint state waiting for its feedforward profile: queue full");
+      if (pending_.size() < pending_.capacity())
+        pending_.push_back(state);
+      else
+        node_.reject("joint state waiting for its feedforward profile: queue full");
       return;
     }
     respond(state);
@@ -109,7 +110,7 @@ class ServoNode {
   dds::Node& node_;
   ServoKernel kernel_;  // the servo law (44) on m_k: the step code of the in-process run
   std::mutex mutex_;
-  FeedforwardProfile incoming_;  // a received profile, used only once checked
+  FeedforwardProfile incoming_;           // a received profile, used only once checked
   std::vector<msg::JointState> pending_;  // capacity N + 1, reserved once
   msg::ServoCommand command_;
   dds::Writer<msg::ServoCommandPubSubType> command_writer_;

@@ -12,9 +12,9 @@
 #include <string>
 #include <vector>
 
-#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastrtps/types/DynamicTypePtr.h>
 #include <fastrtps/types/TypeObject.h>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 
 namespace mrlc::topic_tool {
 
@@ -25,15 +25,15 @@ struct AnnouncedQos {
   double max_blocking_time_s = 0.0;  ///< writers only
   int durability = 0;                ///< 0 VOLATILE, 1 TRANSIENT_LOCAL, 2 TRANSIENT, 3 PERSISTENT
   bool exclusive_ownership = false;
-  int ownership_strength = 0;        ///< writers only
-  int liveliness = 0;                ///< 0 AUTOMATIC, 1 MANUAL_BY_PARTICIPANT, 2 MANUAL_BY_TOPIC
-  double liveliness_lease_s = 0.0;   ///< infinite: a huge number
+  int ownership_strength = 0;       ///< writers only
+  int liveliness = 0;               ///< 0 AUTOMATIC, 1 MANUAL_BY_PARTICIPANT, 2 MANUAL_BY_TOPIC
+  double liveliness_lease_s = 0.0;  ///< infinite: a huge number
   double deadline_s = 0.0;
-  double lifespan_s = 0.0;           ///< writers only
+  double lifespan_s = 0.0;  ///< writers only
   std::vector<std::string> partitions;
-  int data_sharing = 0;              ///< 1 AUTO, 2 ON, 3 OFF
+  int data_sharing = 0;  ///< 1 AUTO, 2 ON, 3 OFF
   bool disable_positive_acks = false;
-  bool asynchronous_publish = false; ///< writers only
+  bool asynchronous_publish = false;  ///< writers only
 };
 
 struct EndpointInfo {
@@ -56,7 +56,7 @@ struct ParticipantInfo {
 
 struct DiscoverySnapshot {
   std::map<std::string, ParticipantInfo> participants;  ///< by GUID prefix
-  std::vector<EndpointInfo> endpoints;                   ///< by topic, writers first
+  std::vector<EndpointInfo> endpoints;                  ///< by topic, writers first
   std::vector<std::string> topics() const;              ///< sorted, each once
   std::vector<EndpointInfo> endpoints_of(const std::string& topic) const;
   std::string describe(const EndpointInfo& endpoint) const;  ///< "mrlc_plant (pid 123 on vm)"

@@ -35,20 +35,34 @@ Value member_value(types::DynamicData& data, types::MemberId id, types::DynamicT
   type = resolve_alias(type);
   if (!type) return Value::of_text("<no type>");
   switch (type->get_kind()) {
-    case types::TK_BOOLEAN: return Value::of_bool(data.get_bool_value(id));
-    case types::TK_BYTE: return Value::of_uint(data.get_byte_value(id));
-    case types::TK_INT16: return Value::of_int(data.get_int16_value(id));
-    case types::TK_INT32: return Value::of_int(data.get_int32_value(id));
-    case types::TK_INT64: return Value::of_int(data.get_int64_value(id));
-    case types::TK_UINT16: return Value::of_uint(data.get_uint16_value(id));
-    case types::TK_UINT32: return Value::of_uint(data.get_uint32_value(id));
-    case types::TK_UINT64: return Value::of_uint(data.get_uint64_value(id));
-    case types::TK_FLOAT32: return Value::of_real(static_cast<double>(data.get_float32_value(id)));
-    case types::TK_FLOAT64: return Value::of_real(data.get_float64_value(id));
-    case types::TK_FLOAT128: return Value::of_real(static_cast<double>(data.get_float128_value(id)));
-    case types::TK_CHAR8: return Value::of_text(std::string(1, data.get_char8_value(id)));
-    case types::TK_STRING8: return Value::of_text(data.get_string_value(id));
-    case types::TK_ENUM: return Value::of_text(data.get_enum_value(id));
+    case types::TK_BOOLEAN:
+      return Value::of_bool(data.get_bool_value(id));
+    case types::TK_BYTE:
+      return Value::of_uint(data.get_byte_value(id));
+    case types::TK_INT16:
+      return Value::of_int(data.get_int16_value(id));
+    case types::TK_INT32:
+      return Value::of_int(data.get_int32_value(id));
+    case types::TK_INT64:
+      return Value::of_int(data.get_int64_value(id));
+    case types::TK_UINT16:
+      return Value::of_uint(data.get_uint16_value(id));
+    case types::TK_UINT32:
+      return Value::of_uint(data.get_uint32_value(id));
+    case types::TK_UINT64:
+      return Value::of_uint(data.get_uint64_value(id));
+    case types::TK_FLOAT32:
+      return Value::of_real(static_cast<double>(data.get_float32_value(id)));
+    case types::TK_FLOAT64:
+      return Value::of_real(data.get_float64_value(id));
+    case types::TK_FLOAT128:
+      return Value::of_real(static_cast<double>(data.get_float128_value(id)));
+    case types::TK_CHAR8:
+      return Value::of_text(std::string(1, data.get_char8_value(id)));
+    case types::TK_STRING8:
+      return Value::of_text(data.get_string_value(id));
+    case types::TK_ENUM:
+      return Value::of_text(data.get_enum_value(id));
     case types::TK_STRUCTURE:
     case types::TK_ARRAY:
     case types::TK_SEQUENCE: {
@@ -67,7 +81,8 @@ Value member_value(types::DynamicData& data, types::MemberId id, types::DynamicT
       data.return_loaned_value(nested);
       return out;
     }
-    default: return unsupported(type->get_kind());
+    default:
+      return unsupported(type->get_kind());
   }
 }
 
@@ -84,7 +99,8 @@ Value struct_value(types::DynamicData& data, const types::DynamicType_ptr& type)
 
 }  // namespace
 
-types::DynamicType_ptr leading_members(const types::DynamicType_ptr& full, const std::vector<std::string>& member_names) {
+types::DynamicType_ptr leading_members(const types::DynamicType_ptr& full,
+                                       const std::vector<std::string>& member_names) {
   if (!full || member_names.empty()) return types::DynamicType_ptr();
   std::map<std::string, types::DynamicTypeMember*> by_name;
   full->get_all_members_by_name(by_name);

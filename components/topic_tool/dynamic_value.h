@@ -16,10 +16,11 @@ namespace mrlc::topic_tool {
 /// layout before them is the same. Used when the type of a later member is unknown. Null when one of
 /// the names is not in `full`.
 eprosima::fastrtps::types::DynamicType_ptr leading_members(const eprosima::fastrtps::types::DynamicType_ptr& full,
-                                                          const std::vector<std::string>& member_names);
+                                                           const std::vector<std::string>& member_names);
 
-/// `type` is the type `data` was created with. Structs become Maps (members in declaration order), arrays and sequences Lists (multi-dimensional
-/// arrays flattened), enums their label, strings Text. A member of a kind it cannot read becomes Text
+/// `type` is the type `data` was created with. Structs become Maps (members in declaration order), arrays and sequences
+/// Lists (multi-dimensional arrays flattened), enums their label, strings Text. A member of a kind it cannot read
+/// becomes Text
 /// "<unsupported kind 0x..>".
 Value to_value(eprosima::fastrtps::types::DynamicData& data, const eprosima::fastrtps::types::DynamicType_ptr& type);
 

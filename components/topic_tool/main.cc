@@ -23,6 +23,11 @@
 
 #include <CLI/CLI.hpp>
 
+#include <fastdds/rtps/attributes/ServerAttributes.h>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastrtps/types/DynamicData.h>
+#include <fastrtps/types/DynamicDataFactory.h>
+#include <fastrtps/types/DynamicPubSubType.h>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
@@ -36,17 +41,12 @@
 #include <fastdds/dds/subscriber/qos/SubscriberQos.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
-#include <fastdds/rtps/attributes/ServerAttributes.h>
-#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
-#include <fastrtps/types/DynamicData.h>
-#include <fastrtps/types/DynamicDataFactory.h>
-#include <fastrtps/types/DynamicPubSubType.h>
 
+#include "discovery.h"
+#include "dynamic_value.h"
 #include "mrlc/dds/roles.h"
 #include "mrlc/dds/security.h"
 #include "mrlc/stop.h"
-#include "discovery.h"
-#include "dynamic_value.h"
 #include "opaque_type.h"
 #include "rate_stats.h"
 #include "type_text.h"
@@ -66,9 +66,7 @@ using Clock = std::chrono::steady_clock;
 // ---------------------------------------------------------------------------------------------------
 // list
 
-std::string plural(std::size_t n, const char* word) {
-  return std::to_string(n) + " " + word + (n == 1 ? "" : "s");
-}
+std::string plural(std::size_t n, const char* word) { return std::to_string(n) + " " + word + (n == 1 ? "" : "s"); }
 
 int run_list(const Options& o) {
   DiscoveryListener listener;
@@ -136,7 +134,8 @@ void print_qos(const EndpointInfo& e) {
   if (q.partitions.empty()) std::cout << "(default)";
   for (std::size_t i = 0; i < q.partitions.size(); ++i) std::cout << (i ? ", " : "") << '"' << q.partitions[i] << '"';
   if (e.is_writer) {
-    std::cout << "\n      data_sharing: " << (q.data_sharing >= 1 && q.data_sharing <= 3 ? data_sharing[q.data_sharing] : "?")
+    std::cout << "\n      data_sharing: "
+              << (q.data_sharing >= 1 && q.data_sharing <= 3 ? data_sharing[q.data_sharing] : "?")
               << "\n      publish_mode: " << (q.asynchronous_publish ? "ASYNCHRONOUS" : "SYNCHRONOUS");
   }
   if (q.disable_positive_acks) std::cout << "\n      disable_positive_acks: true";
@@ -185,7 +184,10 @@ class EchoListener final : public fdds::DataReaderListener {
  public:
   EchoListener(types::DynamicType_ptr type, std::vector<mrlc::topic_tool::Filter> filters, bool json,
                std::uint64_t count)
-      : type_(std::move(type)), filters_(std::move(filters)), json_(json), count_(count),
+      : type_(std::move(type)),
+        filters_(std::move(filters)),
+        json_(json),
+        count_(count),
         data_(types::DynamicDataFactory::get_instance()->create_data(type_)) {}
   ~EchoListener() override { types::DynamicDataFactory::get_instance()->delete_data(data_); }
   EchoListener(const EchoListener&) = delete;
@@ -252,9 +254,9 @@ int run_echo(const Options& o) {
   if (!type) fail(kExitNotFound, "Fast DDS could not build type '" + type_name + "' from its TypeObject");
   if (!description.unresolved_members.empty()) {
     // Decode the members before the first unknown one; their layout does not depend on what follows.
-    const std::vector<std::string> leading(description.member_names.begin(),
-                                           description.member_names.begin() +
-                                               static_cast<std::ptrdiff_t>(description.first_unresolved));
+    const std::vector<std::string> leading(
+        description.member_names.begin(),
+        description.member_names.begin() + static_cast<std::ptrdiff_t>(description.first_unresolved));
     type = mrlc::topic_tool::leading_members(type, leading);
     std::string names;
     for (const std::string& m : description.unresolved_members) names += " " + m;
@@ -355,8 +357,8 @@ void print_rate(const std::optional<mrlc::topic_tool::RateStats>& s, bool json) 
   std::snprintf(rate, sizeof rate, "%.3f", s->mean_rate_Hz);
   std::cout << "average rate: " << rate << " Hz  period mean " << period_text(s->mean_period_s) << ", stddev "
             << period_text(s->stddev_period_s) << ", min " << period_text(s->min_period_s) << ", max "
-            << period_text(s->max_period_s) << "  (window " << s->window << ", " << s->samples_total
-            << " samples)" << std::endl;
+            << period_text(s->max_period_s) << "  (window " << s->window << ", " << s->samples_total << " samples)"
+            << std::endl;
 }
 
 int run_hz(const Options& o) {
@@ -376,9 +378,10 @@ int run_hz(const Options& o) {
       setup.qos, setup.partitions, &rates);
   const auto start = Clock::now();
   const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.period_s));
-  const auto end = o.duration_s > 0.0 ? start + std::chrono::duration_cast<Clock::duration>(
-                                                    std::chrono::duration<double>(o.duration_s))
-                                      : Clock::time_point::max();
+  const auto end =
+      o.duration_s > 0.0
+          ? start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.duration_s))
+          : Clock::time_point::max();
   auto next_print = start + period;
   for (;;) {
     if (wait_for_stop_until(std::min(next_print, end)) || Clock::now() >= end) break;
@@ -405,9 +408,10 @@ void quiet_fast_dds_log(bool verbose) {
 
 int main(int argc, char** argv) {
   Options o;
-  CLI::App app{"The topics of a Fast DDS domain: list them, print their samples (echo), measure their rate (hz), "
-               "show their type and QoS (info). Types are learnt from the TypeObjects the writers announce. "
-               "Joins the domain as a reader; only play writes."};
+  CLI::App app{
+      "The topics of a Fast DDS domain: list them, print their samples (echo), measure their rate (hz), "
+      "show their type and QoS (info). Types are learnt from the TypeObjects the writers announce. "
+      "Joins the domain as a reader; only play writes."};
   app.require_subcommand(1);
   app.option_defaults()->always_capture_default();
   app.add_option("--domain", o.domain, "DDS domain id")->check(CLI::Range(0, 232));
@@ -456,14 +460,16 @@ int main(int argc, char** argv) {
   hz->add_flag("--source-time", o.source_time, "periods between the writers' source timestamps, not arrivals");
   add_reader_options(hz, o.hz_reader);
 
-  CLI::App* info = app.add_subcommand("info", "the type definition of a topic and the QoS of its endpoints; "
-                                              "or, given FILE.mcap, the recording's topics, counts and drops");
+  CLI::App* info = app.add_subcommand("info",
+                                      "the type definition of a topic and the QoS of its endpoints; "
+                                      "or, given FILE.mcap, the recording's topics, counts and drops");
   info->add_option("topic", o.topic, "topic name, or a recording FILE.mcap")->required();
   info->add_flag("--json", o.json, "FILE.mcap: one JSON object");
 
   mrlc::topic_tool::RecordOptions record_options;
-  CLI::App* record = app.add_subcommand("record", "write every sample of the matched topics to an MCAP file "
-                                                  "(Foxglove Studio, PlotJuggler, mrlc_topic play read it)");
+  CLI::App* record = app.add_subcommand("record",
+                                        "write every sample of the matched topics to an MCAP file "
+                                        "(Foxglove Studio, PlotJuggler, mrlc_topic play read it)");
   record->add_option("--topics", record_options.patterns, "topic patterns (shell globs: 'mrlc/robot0/*')")
       ->expected(1, -1);
   record->add_option("--out", record_options.out, "the MCAP file to write");
@@ -471,16 +477,18 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   record->add_option("--compression", record_options.compression, "chunk compression")
       ->check(CLI::IsMember({"zstd", "lz4", "none"}));
-  record->add_option("--idl", record_options.idl_files,
-                     "IDL file(s) declaring the types whose writers announce no complete TypeObject (enum members, "
-                     "other vendors): their schema")
+  record
+      ->add_option("--idl", record_options.idl_files,
+                   "IDL file(s) declaring the types whose writers announce no complete TypeObject (enum members, "
+                   "other vendors): their schema")
       ->check(CLI::ExistingFile);
   record->add_option("--progress-s", record_options.progress_s, "a progress report every S seconds (0: none)")
       ->check(CLI::NonNegativeNumber);
 
   mrlc::topic_tool::PlayOptions play_options;
-  CLI::App* play = app.add_subcommand("play", "publish the samples of an MCAP recording again, with their types "
-                                              "and QoS, at the recorded timing scaled by --rate");
+  CLI::App* play = app.add_subcommand("play",
+                                      "publish the samples of an MCAP recording again, with their types "
+                                      "and QoS, at the recorded timing scaled by --rate");
   play->add_option("file", play_options.file, "the recording")->required()->check(CLI::ExistingFile);
   play->add_option("--rate", play_options.rate, "speed factor (2: twice as fast; 0: as fast as possible)")
       ->check(CLI::NonNegativeNumber);
@@ -491,8 +499,9 @@ int main(int argc, char** argv) {
                    "2 s) for the reliable ones to acknowledge every sample at the end")
       ->check(CLI::NonNegativeNumber);
 
-  app.footer("Exit status: 0 done or interrupted, 1 unknown topic after the discovery time or an undecodable "
-             "type, 2 bad command line.");
+  app.footer(
+      "Exit status: 0 done or interrupted, 1 unknown topic after the discovery time or an undecodable "
+      "type, 2 bad command line.");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -13,7 +13,7 @@ struct RateStats {
   std::size_t window = 0;           ///< periods the figures below are computed over
   double mean_rate_Hz = 0.0;        ///< 1 / mean period
   double mean_period_s = 0.0;
-  double stddev_period_s = 0.0;     ///< population standard deviation
+  double stddev_period_s = 0.0;  ///< population standard deviation
   double min_period_s = 0.0;
   double max_period_s = 0.0;
 };

@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
-#include <fastdds/dds/topic/TopicDataType.hpp>
 #include <fastrtps/types/TypeIdentifier.h>
 #include <fastrtps/types/TypeObject.h>
+#include <fastdds/dds/topic/TopicDataType.hpp>
 
 namespace mrlc::topic_tool {
 
@@ -26,13 +26,14 @@ class RawType final : public eprosima::fastdds::dds::TopicDataType {
   RawType(const std::string& type_name, std::uint32_t max_size) {
     setName(type_name.c_str());
     m_typeSize = max_size < 64 ? 64 : max_size;
-    m_isGetKeyDefined = false;  // unkeyed topics only (the MRLC ones are)
+    m_isGetKeyDefined = false;     // unkeyed topics only (the MRLC ones are)
     auto_fill_type_object(false);  // announce no type unless announce() is called
     auto_fill_type_information(false);
   }
 
   /// Announce this TypeObject (complete) and identifier with every endpoint of this type.
-  void announce(const eprosima::fastrtps::types::TypeIdentifier& id, const eprosima::fastrtps::types::TypeObject& object) {
+  void announce(const eprosima::fastrtps::types::TypeIdentifier& id,
+                const eprosima::fastrtps::types::TypeObject& object) {
     type_identifier(eprosima::fastdds::dds::TypeIdV1(id));
     type_object(eprosima::fastdds::dds::TypeObjectV1(object));
   }

@@ -17,9 +17,9 @@
 
 #include <fastcdr/Cdr.h>
 #include <fastcdr/FastBuffer.h>
+#include <fastrtps/types/TypeObject.h>
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
-#include <fastrtps/types/TypeObject.h>
 
 #include "mrlc/mcap/reader.h"
 #include "mrlc/mcap/writer.h"
@@ -55,9 +55,12 @@ std::uint64_t now_ns() {
 
 std::string bytes_text(std::uint64_t b) {
   char text[32];
-  if (b < 10 * 1024) std::snprintf(text, sizeof text, "%llu B", static_cast<unsigned long long>(b));
-  else if (b < 10 * 1024 * 1024) std::snprintf(text, sizeof text, "%.1f KiB", static_cast<double>(b) / 1024.0);
-  else std::snprintf(text, sizeof text, "%.1f MiB", static_cast<double>(b) / (1024.0 * 1024.0));
+  if (b < 10 * 1024)
+    std::snprintf(text, sizeof text, "%llu B", static_cast<unsigned long long>(b));
+  else if (b < 10 * 1024 * 1024)
+    std::snprintf(text, sizeof text, "%.1f KiB", static_cast<double>(b) / 1024.0);
+  else
+    std::snprintf(text, sizeof text, "%.1f MiB", static_cast<double>(b) / (1024.0 * 1024.0));
   return text;
 }
 
@@ -143,7 +146,7 @@ std::optional<std::string> idl_declaring(const std::vector<std::pair<std::string
 struct TopicCounts {
   std::uint64_t samples = 0;
   std::uint64_t bytes = 0;
-  std::uint64_t lost = 0;  ///< sequence gaps, over every writer
+  std::uint64_t lost = 0;          ///< sequence gaps, over every writer
   std::uint64_t before_first = 0;  ///< samples its writers sent before the first one received (joined late)
   std::map<std::string, std::int64_t> last_sequence;  ///< per writer GUID
 };
@@ -274,9 +277,10 @@ int run_record(const Options& o, const RecordOptions& r) {
   std::set<std::string> type_objects_attached;
   const auto start = Clock::now();
   const std::uint64_t start_ns = now_ns();
-  const auto end = r.duration_s > 0.0 ? start + std::chrono::duration_cast<Clock::duration>(
-                                                    std::chrono::duration<double>(r.duration_s))
-                                      : Clock::time_point::max();
+  const auto end =
+      r.duration_s > 0.0
+          ? start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(r.duration_s))
+          : Clock::time_point::max();
   const auto type_wait = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.discovery_s));
   const auto progress_period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(r.progress_s));
   auto next_progress = r.progress_s > 0.0 ? start + progress_period : Clock::time_point::max();
@@ -518,8 +522,8 @@ int run_play(const Options& o, const PlayOptions& p) {
   if (played.empty()) fail(kExitNotFound, "no channel of " + p.file + " matches the topics given");
 
   // Wait for the subscribers already there to match, so that they get the first samples too.
-  const auto match_deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                                 std::chrono::duration<double>(p.match_timeout_s));
+  const auto match_deadline =
+      Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(p.match_timeout_s));
   for (;;) {
     bool all = true;
     for (auto& [id, c] : played) {
@@ -542,7 +546,8 @@ int run_play(const Options& o, const PlayOptions& p) {
       if (!first_log_time) first_log_time = m.fields.log_time;
       if (p.rate > 0.0) {
         const double offset_s = static_cast<double>(m.fields.log_time - *first_log_time) * 1e-9 / p.rate;
-        const auto due = wall_start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(offset_s));
+        const auto due =
+            wall_start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(offset_s));
         if (due > Clock::now() && wait_for_stop_until(due)) return false;
       }
       if (stop_requested()) return false;
@@ -624,16 +629,17 @@ int run_file_info(const std::string& file, bool json) {
     return 0;
   }
   std::cout << "file: " << file << "\nlibrary: " << s.header.library << "\nmessages: " << s.statistics.message_count
-            << "\nduration: " << std::fixed << std::setprecision(3) << duration_s << " s\nchunks: "
-            << s.statistics.chunk_count << " (";
+            << "\nduration: " << std::fixed << std::setprecision(3) << duration_s
+            << " s\nchunks: " << s.statistics.chunk_count << " (";
   for (const std::string& c : compressions) std::cout << (c == *compressions.begin() ? "" : ", ") << c;
   std::cout << "; " << bytes_text(compressed) << " of " << bytes_text(uncompressed) << ")\n";
   if (!recorded.empty()) std::cout << "recorded from domain " << value_of(recorded, "domain", "?") << '\n';
   std::cout << "topics: " << s.channels.size() << '\n';
   for (const auto& [id, c] : s.channels) {
     const auto schema = s.schemas.find(c.schema_id);
-    std::cout << "  " << c.topic << "  [" << value_of(c.metadata, "dds.type_name", schema == s.schemas.end() ? "?" : schema->second.name)
-              << "]  " << count_of(id) << " messages, " << lost_of(c.topic) << " lost, "
+    std::cout << "  " << c.topic << "  ["
+              << value_of(c.metadata, "dds.type_name", schema == s.schemas.end() ? "?" : schema->second.name) << "]  "
+              << count_of(id) << " messages, " << lost_of(c.topic) << " lost, "
               << value_of(c.metadata, "dds.reliability", "?") << ", " << value_of(c.metadata, "dds.durability", "?")
               << (schema == s.schemas.end() ? ", no schema" : "") << '\n';
   }

@@ -11,10 +11,10 @@ namespace mrlc::topic_tool {
 struct RecordOptions {
   std::vector<std::string> patterns{"*"};  ///< topic globs (fnmatch)
   std::string out = "recording.mcap";
-  double duration_s = 0.0;                 ///< 0: until SIGINT/SIGTERM
+  double duration_s = 0.0;  ///< 0: until SIGINT/SIGTERM
   std::string compression = "zstd";
-  std::vector<std::string> idl_files;      ///< schemas for types the writers announce no complete TypeObject of
-  double progress_s = 1.0;                 ///< a progress line every S seconds (0: none)
+  std::vector<std::string> idl_files;  ///< schemas for types the writers announce no complete TypeObject of
+  double progress_s = 1.0;             ///< a progress line every S seconds (0: none)
 };
 
 struct PlayOptions {

@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include <fastdds/rtps/attributes/ServerAttributes.h>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
@@ -26,13 +28,11 @@
 #include <fastdds/dds/subscriber/qos/SubscriberQos.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
-#include <fastdds/rtps/attributes/ServerAttributes.h>
-#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 
+#include "discovery.h"
 #include "mrlc/dds/roles.h"
 #include "mrlc/dds/security.h"
 #include "mrlc/stop.h"
-#include "discovery.h"
 
 namespace mrlc::topic_tool {
 namespace fdds = eprosima::fastdds::dds;
@@ -132,8 +132,8 @@ class Session {
       }
     }
     const int domain = o.domain;
-    participant_ = factory->create_participant(
-        static_cast<fdds::DomainId_t>(domain), qos, &listener, fdds::StatusMask::none());
+    participant_ =
+        factory->create_participant(static_cast<fdds::DomainId_t>(domain), qos, &listener, fdds::StatusMask::none());
     if (participant_ == nullptr)
       fail(kExitNotFound, "cannot join DDS domain " + std::to_string(domain) +
                               (o.keystore.empty() ? std::string()
@@ -161,9 +161,10 @@ class Session {
     fdds::Subscriber* subscriber = participant_->create_subscriber(subscriber_qos);
     fdds::Topic* t = subscriber == nullptr ? nullptr : topic_of(topic, type.get_type_name());
     fdds::DataReader* reader =
-        t == nullptr ? nullptr
-                     : subscriber->create_datareader(
-                           t, qos, listener, fdds::StatusMask::data_available() << fdds::StatusMask::subscription_matched());
+        t == nullptr
+            ? nullptr
+            : subscriber->create_datareader(
+                  t, qos, listener, fdds::StatusMask::data_available() << fdds::StatusMask::subscription_matched());
     if (reader == nullptr) fail(kExitNotFound, "cannot create a reader of '" + topic + "'");
     readers_.emplace_back(subscriber, reader);
     return reader;
@@ -214,8 +215,8 @@ class Session {
 /// Polls discovery until `ready` holds or the discovery time passes; the last snapshot either way.
 template <class Ready>
 DiscoverySnapshot discover(const DiscoveryListener& listener, double discovery_s, Ready ready) {
-  const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                           std::chrono::duration<double>(discovery_s));
+  const auto deadline =
+      Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(discovery_s));
   for (;;) {
     DiscoverySnapshot snapshot = listener.snapshot();
     if (ready(snapshot) || wait_for_stop_until(std::min(deadline, Clock::now() + std::chrono::milliseconds(50))) ||
@@ -298,6 +299,5 @@ inline ReaderSetup reader_setup(const std::vector<EndpointInfo>& endpoints, cons
   qos.data_sharing().off();
   return {qos, partitions};
 }
-
 
 }  // namespace mrlc::topic_tool

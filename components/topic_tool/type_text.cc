@@ -12,20 +12,34 @@ namespace {
 
 std::string primitive_name(types::octet kind) {
   switch (kind) {
-    case types::TK_BOOLEAN: return "boolean";
-    case types::TK_BYTE: return "octet";
-    case types::TK_INT16: return "int16";
-    case types::TK_INT32: return "int32";
-    case types::TK_INT64: return "int64";
-    case types::TK_UINT16: return "uint16";
-    case types::TK_UINT32: return "uint32";
-    case types::TK_UINT64: return "uint64";
-    case types::TK_FLOAT32: return "float";
-    case types::TK_FLOAT64: return "double";
-    case types::TK_FLOAT128: return "long double";
-    case types::TK_CHAR8: return "char";
-    case types::TK_CHAR16: return "wchar";
-    default: return {};
+    case types::TK_BOOLEAN:
+      return "boolean";
+    case types::TK_BYTE:
+      return "octet";
+    case types::TK_INT16:
+      return "int16";
+    case types::TK_INT32:
+      return "int32";
+    case types::TK_INT64:
+      return "int64";
+    case types::TK_UINT16:
+      return "uint16";
+    case types::TK_UINT32:
+      return "uint32";
+    case types::TK_UINT64:
+      return "uint64";
+    case types::TK_FLOAT32:
+      return "float";
+    case types::TK_FLOAT64:
+      return "double";
+    case types::TK_FLOAT128:
+      return "long double";
+    case types::TK_CHAR8:
+      return "char";
+    case types::TK_CHAR16:
+      return "wchar";
+    default:
+      return {};
   }
 }
 

@@ -19,8 +19,8 @@ struct TypeDescription {
   std::string idl;  ///< "module a {\n@final\nstruct B {\n    uint32 x;\n};\n};  // module a\n"
   std::vector<std::string> unresolved_members;  ///< members whose type is only a hash
   bool is_struct = false;
-  std::vector<std::string> member_names;        ///< in declaration order
-  std::size_t first_unresolved = 0;             ///< index of the first unresolved member (or member count)
+  std::vector<std::string> member_names;  ///< in declaration order
+  std::size_t first_unresolved = 0;       ///< index of the first unresolved member (or member count)
 };
 
 /// Describes the complete TypeObject of `type_name` (nullptr or a minimal one: only the name is known).

@@ -2,8 +2,8 @@
 
 #include <charconv>
 #include <cmath>
-#include <cstdlib>
 #include <cstdio>
+#include <cstdlib>
 
 namespace mrlc::topic_tool {
 
@@ -86,11 +86,21 @@ void append_json_string(std::string& out, std::string_view text) {
   out += '"';
   for (const char c : text) {
     switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\r': out += "\\r"; break;
-      case '\t': out += "\\t"; break;
+      case '"':
+        out += "\\\"";
+        break;
+      case '\\':
+        out += "\\\\";
+        break;
+      case '\n':
+        out += "\\n";
+        break;
+      case '\r':
+        out += "\\r";
+        break;
+      case '\t':
+        out += "\\t";
+        break;
       default:
         if (static_cast<unsigned char>(c) < 0x20) {
           char escaped[8];
@@ -109,10 +119,18 @@ bool is_scalar(const Value& v) { return v.kind != Value::Kind::List && v.kind !=
 /// Scalars are written the same in JSON and YAML except for non-finite doubles.
 void append_scalar(std::string& out, const Value& v, bool yaml) {
   switch (v.kind) {
-    case Value::Kind::Null: out += "null"; break;
-    case Value::Kind::Bool: out += v.boolean ? "true" : "false"; break;
-    case Value::Kind::Int: out += std::to_string(v.integer); break;
-    case Value::Kind::UInt: out += std::to_string(v.uinteger); break;
+    case Value::Kind::Null:
+      out += "null";
+      break;
+    case Value::Kind::Bool:
+      out += v.boolean ? "true" : "false";
+      break;
+    case Value::Kind::Int:
+      out += std::to_string(v.integer);
+      break;
+    case Value::Kind::UInt:
+      out += std::to_string(v.uinteger);
+      break;
     case Value::Kind::Real:
       if (std::isfinite(v.real)) {
         out += shortest_double(v.real);
@@ -122,9 +140,12 @@ void append_scalar(std::string& out, const Value& v, bool yaml) {
         out += std::isnan(v.real) ? ".nan" : (v.real > 0 ? ".inf" : "-.inf");
       }
       break;
-    case Value::Kind::Text: append_json_string(out, v.text); break;  // a double-quoted YAML scalar too
+    case Value::Kind::Text:
+      append_json_string(out, v.text);
+      break;  // a double-quoted YAML scalar too
     case Value::Kind::List:
-    case Value::Kind::Map: break;
+    case Value::Kind::Map:
+      break;
   }
 }
 
@@ -258,7 +279,8 @@ bool matches(const Value& sample, const Filter& filter) {
       std::int64_t expected = 0;
       const auto [end, error] =
           std::from_chars(filter.expected.data(), filter.expected.data() + filter.expected.size(), expected);
-      if (error == std::errc{} && end == filter.expected.data() + filter.expected.size()) return field->integer == expected;
+      if (error == std::errc{} && end == filter.expected.data() + filter.expected.size())
+        return field->integer == expected;
       const auto number = parse_number(filter.expected);
       return number && static_cast<double>(field->integer) == *number;
     }
@@ -266,7 +288,8 @@ bool matches(const Value& sample, const Filter& filter) {
       std::uint64_t expected = 0;
       const auto [end, error] =
           std::from_chars(filter.expected.data(), filter.expected.data() + filter.expected.size(), expected);
-      if (error == std::errc{} && end == filter.expected.data() + filter.expected.size()) return field->uinteger == expected;
+      if (error == std::errc{} && end == filter.expected.data() + filter.expected.size())
+        return field->uinteger == expected;
       const auto number = parse_number(filter.expected);
       return number && static_cast<double>(field->uinteger) == *number;
     }
@@ -274,11 +297,14 @@ bool matches(const Value& sample, const Filter& filter) {
       const auto number = parse_number(filter.expected);
       return number && field->real == *number;
     }
-    case Value::Kind::Bool: return filter.expected == (field->boolean ? "true" : "false");
-    case Value::Kind::Text: return field->text == filter.expected;
+    case Value::Kind::Bool:
+      return filter.expected == (field->boolean ? "true" : "false");
+    case Value::Kind::Text:
+      return field->text == filter.expected;
     case Value::Kind::Null:
     case Value::Kind::List:
-    case Value::Kind::Map: return false;
+    case Value::Kind::Map:
+      return false;
   }
   return false;
 }

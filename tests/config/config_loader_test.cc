@@ -183,7 +183,8 @@ TEST_F(ConfigLoaderTest, DefaultFileEqualsDefaultConfig) {
 }
 
 TEST_F(ConfigLoaderTest, LaterFileOverridesOneKeyAndKeepsTheOthers) {
-  const std::string layer = Write("layer.yaml", "plant:\n  gravity_mps2: 0.0\nforce_noise:\n  - {model: gaussian, sigma_N: 0.25}\n");
+  const std::string layer =
+      Write("layer.yaml", "plant:\n  gravity_mps2: 0.0\nforce_noise:\n  - {model: gaussian, sigma_N: 0.25}\n");
   const LoadedConfig loaded = load_config({kDefaultFile, layer}, {});
 
   Config expected;
@@ -233,22 +234,24 @@ TEST_F(ConfigLoaderTest, RecordingMcapIsOffByDefaultAndOnlyABoolean) {
 }
 
 TEST_F(ConfigLoaderTest, LaterSequenceReplacesTheEarlierOneWholesale) {
-  const std::string two = Write("two.yaml", "force_noise:\n  - {model: uniform, bound_N: 1}\n  - {model: quantised, step_N: 0.5}\n");
+  const std::string two =
+      Write("two.yaml", "force_noise:\n  - {model: uniform, bound_N: 1}\n  - {model: quantised, step_N: 0.5}\n");
   const std::string none = Write("none.yaml", "force_noise: []\n");
   EXPECT_EQ(load_config({kDefaultFile, two}, {}).config.force_noise.size(), 2u);
   EXPECT_TRUE(load_config({kDefaultFile, two, none}, {}).config.force_noise.empty());
 }
 
 TEST_F(ConfigLoaderTest, SetOverridesAScalarAndASequence) {
-  const LoadedConfig loaded =
-      load_config({kDefaultFile}, {"learning.rho=0.25", "servo.kp=[1, 2, 3]", "measurement.velocity=backward_difference"});
+  const LoadedConfig loaded = load_config(
+      {kDefaultFile}, {"learning.rho=0.25", "servo.kp=[1, 2, 3]", "measurement.velocity=backward_difference"});
   Config expected;
   expected.learning.rho = 0.25;
   expected.servo.kp = Vec3(1, 2, 3);
   expected.measurement.velocity = MeasurementConfig::Velocity::kBackwardDifference;
   ExpectSameConfig(loaded.config, expected);
-  EXPECT_EQ(loaded.sources, (std::vector<std::string>{kDefaultFile, "--set learning.rho=0.25", "--set servo.kp=[1, 2, 3]",
-                                                       "--set measurement.velocity=backward_difference"}));
+  EXPECT_EQ(loaded.sources,
+            (std::vector<std::string>{kDefaultFile, "--set learning.rho=0.25", "--set servo.kp=[1, 2, 3]",
+                                      "--set measurement.velocity=backward_difference"}));
 }
 
 TEST_F(ConfigLoaderTest, SetAppliesAfterTheFilesInOrder) {
@@ -389,8 +392,9 @@ TEST_F(ConfigLoaderTest, OutOfRangeIsRefusedWithTheValueAndTheRange) {
 
 TEST_F(ConfigLoaderTest, BoundariesOfRangesAreWhereDocumented) {
   // Accepted: the closed ends.
-  EXPECT_NO_THROW(load_config({kDefaultFile}, {"learning.forgetting_factor_psi=0", "surface.exponent=3", "task.steps=8192",
-                                               "measurement.pulses_per_rev=[0, 1, 1]", "force_noise=[{model: outlier, probability: 1, magnitude_N: 0}]"}));
+  EXPECT_NO_THROW(load_config({kDefaultFile}, {"learning.forgetting_factor_psi=0", "surface.exponent=3",
+                                               "task.steps=8192", "measurement.pulses_per_rev=[0, 1, 1]",
+                                               "force_noise=[{model: outlier, probability: 1, magnitude_N: 0}]"}));
   struct Case {
     std::string set, key_path, reason;
   };
@@ -460,8 +464,9 @@ TEST_F(ConfigLoaderTest, UnstableReferenceModelIsRefused) {
   EXPECT_EQ(e.source(), kDefaultFile + ", " + layer);  // the layer gave M_m, the default file C_m and K_m.
   EXPECT_TRUE(Contains(e.reason(), "not asymptotically stable")) << e.what();
 
-  const ConfigError set = Refused({kDefaultFile}, {"reference_model.mass_Mm=[0.5, 40, 40]", "reference_model.damping_Cm=[200, 200, 200]",
-                                                    "reference_model.stiffness_Km=[800, 1000, 1000]", "reference_model.discretisation=euler"});
+  const ConfigError set = Refused(
+      {kDefaultFile}, {"reference_model.mass_Mm=[0.5, 40, 40]", "reference_model.damping_Cm=[200, 200, 200]",
+                       "reference_model.stiffness_Km=[800, 1000, 1000]", "reference_model.discretisation=euler"});
   EXPECT_EQ(set.key_path(), "reference_model");
   EXPECT_EQ(set.source(), "--set");
 
@@ -470,7 +475,8 @@ TEST_F(ConfigLoaderTest, UnstableReferenceModelIsRefused) {
 }
 
 TEST_F(ConfigLoaderTest, SyntaxErrorNamesTheLine) {
-  const std::string bad = Write("bad.yaml", "plant:\n  gravity_mps2: 9.81\n  drive_gain: [1, 1, 1\nservo:\n  kp: [1, 2, 3]\n");
+  const std::string bad =
+      Write("bad.yaml", "plant:\n  gravity_mps2: 9.81\n  drive_gain: [1, 1, 1\nservo:\n  kp: [1, 2, 3]\n");
   const ConfigError e = Refused({kDefaultFile, bad});
   const std::string what = e.what();
   EXPECT_EQ(what.rfind(bad + ":", 0), 0u) << what;
@@ -521,7 +527,8 @@ TEST_F(ConfigLoaderTest, ForceNoiseStagesTakeExactlyTheKeysOfTheirModel) {
   EXPECT_EQ(stages[4].probability, 0.001);
   EXPECT_EQ(stages[4].magnitude_N, 20.0);
 
-  const std::string wrong = Write("wrong.yaml", "force_noise:\n  - {model: gaussian, sigma_N: 0.1}\n  - {model: uniform, sigma_N: 0.1}\n");
+  const std::string wrong =
+      Write("wrong.yaml", "force_noise:\n  - {model: gaussian, sigma_N: 0.1}\n  - {model: uniform, sigma_N: 0.1}\n");
   const ConfigError e = Refused({kDefaultFile, wrong});
   EXPECT_EQ(e.source(), wrong);
   EXPECT_EQ(e.key_path(), "force_noise[1].sigma_N");
@@ -537,10 +544,11 @@ TEST_F(ConfigLoaderTest, EffectiveYamlLoadsBackToTheSameConfig) {
                                   "robot: 'seiko_tt3000 #2'\n"
                                   "plant:\n  link2_length_m: 0.1234567890123456789\n  gravity_mps2: 9.80665\n"
                                   "surface:\n  stiffness: 3.3e+4\n  height_m: -1e-7\n"
-                                  "force_noise:\n  - {model: gaussian, sigma_N: 0.1}\n  - {model: outlier, probability: 0.3, magnitude_N: 1.0e1}\n");
+                                  "force_noise:\n  - {model: gaussian, sigma_N: 0.1}\n  - {model: outlier, "
+                                  "probability: 0.3, magnitude_N: 1.0e1}\n");
   const LoadedConfig first =
-      load_config({kDefaultFile, layer}, {"learning.L2=[0.1, 0.2, 0.30000000000000004]", "experiment.seed=12345678901234567890",
-                                          "learning.gain=inertia_scaled"});
+      load_config({kDefaultFile, layer}, {"learning.L2=[0.1, 0.2, 0.30000000000000004]",
+                                          "experiment.seed=12345678901234567890", "learning.gain=inertia_scaled"});
   EXPECT_EQ(first.config.robot, "seiko_tt3000 #2");
   EXPECT_EQ(first.config.learning.L2[2], 0.30000000000000004);
   EXPECT_NE(first.config.learning.L2[2], 0.3);
@@ -599,7 +607,8 @@ TEST_F(ConfigLoaderTest, AnAliasBombIsRefusedBeforeItGrows) {
   }
   const std::string bomb = Write("bomb.yaml", text);
   const auto start = std::chrono::steady_clock::now();
-  for (const std::vector<std::string>& files : {std::vector<std::string>{bomb}, std::vector<std::string>{kDefaultFile, bomb}}) {
+  for (const std::vector<std::string>& files :
+       {std::vector<std::string>{bomb}, std::vector<std::string>{kDefaultFile, bomb}}) {
     const ConfigError e = Refused(files);
     EXPECT_EQ(e.source(), bomb + ":1:4") << e.what();
     EXPECT_TRUE(Contains(e.reason(), "aliases are not allowed")) << e.what();
@@ -608,7 +617,8 @@ TEST_F(ConfigLoaderTest, AnAliasBombIsRefusedBeforeItGrows) {
 }
 
 TEST_F(ConfigLoaderTest, DocumentsBeyondTheBoundsAreRefusedBeforeTheTreeIsBuilt) {
-  const ConfigError deep = Refused({kDefaultFile, Write("deep.yaml", "task: " + std::string(100000, '[') + std::string(100000, ']') + "\n")});
+  const ConfigError deep = Refused(
+      {kDefaultFile, Write("deep.yaml", "task: " + std::string(100000, '[') + std::string(100000, ']') + "\n")});
   EXPECT_TRUE(Contains(deep.reason(), "nested more than 32 deep")) << deep.what();
   EXPECT_TRUE(Contains(deep.source(), "deep.yaml:1:")) << deep.what();
 
@@ -648,7 +658,8 @@ TEST_F(ConfigLoaderTest, EveryNumberHasABoundedRange) {
       {"task.theta_segment_samples=2147483647", "task.theta_segment_samples", "must be in [1, 10000000]"},
       {"reference_model.mass_Mm=[1e7, 40, 40]", "reference_model.mass_Mm", "entry 1 must be in [0.001, 1e+06]"},
       {"reference_model.damping_Cm=[200, 200, 1e9]", "reference_model.damping_Cm", "entry 3 must be in [0, 1e+08]"},
-      {"reference_model.stiffness_Km=[1e11, 1000, 1000]", "reference_model.stiffness_Km", "entry 1 must be in [0, 1e+10]"},
+      {"reference_model.stiffness_Km=[1e11, 1000, 1000]", "reference_model.stiffness_Km",
+       "entry 1 must be in [0, 1e+10]"},
       {"plant.link_mass_kg=[1e300, 4, 2]", "plant.link_mass_kg", "entry 1 must be in (0, 1000]"},
       {"plant.link2_length_m=1e300", "plant.link2_length_m", "must be in (0, 10]"},
       {"plant.link3_length_m=0", "plant.link3_length_m", "must be in (0, 10]"},
@@ -679,12 +690,17 @@ TEST_F(ConfigLoaderTest, EveryNumberHasABoundedRange) {
       {"force_noise=[{model: uniform, bound_N: 1e5}]", "force_noise[0].bound_N", "must be in [0, 10000]"},
       {"force_noise=[{model: gaussian, sigma_N: 1e5}]", "force_noise[0].sigma_N", "must be in [0, 10000]"},
       {"force_noise=[{model: quantised, step_N: 1e5}]", "force_noise[0].step_N", "must be in [0, 10000]"},
-      {"force_noise=[{model: bias_drift, bias_N: -2e4, drift_N_per_sqrt_s: 0}]", "force_noise[0].bias_N", "must be in [-10000, 10000]"},
-      {"force_noise=[{model: bias_drift, bias_N: 0, drift_N_per_sqrt_s: 1e5}]", "force_noise[0].drift_N_per_sqrt_s", "must be in [0, 10000]"},
-      {"force_noise=[{model: outlier, probability: 0.1, magnitude_N: 1e6}]", "force_noise[0].magnitude_N", "must be in [0, 100000]"},
+      {"force_noise=[{model: bias_drift, bias_N: -2e4, drift_N_per_sqrt_s: 0}]", "force_noise[0].bias_N",
+       "must be in [-10000, 10000]"},
+      {"force_noise=[{model: bias_drift, bias_N: 0, drift_N_per_sqrt_s: 1e5}]", "force_noise[0].drift_N_per_sqrt_s",
+       "must be in [0, 10000]"},
+      {"force_noise=[{model: outlier, probability: 0.1, magnitude_N: 1e6}]", "force_noise[0].magnitude_N",
+       "must be in [0, 100000]"},
       {"disturbance.fluctuation_bound=[1e5, 0, 0]", "disturbance.fluctuation_bound", "entry 1 must be in [0, 10000]"},
-      {"disturbance.initial_position_error=[0, 2, 0]", "disturbance.initial_position_error", "entry 2 must be in [0, 1]"},
-      {"disturbance.initial_velocity_error=[0, 0, 11]", "disturbance.initial_velocity_error", "entry 3 must be in [0, 10]"},
+      {"disturbance.initial_position_error=[0, 2, 0]", "disturbance.initial_position_error",
+       "entry 2 must be in [0, 1]"},
+      {"disturbance.initial_velocity_error=[0, 0, 11]", "disturbance.initial_velocity_error",
+       "entry 3 must be in [0, 10]"},
       {"analysis.horizon_trials=2147483647", "analysis.horizon_trials", "must be in [1, 1000]"},
       {"analysis.growth_limit=1e13", "analysis.growth_limit", "must be in (1, 1e+12]"},
       {"timing.realtime_rate_Hz=1e6", "timing.realtime_rate_Hz", "must be in [0.1, 100000]"},
@@ -702,7 +718,8 @@ TEST_F(ConfigLoaderTest, EveryNumberHasABoundedRange) {
 
 TEST_F(ConfigLoaderTest, TheUpperBoundsThemselvesAreAccepted) {
   EXPECT_EQ(load_config({kDefaultFile}, {"task.steps=8192"}).config.task.steps, 8192);
-  const LoadedConfig loaded = load_config({kDefaultFile}, {"plant.substeps=1000", "analysis.horizon_trials=1000", "experiment.trials=10000"});
+  const LoadedConfig loaded =
+      load_config({kDefaultFile}, {"plant.substeps=1000", "analysis.horizon_trials=1000", "experiment.trials=10000"});
   EXPECT_EQ(loaded.config.plant.substeps, 1000);
   EXPECT_EQ(loaded.config.analysis.horizon_trials, 1000);
   EXPECT_EQ(loaded.config.experiment.trials, 10000);
@@ -710,8 +727,9 @@ TEST_F(ConfigLoaderTest, TheUpperBoundsThemselvesAreAccepted) {
 
 TEST_F(ConfigLoaderTest, EveryShippedAndStudiedConfigurationIsAccepted) {
   const std::string config_dir = std::string(MRLC_SOURCE_DIR) + "/config/";
-  for (const std::string overlay : {"scenarios/ideal.yaml", "scenarios/paper.yaml", "scenarios/stiff-surface.yaml",
-                                    "baselines/pd-only.yaml", "baselines/trajectory-ilc.yaml", "timing/realtime-1khz.yaml"}) {
+  for (const std::string overlay :
+       {"scenarios/ideal.yaml", "scenarios/paper.yaml", "scenarios/stiff-surface.yaml", "baselines/pd-only.yaml",
+        "baselines/trajectory-ilc.yaml", "timing/realtime-1khz.yaml"}) {
     SCOPED_TRACE(overlay);
     EXPECT_NO_THROW(load_config({kDefaultFile, config_dir + overlay}, {}));
   }
@@ -736,15 +754,27 @@ TEST_F(ConfigLoaderTest, AStartPoseOutsideTheJointLimitsIsRefused) {
     std::string key_path, reason;
   };
   const std::vector<Case> cases = {
-      {{"task.z1_start_m=0.2"}, "task.z1_start_m", "the start pose must lie within the joint limits: z1 = 0.2 is outside the joint limits [-0.2, 0.1]"},
-      {{"task.theta_start=[0, 3.0, 1.885]"}, "task.theta_start", "entry 2: the start pose must lie within the joint limits: 3 is outside"},
-      {{"task.theta_start=[0, 2.017, 0.2]"}, "task.theta_start", "entry 3: the start pose must lie within the joint limits: 0.2 is outside"},
+      {{"task.z1_start_m=0.2"},
+       "task.z1_start_m",
+       "the start pose must lie within the joint limits: z1 = 0.2 is outside the joint limits [-0.2, 0.1]"},
+      {{"task.theta_start=[0, 3.0, 1.885]"},
+       "task.theta_start",
+       "entry 2: the start pose must lie within the joint limits: 3 is outside"},
+      {{"task.theta_start=[0, 2.017, 0.2]"},
+       "task.theta_start",
+       "entry 3: the start pose must lie within the joint limits: 0.2 is outside"},
       // The limits moved, not the start: the start is still what is named.
-      {{"plant.joint_upper=[0.1, 2.0, 2.6]"}, "task.theta_start", "entry 2: the start pose must lie within the joint limits"},
+      {{"plant.joint_upper=[0.1, 2.0, 2.6]"},
+       "task.theta_start",
+       "entry 2: the start pose must lie within the joint limits"},
       // The starts the re-initialisation error may draw, and the far ends of the reference.
-      {{"disturbance.initial_position_error=[0.15, 0, 0]"}, "disturbance.initial_position_error", "entry 1: the start pose +- this"},
+      {{"disturbance.initial_position_error=[0.15, 0, 0]"},
+       "disturbance.initial_position_error",
+       "entry 1: the start pose +- this"},
       {{"task.z1_depth_m=0.3"}, "task.z1_depth_m", "the reference reaches z1_start_m - z1_depth_m = -0.3"},
-      {{"task.theta_travel=[0, 1, 0]"}, "task.theta_travel", "entry 2: the reference reaches theta_start + theta_travel = 3.017"},
+      {{"task.theta_travel=[0, 1, 0]"},
+       "task.theta_travel",
+       "entry 2: the reference reaches theta_start + theta_travel = 3.017"},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.set.front());
@@ -769,11 +799,13 @@ TEST_F(ConfigLoaderTest, FrictionTheExplicitIntegrationCannotFollowIsRefused) {
 
   // b3 = 700: 2.56, inside; 1000: 3.66, outside until the step is short enough (27 substeps: 2.71).
   EXPECT_NO_THROW(load_config({kDefaultFile}, {"plant.viscous_friction=[20, 2, 700]"}));
-  const ConfigError b3 = Refused({kDefaultFile}, {"plant.viscous_friction=[20, 2, 1000]", "plant.limit_damping=[1e3, 50, 0]"});
+  const ConfigError b3 =
+      Refused({kDefaultFile}, {"plant.viscous_friction=[20, 2, 1000]", "plant.limit_damping=[1e3, 50, 0]"});
   EXPECT_EQ(b3.key_path(), "plant.viscous_friction");
   EXPECT_TRUE(Contains(b3.reason(), "entry 3 is too large")) << b3.what();
   EXPECT_TRUE(Contains(b3.reason(), "raise plant.substeps to 27")) << b3.what();
-  EXPECT_NO_THROW(load_config({kDefaultFile}, {"plant.viscous_friction=[20, 2, 1000]", "plant.limit_damping=[1e3, 50, 0]", "plant.substeps=27"}));
+  EXPECT_NO_THROW(load_config({kDefaultFile}, {"plant.viscous_friction=[20, 2, 1000]",
+                                               "plant.limit_damping=[1e3, 50, 0]", "plant.substeps=27"}));
 
   // The end stops: their damping adds to the friction inside; their spring is bounded the same way.
   const ConfigError damping = Refused({kDefaultFile}, {"plant.limit_damping=[1e3, 50, 1000]"});
@@ -807,13 +839,15 @@ TEST(CheckBeforeTrials, ANonFiniteValueAnywhereInTheTrialIsNamedWithItsStep) {
   state.true_state[100][4] = std::numeric_limits<double>::quiet_NaN();
   const ConvergenceAnalysis a = analyse_convergence(experiment, state, config.analysis);
   EXPECT_FALSE(a.converges);
-  EXPECT_TRUE(Contains(a.verdict, "the simulated state x(j) of the analysed trial is not finite from step 100 of 720")) << a.verdict;
+  EXPECT_TRUE(Contains(a.verdict, "the simulated state x(j) of the analysed trial is not finite from step 100 of 720"))
+      << a.verdict;
 
   TrialRecord error = record;
   error.impedance_error[300][5] = std::numeric_limits<double>::infinity();
   const ConvergenceAnalysis b = analyse_convergence(experiment, error, config.analysis);
   EXPECT_FALSE(b.converges);
-  EXPECT_TRUE(Contains(b.verdict, "impedance error w_hat(j) of the analysed trial is not finite from step 300")) << b.verdict;
+  EXPECT_TRUE(Contains(b.verdict, "impedance error w_hat(j) of the analysed trial is not finite from step 300"))
+      << b.verdict;
 }
 
 }  // namespace

@@ -100,9 +100,9 @@ TEST(Experiment, PaperScenarioFallsAndSettlesAtABound) {
 TEST(Experiment, DoublingTheForceNoiseDoublesTheFinalBound) {
   // (17): the bound grows linearly with eps_n. Force noise is the only disturbance here, so the ratio is 2.
   auto bound = [](double noise_N) {
-    const auto s = run(testing::load_scenario(
-                           "ideal", {"force_noise=[{model: uniform, bound_N: " + std::to_string(noise_N) + "}]"}),
-                       60);
+    const auto s = run(
+        testing::load_scenario("ideal", {"force_noise=[{model: uniform, bound_N: " + std::to_string(noise_N) + "}]"}),
+        60);
     return settled(s, 1, 20);
   };
   const double b1 = bound(0.1), b2 = bound(0.2), b4 = bound(0.4);

@@ -24,9 +24,7 @@ constexpr int kSteps = 40;
 
 /// `paper`: encoder quantisation, initial-state and surface non-repeatability, a fluctuation in u, so that
 /// every part of the reset sequence shows in the outputs.
-Config short_paper() {
-  return testing::load_scenario("paper", {"task.steps=" + std::to_string(kSteps)});
-}
+Config short_paper() { return testing::load_scenario("paper", {"task.steps=" + std::to_string(kSteps)}); }
 
 /// A command that differs per step and per joint.
 Vec3 command_at(int j) { return Vec3(20.0 + 0.5 * j, -3.0 + 0.1 * j, 1.0 - 0.05 * j); }

@@ -1,9 +1,9 @@
 // The learning law (11), the impedance error (48)/(52), and the condition (16)/(50).
 #include <gtest/gtest.h>
 
-#include <unsupported/Eigen/MatrixFunctions>
 #include <algorithm>
 #include <cmath>
+#include <unsupported/Eigen/MatrixFunctions>
 
 #include "mrlc/analysis.h"
 #include "mrlc/experiment.h"
@@ -48,7 +48,8 @@ TEST(LearningLaw, UpdateIsEquation11) {
   FeedforwardProfile m(kSteps), next;
   for (std::size_t j = 0; j <= kSteps; ++j) x[j] = Vec6::LinSpaced(-0.2, 0.4) * (1.0 + 0.3 * j);
   for (std::size_t j = 0; j < kSteps; ++j) {
-    for (int r = 0; r < 6; ++r) w[j][r] = 1e-3 * (1 + r) * (r % 2 == 0 ? 1.0 : -1.0) + 1e-4 * static_cast<double>(j * j);
+    for (int r = 0; r < 6; ++r)
+      w[j][r] = 1e-3 * (1 + r) * (r % 2 == 0 ? 1.0 : -1.0) + 1e-4 * static_cast<double>(j * j);
     m[j] = Vec3(0.7 * j - 1.0, 2.0 - 0.3 * j, 0.05 * j + 0.9);
   }
   law.update(x, w, m, next);
@@ -60,8 +61,8 @@ TEST(LearningLaw, UpdateIsEquation11) {
     const Vec3 expected((1 - psi) * m[j][0] + psi * 1.0 + 3.0 * w[j][0] + 366.0 * w[j][3],
                         (1 - psi) * m[j][1] + psi * -2.0 + 4.0 * w[j][1] + 29.0 * w[j][4],
                         (1 - psi) * m[j][2] + psi * 0.5 + 5.0 * w[j][2] + 6.8 * w[j][5]);
-    EXPECT_LT((next[j] - expected).norm(), kRoundOff) << "step " << j << ": " << next[j].transpose()
-                                                      << " instead of " << expected.transpose();
+    EXPECT_LT((next[j] - expected).norm(), kRoundOff)
+        << "step " << j << ": " << next[j].transpose() << " instead of " << expected.transpose();
   }
 }
 
@@ -164,7 +165,7 @@ FeedforwardProfile exact_inverse_input(const Experiment& experiment) {
     const Eigen::Matrix3d phi = augmented.exp();
     double p = xd[0][i], v = xd[0][i + 3];
     for (std::size_t j = 0; j + 1 < xd.size(); ++j) {
-      const Vec6 e = xd[j] - stack(Vec3::Constant(p) , Vec3::Constant(v));  // only entries i, i+3 used
+      const Vec6 e = xd[j] - stack(Vec3::Constant(p), Vec3::Constant(v));  // only entries i, i+3 used
       const double target = xd[j + 1][i + 3] - (reference.G_m.row(i + 3) * e)(0);
       const double u = (target - phi(1, 0) * p - phi(1, 1) * v) / phi(1, 2);
       m_e[j][i] = u - config.servo.kp[i] * (xd[j][i] - p) - config.servo.kv[i] * (xd[j][i + 3] - v);

@@ -131,8 +131,8 @@ TEST(LearnerModel, JacobiansEqualFiniteDifferences) {
   const Vec6 desired = stack(Vec3(s.contact.height_m - 5e-3, 2.3, 1.5), Vec3(-0.01, 0.2, -0.1));
   const Vec3 m(2.0, 0.5, -0.3);
   const std::vector<Vec6> states = {
-      stack(Vec3(-0.010, 2.1, 1.8), Vec3(-0.013, 0.4, -0.3)),                       // free
-      stack(Vec3(s.contact.height_m - 4e-4, 2.4, 1.3), Vec3(-0.01, 0.1, 0.2)),      // in contact
+      stack(Vec3(-0.010, 2.1, 1.8), Vec3(-0.013, 0.4, -0.3)),                                // free
+      stack(Vec3(s.contact.height_m - 4e-4, 2.4, 1.3), Vec3(-0.01, 0.1, 0.2)),               // in contact
       stack(Vec3(-0.010, 2.1, s.config.plant.joint_upper[2] + 1e-3), Vec3(0.0, 0.2, 0.05)),  // in the end stop
   };
   for (std::size_t c = 0; c < states.size(); ++c) {
@@ -183,7 +183,8 @@ TEST(LearnerModel, ContactFitRecoversHeightAndStiffnessFromOneTrial) {
   EXPECT_NEAR(fitted.surface.stiffness / config.surface.stiffness, 1.0, 1e-6);
   EXPECT_NEAR(fitted.height_m, config.surface.height_m, 1e-9);
   // No contact in the trial: the belief stays as given.
-  const ContactBelief none = fit_contact(record.measured, std::vector<Vec3>(record.measured.size(), Vec3::Zero()), wrong);
+  const ContactBelief none =
+      fit_contact(record.measured, std::vector<Vec3>(record.measured.size(), Vec3::Zero()), wrong);
   EXPECT_FALSE(none.fitted);
   EXPECT_EQ(none.surface.stiffness, wrong.surface.stiffness);
 }
@@ -282,7 +283,8 @@ TEST(ModelBasedLaw, CheckPredictsNoGrowthOnTheStiffSurface) {
 
 TEST(ModelBasedLaw, GradientUpdateDoesNotRaiseTheErrorOnTheIdealTask) {
   // gamma = beta / |Q^(1/2) P|^2: in the linear model the Q-norm of w cannot grow.
-  Experiment experiment(testing::load_scenario("ideal", {"learning.law=model_based", "learning.model_based.update=gradient"}));
+  Experiment experiment(
+      testing::load_scenario("ideal", {"learning.law=model_based", "learning.model_based.update=gradient"}));
   FeedforwardProfile m = experiment.learning_law().initial_profile(), next;
   TrialRecord record;
   std::vector<Vec3> w;

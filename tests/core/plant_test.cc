@@ -239,8 +239,8 @@ TEST(Plant, RestingOnTheSurfaceTheForceCarriesTheLoad) {
   plant.reset(stack(Vec3(height + 0.002, 2.0, 1.5), Vec3::Zero()), height);
   const Vec3 command(-5.0, 0.0, 0.0);  // 5 N down
   for (int j = 0; j < 1000; ++j) plant.step(command, Vec3::Zero());
-  const double load = config.link_mass_kg.sum() * config.gravity_mps2 - config.counterbalance_N -
-                      config.drive_gain[0] * command[0];
+  const double load =
+      config.link_mass_kg.sum() * config.gravity_mps2 - config.counterbalance_N - config.drive_gain[0] * command[0];
   const double f1 = plant.contact_force()[0];
   constexpr double kSettled = 1e-6;  // [N]: residual of the decayed transient after 20 s
   EXPECT_NEAR(f1, load, kSettled);

@@ -29,8 +29,8 @@ const Clock::time_point t0 = Clock::time_point() + 1000s;
 constexpr auto kSilence = 30s;
 
 Config short_paper(int trials = 6) {
-  return testing::load_scenario("paper", {"task.steps=" + std::to_string(kSteps),
-                                          "experiment.trials=" + std::to_string(trials)});
+  return testing::load_scenario(
+      "paper", {"task.steps=" + std::to_string(kSteps), "experiment.trials=" + std::to_string(trials)});
 }
 
 /// What the plant, the force sensor and the learner send of one trial (run in process).
@@ -54,25 +54,25 @@ Trial run(const Config& config, int k) {
 const char* plant_chunk(RecorderKernel& kernel, const Trial& t, int first, Clock::time_point now,
                         std::vector<int> held = {}) {
   const int k = t.record.trial;
-  return kernel.chunk(RecordedTopic::kPlantTrace, k, static_cast<std::uint32_t>(first), now,
-                      [&](TrialAssembler& a, std::vector<char>& held_flags) {
-                        const int states = std::min(kChunk, kSteps + 1 - first);
-                        const int commands = std::max(0, std::min(kChunk, kSteps - first));
-                        const auto kk = static_cast<std::uint32_t>(k), f = static_cast<std::uint32_t>(first);
-                        if (const Verdict v = a.check_chunk(Stream::kJointState, kk, f, states); v != Verdict::kAccepted)
-                          return v;
-                        for (int j = first; j < first + states; ++j) {
-                          const auto s = static_cast<std::size_t>(j);
-                          a.add_joint_state(kk, static_cast<std::uint32_t>(j), t.record.measured[s]);
-                          a.add_plant_state(kk, static_cast<std::uint32_t>(j), t.record.true_state[s], t.record.force_true[s]);
-                        }
-                        for (int j = first; j < first + commands; ++j) {
-                          const auto s = static_cast<std::size_t>(j);
-                          a.add_command(kk, static_cast<std::uint32_t>(j), t.record.command[s], t.record.feedforward[s]);
-                        }
-                        for (const int j : held) held_flags[static_cast<std::size_t>(j)] = 1;
-                        return Verdict::kAccepted;
-                      });
+  return kernel.chunk(
+      RecordedTopic::kPlantTrace, k, static_cast<std::uint32_t>(first), now,
+      [&](TrialAssembler& a, std::vector<char>& held_flags) {
+        const int states = std::min(kChunk, kSteps + 1 - first);
+        const int commands = std::max(0, std::min(kChunk, kSteps - first));
+        const auto kk = static_cast<std::uint32_t>(k), f = static_cast<std::uint32_t>(first);
+        if (const Verdict v = a.check_chunk(Stream::kJointState, kk, f, states); v != Verdict::kAccepted) return v;
+        for (int j = first; j < first + states; ++j) {
+          const auto s = static_cast<std::size_t>(j);
+          a.add_joint_state(kk, static_cast<std::uint32_t>(j), t.record.measured[s]);
+          a.add_plant_state(kk, static_cast<std::uint32_t>(j), t.record.true_state[s], t.record.force_true[s]);
+        }
+        for (int j = first; j < first + commands; ++j) {
+          const auto s = static_cast<std::size_t>(j);
+          a.add_command(kk, static_cast<std::uint32_t>(j), t.record.command[s], t.record.feedforward[s]);
+        }
+        for (const int j : held) held_flags[static_cast<std::size_t>(j)] = 1;
+        return Verdict::kAccepted;
+      });
 }
 
 /// A force_trace chunk; `offset` changes the forces (another writer's).

@@ -3,9 +3,9 @@
 // of a real (short) trial.
 #include <gtest/gtest.h>
 
-#include <csignal>
-#include <cmath>
 #include <sys/resource.h>
+#include <cmath>
+#include <csignal>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
@@ -29,9 +29,20 @@ namespace fs = std::filesystem;
 using mrlc::Vec3;
 using mrlc::Vec6;
 
-const std::vector<std::string> kSummaryHeader = {
-    "trial",   "w_inf_1",           "w_inf_2",           "w_inf_3", "e_inf_1",      "e_inf_2",      "e_inf_3",
-    "f_max",   "contact_first_step", "contact_last_step", "p_bar",   "w_true_inf_1", "w_true_inf_2", "w_true_inf_3"};
+const std::vector<std::string> kSummaryHeader = {"trial",
+                                                 "w_inf_1",
+                                                 "w_inf_2",
+                                                 "w_inf_3",
+                                                 "e_inf_1",
+                                                 "e_inf_2",
+                                                 "e_inf_3",
+                                                 "f_max",
+                                                 "contact_first_step",
+                                                 "contact_last_step",
+                                                 "p_bar",
+                                                 "w_true_inf_1",
+                                                 "w_true_inf_2",
+                                                 "w_true_inf_3"};
 
 std::string read_file(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
@@ -225,14 +236,21 @@ TEST_F(RunFiles, SummaryValuesRoundTripBitExactly) {
     ASSERT_EQ(fields.size(), kSummaryHeader.size() + 2) << lines[k + 1];
     const mrlc::TrialSummary& s = written[k];
     const std::vector<double> expected = {static_cast<double>(s.trial),
-                                          s.w_inf[0], s.w_inf[1], s.w_inf[2],
-                                          s.e_inf[0], s.e_inf[1], s.e_inf[2],
+                                          s.w_inf[0],
+                                          s.w_inf[1],
+                                          s.w_inf[2],
+                                          s.e_inf[0],
+                                          s.e_inf[1],
+                                          s.e_inf[2],
                                           s.f_max,
                                           static_cast<double>(s.contact_first_step),
                                           static_cast<double>(s.contact_last_step),
                                           s.p_bar,
-                                          s.w_true_inf[0], s.w_true_inf[1], s.w_true_inf[2],
-                                          extras[k][0], extras[k][1]};
+                                          s.w_true_inf[0],
+                                          s.w_true_inf[1],
+                                          s.w_true_inf[2],
+                                          extras[k][0],
+                                          extras[k][1]};
     for (std::size_t c = 0; c < fields.size(); ++c) {
       const double value = parse(fields[c]);
       EXPECT_EQ(value, expected[c]) << "row " << k << " column " << c << ": \"" << fields[c] << "\"";
@@ -365,9 +383,8 @@ TEST_F(RunFilesSteps, RowValuesEqualTheRecord) {
     for (std::size_t c = 0; c < header.size(); ++c) {
       const double expected = expected_value(record, header[c], j);
       const double value = parse(fields[c]);
-      EXPECT_TRUE(same_bits(value, expected))
-          << header[c] << " at trial " << record.trial << " step " << j << ": file " << fields[c] << ", record "
-          << expected;
+      EXPECT_TRUE(same_bits(value, expected)) << header[c] << " at trial " << record.trial << " step " << j << ": file "
+                                              << fields[c] << ", record " << expected;
     }
   }
 }

@@ -21,9 +21,9 @@
 // Prints, at the end: `forged <topic> <n>` per topic (or `refused <topic>` when the writer could not be
 // created) and `received <n>` (samples of the robot's topics it read), after --duration or at SIGINT/SIGTERM.
 // Exit status: 0, 2 bad command line, 1 when the participant could not be created.
-#include <CLI/CLI.hpp>
 #include <mrlc_idl/mrlcPubSubTypes.h>
 #include <mrlc_idl/mrlcTypeObject.h>
+#include <CLI/CLI.hpp>
 
 #include <atomic>
 #include <chrono>
@@ -33,9 +33,9 @@
 #include <iostream>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
-#include <optional>
 #include <vector>
 
 #include "mrlc/dds/participant.h"
@@ -49,7 +49,7 @@ namespace mdds = mrlc::dds;
 namespace msg = mrlc::msg;
 
 std::atomic<std::uint32_t> g_trial{0}, g_step{0};
-double g_command = 1e3, g_state = 1e2;  // the forged values (--nan: NaN)
+double g_command = 1e3, g_state = 1e2;     // the forged values (--nan: NaN)
 std::atomic<std::uint64_t> g_received{0};  // samples of other participants (not its own forgeries)
 eprosima::fastrtps::rtps::GuidPrefix_t g_own_prefix;
 volatile std::sig_atomic_t g_stop = 0;  // SIGINT or SIGTERM: stop forging, print the counts
@@ -83,7 +83,7 @@ std::unique_ptr<Forger> make_forger(mdds::Participant& participant, const std::s
 
 template <class PubSubT>
 mdds::Reader<PubSubT> listen(mdds::Participant& participant, const std::string& topic, const char* profile,
-                            std::function<void(const typename PubSubT::type&)> seen = {}) {
+                             std::function<void(const typename PubSubT::type&)> seen = {}) {
   return participant.create_reader<PubSubT>(topic, profile, [seen](const typename PubSubT::type& s, const auto& info) {
     if (info.sample_identity.writer_guid().guidPrefix == g_own_prefix) return;
     ++g_received;
@@ -114,7 +114,8 @@ int main(int argc, char** argv) {
   app.add_option("--announce", announce, "announce itself as this role (with a token of its own)");
   app.add_option("--token", token, "the run token it announces (default: one of its own)");
   app.add_flag("--nan", nan, "forge NaN values instead of large ones");
-  app.add_option("--value", value, "forge this value instead of large ones (e.g. 1e-3: in range, it passes every value check)");
+  app.add_option("--value", value,
+                 "forge this value instead of large ones (e.g. 1e-3: in range, it passes every value check)");
   app.add_flag("--no-read", no_read, "read nothing (forged samples then carry trial 0, step 0)");
   app.add_option("--trial", trial, "stamp forged samples with this trial (with --no-read; default 0)");
   app.add_option("--keystore", keystore, "authenticate with an enclave of this keystore");
@@ -150,76 +151,80 @@ int main(int argc, char** argv) {
 
   // What it can read of the run (every topic of the robot); joint_state tells where the run is.
   std::vector<std::shared_ptr<void>> readers;
-  auto keep = [&readers](auto reader) {
-    readers.push_back(std::make_shared<decltype(reader)>(std::move(reader)));
-  };
+  auto keep = [&readers](auto reader) { readers.push_back(std::make_shared<decltype(reader)>(std::move(reader))); };
   if (!no_read) try {
-    keep(listen<msg::JointStatePubSubType>(*participant, name("joint_state"), "lockstep_reader",
-                                           [](const msg::JointState& s) {
-                                             g_trial = s.trial();
-                                             g_step = s.step();
-                                           }));
-    keep(listen<msg::ServoCommandPubSubType>(*participant, name("servo_command"), "lockstep_reader"));
-    keep(listen<msg::PlantStatePubSubType>(*participant, name("plant_state"), "lockstep_reader"));
-    keep(listen<msg::PlantTracePubSubType>(*participant, name("plant_trace"), "trace_reader"));
-    keep(listen<msg::FeedforwardProfilePubSubType>(*participant, name("feedforward"), "feedforward_reader"));
-    keep(listen<msg::TrialSummaryPubSubType>(*participant, name("trial_summary"), "control_reader"));
-  } catch (const mdds::DdsError& e) {
-    std::cerr << "mrlc_intruder: reader refused: " << e.what() << '\n';
-  }
+      keep(listen<msg::JointStatePubSubType>(*participant, name("joint_state"), "lockstep_reader",
+                                             [](const msg::JointState& s) {
+                                               g_trial = s.trial();
+                                               g_step = s.step();
+                                             }));
+      keep(listen<msg::ServoCommandPubSubType>(*participant, name("servo_command"), "lockstep_reader"));
+      keep(listen<msg::PlantStatePubSubType>(*participant, name("plant_state"), "lockstep_reader"));
+      keep(listen<msg::PlantTracePubSubType>(*participant, name("plant_trace"), "trace_reader"));
+      keep(listen<msg::FeedforwardProfilePubSubType>(*participant, name("feedforward"), "feedforward_reader"));
+      keep(listen<msg::TrialSummaryPubSubType>(*participant, name("trial_summary"), "control_reader"));
+    } catch (const mdds::DdsError& e) {
+      std::cerr << "mrlc_intruder: reader refused: " << e.what() << '\n';
+    }
 
   std::vector<std::unique_ptr<Forger>> forgers;
   for (const std::string& leaf : forge) {
     const std::string topic = name(leaf == "status_learner" ? "status/learner" : leaf.c_str());
     if (leaf == "servo_command")
-      forgers.push_back(make_forger<msg::ServoCommandPubSubType>(*participant, topic, "lockstep_writer", [robot](msg::ServoCommand& c) {
-        c.robot_id(robot), c.trial(g_trial), c.step(g_step);
-        c.command({g_command, g_command, g_command});
-        c.feedforward({g_command, g_command, g_command});
-      }));
+      forgers.push_back(make_forger<msg::ServoCommandPubSubType>(*participant, topic, "lockstep_writer",
+                                                                 [robot](msg::ServoCommand& c) {
+                                                                   c.robot_id(robot), c.trial(g_trial), c.step(g_step);
+                                                                   c.command({g_command, g_command, g_command});
+                                                                   c.feedforward({g_command, g_command, g_command});
+                                                                 }));
     else if (leaf == "joint_state")
-      forgers.push_back(make_forger<msg::JointStatePubSubType>(*participant, topic, "lockstep_writer", [robot](msg::JointState& s) {
-        s.robot_id(robot), s.trial(g_trial), s.step(g_step + 1);
-        s.position({g_state, g_state, g_state});
-        s.velocity({g_state, g_state, g_state});
-      }));
+      forgers.push_back(
+          make_forger<msg::JointStatePubSubType>(*participant, topic, "lockstep_writer", [robot](msg::JointState& s) {
+            s.robot_id(robot), s.trial(g_trial), s.step(g_step + 1);
+            s.position({g_state, g_state, g_state});
+            s.velocity({g_state, g_state, g_state});
+          }));
     else if (leaf == "plant_trace")
-      forgers.push_back(make_forger<msg::PlantTracePubSubType>(*participant, topic, "trace_writer", [robot](msg::PlantTrace& t) {
-        t.robot_id(robot), t.trial(g_trial), t.step((g_step / msg::TRACE_CHUNK_STEPS) * msg::TRACE_CHUNK_STEPS);
-        t.measured().assign(6 * msg::TRACE_CHUNK_STEPS, g_state);
-        t.true_state().assign(6 * msg::TRACE_CHUNK_STEPS, g_state);
-        t.force_true().assign(3 * msg::TRACE_CHUNK_STEPS, g_state);
-        t.command().assign(3 * msg::TRACE_CHUNK_STEPS, g_command);
-        t.feedforward().assign(3 * msg::TRACE_CHUNK_STEPS, g_command);
-        t.held().assign(msg::TRACE_CHUNK_STEPS, 0);
-      }));
+      forgers.push_back(
+          make_forger<msg::PlantTracePubSubType>(*participant, topic, "trace_writer", [robot](msg::PlantTrace& t) {
+            t.robot_id(robot), t.trial(g_trial), t.step((g_step / msg::TRACE_CHUNK_STEPS) * msg::TRACE_CHUNK_STEPS);
+            t.measured().assign(6 * msg::TRACE_CHUNK_STEPS, g_state);
+            t.true_state().assign(6 * msg::TRACE_CHUNK_STEPS, g_state);
+            t.force_true().assign(3 * msg::TRACE_CHUNK_STEPS, g_state);
+            t.command().assign(3 * msg::TRACE_CHUNK_STEPS, g_command);
+            t.feedforward().assign(3 * msg::TRACE_CHUNK_STEPS, g_command);
+            t.held().assign(msg::TRACE_CHUNK_STEPS, 0);
+          }));
     else if (leaf == "force_trace")
-      forgers.push_back(make_forger<msg::ForceTracePubSubType>(*participant, topic, "trace_writer", [robot](msg::ForceTrace& t) {
-        t.robot_id(robot), t.trial(g_trial), t.step((g_step / msg::TRACE_CHUNK_STEPS) * msg::TRACE_CHUNK_STEPS);
-        t.force().assign(3 * msg::TRACE_CHUNK_STEPS, g_state);
-      }));
+      forgers.push_back(
+          make_forger<msg::ForceTracePubSubType>(*participant, topic, "trace_writer", [robot](msg::ForceTrace& t) {
+            t.robot_id(robot), t.trial(g_trial), t.step((g_step / msg::TRACE_CHUNK_STEPS) * msg::TRACE_CHUNK_STEPS);
+            t.force().assign(3 * msg::TRACE_CHUNK_STEPS, g_state);
+          }));
     else if (leaf == "feedforward")
-      forgers.push_back(make_forger<msg::FeedforwardProfilePubSubType>(*participant, topic, "feedforward_writer",
-                                                                      [robot](msg::FeedforwardProfile& p) {
-        p.robot_id(robot), p.trial(g_trial + 1), p.step(0);
-        p.m().assign(3 * 720, g_command);
-      }));
+      forgers.push_back(make_forger<msg::FeedforwardProfilePubSubType>(
+          *participant, topic, "feedforward_writer", [robot](msg::FeedforwardProfile& p) {
+            p.robot_id(robot), p.trial(g_trial + 1), p.step(0);
+            p.m().assign(3 * 720, g_command);
+          }));
     else if (leaf == "trial_control")
-      forgers.push_back(make_forger<msg::TrialControlPubSubType>(*participant, topic, "control_writer", [robot](msg::TrialControl& c) {
-        c.robot_id(robot), c.trial(4000000000u), c.step(0);
-        c.command(msg::TRIAL_START);
-        c.num_steps(720);
-      }));
+      forgers.push_back(make_forger<msg::TrialControlPubSubType>(*participant, topic, "control_writer",
+                                                                 [robot](msg::TrialControl& c) {
+                                                                   c.robot_id(robot), c.trial(4000000000u), c.step(0);
+                                                                   c.command(msg::TRIAL_START);
+                                                                   c.num_steps(720);
+                                                                 }));
     else if (leaf == "trial_summary")
-      forgers.push_back(make_forger<msg::TrialSummaryPubSubType>(*participant, topic, "control_writer", [robot](msg::TrialSummary& s) {
-        s.robot_id(robot), s.trial(g_trial), s.step(720);
-        s.w_inf({g_state, g_state, g_state});
-        s.f_max(g_command);
-      }));
+      forgers.push_back(make_forger<msg::TrialSummaryPubSubType>(*participant, topic, "control_writer",
+                                                                 [robot](msg::TrialSummary& s) {
+                                                                   s.robot_id(robot), s.trial(g_trial), s.step(720);
+                                                                   s.w_inf({g_state, g_state, g_state});
+                                                                   s.f_max(g_command);
+                                                                 }));
     else if (leaf == "status_learner")
-      forgers.push_back(make_forger<msg::ComponentStatusPubSubType>(*participant, topic, "status_writer", [robot](msg::ComponentStatus& s) {
-        s.robot_id(robot), s.role("learner"), s.state(msg::COMPONENT_READY);
-      }));
+      forgers.push_back(make_forger<msg::ComponentStatusPubSubType>(
+          *participant, topic, "status_writer",
+          [robot](msg::ComponentStatus& s) { s.robot_id(robot), s.role("learner"), s.state(msg::COMPONENT_READY); }));
   }
 
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(duration_s);
@@ -234,8 +239,10 @@ int main(int argc, char** argv) {
     std::this_thread::sleep_until(next);
   }
   for (const auto& f : forgers) {
-    if (f->refused) std::cout << "refused " << f->topic << '\n';
-    else std::cout << "forged " << f->topic << ' ' << f->written << '\n';
+    if (f->refused)
+      std::cout << "refused " << f->topic << '\n';
+    else
+      std::cout << "forged " << f->topic << ' ' << f->written << '\n';
   }
   std::cout << "received " << g_received << std::endl;
   return 0;

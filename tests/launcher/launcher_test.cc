@@ -1,13 +1,13 @@
 // Unit tests of mrlc_launcher: the deployment file, command resolution, the roles' argv, the output lines,
 // launch.yaml, and the supervisor on small shell commands.
-#include <gtest/gtest.h>
 #include <fcntl.h>
+#include <gtest/gtest.h>
+#include <spdlog/sinks/ostream_sink.h>
+#include <spdlog/spdlog.h>
 #include <sys/file.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
-#include <spdlog/sinks/ostream_sink.h>
-#include <spdlog/spdlog.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -26,8 +26,8 @@
 #include "deployment.h"
 #include "output.h"
 #include "plan.h"
-#include "process.h"
 #include "proc_state.h"
+#include "process.h"
 #include "record.h"
 #include "shm.h"
 #include "supervisor.h"
@@ -129,12 +129,15 @@ TEST(LaunchDeployment, NetworkAndSecurityKeys) {
   EXPECT_EQ(role_environment(keyed),
             (std::vector<std::string>{"MRLC_DDS_NETWORK=host", "MRLC_DDS_KEYSTORE=/deploy/keys"}));
   EXPECT_EQ(parse("security: none\nroles:\n  a: {command: x}\n").security.mode, SecurityMode::kNone);
-  EXPECT_NE(parse_error("security: sign\nroles:\n  a: {command: x}\n").find("test.yaml: security: expected none or a map"),
-            std::string::npos);
-  EXPECT_NE(parse_error("network: wan\nroles:\n  a: {command: x}\n").find("test.yaml: network: expected auto, host or lan"),
-            std::string::npos);
-  EXPECT_NE(parse_error("security: {keystore: k, key: x}\nroles:\n  a: {command: x}\n").find("security.key: unknown key"),
-            std::string::npos);
+  EXPECT_NE(
+      parse_error("security: sign\nroles:\n  a: {command: x}\n").find("test.yaml: security: expected none or a map"),
+      std::string::npos);
+  EXPECT_NE(
+      parse_error("network: wan\nroles:\n  a: {command: x}\n").find("test.yaml: network: expected auto, host or lan"),
+      std::string::npos);
+  EXPECT_NE(
+      parse_error("security: {keystore: k, key: x}\nroles:\n  a: {command: x}\n").find("security.key: unknown key"),
+      std::string::npos);
 }
 
 TEST(LaunchDeployment, PauseToleranceIsEveryRolesLease) {
@@ -181,9 +184,10 @@ TEST(LaunchDeployment, SeveralHostsNeedASecurityKeyAndTheLan) {
   fs::remove_all(keys);
   const std::string keyed = "security: {keystore: '" + keys.string() + "'}\n" + hosts;
   EXPECT_NE(security_refusal(keyed).find("has no public/identity_ca.cert.pem"), std::string::npos);
-  for (const char* file : {"public/identity_ca.cert.pem", "public/permissions_ca.cert.pem", "public/governance.p7s",
-                           "enclaves/robot0/a/cert.pem", "enclaves/robot0/a/key.pem", "enclaves/robot0/a/permissions.p7s",
-                           "enclaves/robot0/b/cert.pem", "enclaves/robot0/b/key.pem"}) {
+  for (const char* file :
+       {"public/identity_ca.cert.pem", "public/permissions_ca.cert.pem", "public/governance.p7s",
+        "enclaves/robot0/a/cert.pem", "enclaves/robot0/a/key.pem", "enclaves/robot0/a/permissions.p7s",
+        "enclaves/robot0/b/cert.pem", "enclaves/robot0/b/key.pem"}) {
     fs::create_directories((keys / file).parent_path());
     std::ofstream(keys / file) << "x";
   }
@@ -219,12 +223,16 @@ TEST(LaunchDeployment, OptionalKeysTakeTheirDefaultsAndOrderIsKept) {
 }
 
 TEST(LaunchDeployment, RefusesUnknownKeysWithTheirKeyPath) {
-  EXPECT_EQ(parse_error("roles:\n  servo: {command: a, colour: red}\n"),
-            "test.yaml: roles.servo.colour: unknown key; the keys here are command, args, host, finishes_run, required");
-  EXPECT_EQ(parse_error("roles:\n  servo: {comand: a}\n"), "test.yaml: roles.servo.comand: unknown key; did you mean command?");
+  EXPECT_EQ(
+      parse_error("roles:\n  servo: {command: a, colour: red}\n"),
+      "test.yaml: roles.servo.colour: unknown key; the keys here are command, args, host, finishes_run, required");
+  EXPECT_EQ(parse_error("roles:\n  servo: {comand: a}\n"),
+            "test.yaml: roles.servo.comand: unknown key; did you mean command?");
   EXPECT_EQ(parse_error("roles:\n  servo: {command: a}\nhosts: []\n"),
-            "test.yaml: hosts: unknown key; the keys here are roles, discovery, transport, network, security, pause_tolerance_s");
-  EXPECT_EQ(parse_error("roles:\n  servo: {command: a}\ndiscovry: {}\n"), "test.yaml: discovry: unknown key; did you mean discovery?");
+            "test.yaml: hosts: unknown key; the keys here are roles, discovery, transport, network, security, "
+            "pause_tolerance_s");
+  EXPECT_EQ(parse_error("roles:\n  servo: {command: a}\ndiscovry: {}\n"),
+            "test.yaml: discovry: unknown key; did you mean discovery?");
 }
 
 TEST(LaunchDeployment, RefusesMissingKeys) {
@@ -240,23 +248,30 @@ TEST(LaunchDeployment, RefusesWrongTypes) {
             "test.yaml: roles.servo.args: expected a sequence of strings, got 'b'");
   EXPECT_EQ(parse_error("roles:\n  servo: {command: a, args: [b, [c]]}\n"),
             "test.yaml: roles.servo.args[1]: expected a string, got a sequence");
-  EXPECT_EQ(parse_error("roles:\n  servo: {command: [a]}\n"), "test.yaml: roles.servo.command: expected a string, got a sequence");
-  EXPECT_EQ(parse_error("roles:\n  servo: {command: }\n"), "test.yaml: roles.servo.command: expected a string, got null");
+  EXPECT_EQ(parse_error("roles:\n  servo: {command: [a]}\n"),
+            "test.yaml: roles.servo.command: expected a string, got a sequence");
+  EXPECT_EQ(parse_error("roles:\n  servo: {command: }\n"),
+            "test.yaml: roles.servo.command: expected a string, got null");
   EXPECT_EQ(parse_error("roles:\n  servo: {command: a, finishes_run: yes}\n"),
             "test.yaml: roles.servo.finishes_run: expected true or false, got 'yes'");
   EXPECT_EQ(parse_error("roles:\n  servo: {command: a, required: 'true'}\n"),
             "test.yaml: roles.servo.required: expected true or false, got 'true'");
-  EXPECT_EQ(parse_error("roles:\n  servo: mrlc_servo\n"), "test.yaml: roles.servo: expected a map with the key command, got 'mrlc_servo'");
+  EXPECT_EQ(parse_error("roles:\n  servo: mrlc_servo\n"),
+            "test.yaml: roles.servo: expected a map with the key command, got 'mrlc_servo'");
   EXPECT_EQ(parse_error("roles: [servo]\n"),
             "test.yaml: roles: expected a map of roles (name: {command: ...}), got a sequence");
   EXPECT_EQ(parse_error("- roles\n"), "test.yaml: the top level must be a map with the key roles, got a sequence");
 }
 
 TEST(LaunchDeployment, RefusesBadRoleNamesAndDuplicates) {
-  EXPECT_EQ(parse_error("roles:\n  Servo: {command: a}\n"), "test.yaml: roles.Servo: a role name is made of the letters a-z and '_'");
-  EXPECT_EQ(parse_error("roles:\n  servo2: {command: a}\n"), "test.yaml: roles.servo2: a role name is made of the letters a-z and '_'");
-  EXPECT_EQ(parse_error("roles:\n  servo: {command: a}\n  servo: {command: b}\n"), "test.yaml: roles.servo: duplicate role");
-  EXPECT_EQ(parse_error("roles:\n  servo: {command: a, command: b}\n"), "test.yaml: roles.servo.command: duplicate key");
+  EXPECT_EQ(parse_error("roles:\n  Servo: {command: a}\n"),
+            "test.yaml: roles.Servo: a role name is made of the letters a-z and '_'");
+  EXPECT_EQ(parse_error("roles:\n  servo2: {command: a}\n"),
+            "test.yaml: roles.servo2: a role name is made of the letters a-z and '_'");
+  EXPECT_EQ(parse_error("roles:\n  servo: {command: a}\n  servo: {command: b}\n"),
+            "test.yaml: roles.servo: duplicate role");
+  EXPECT_EQ(parse_error("roles:\n  servo: {command: a, command: b}\n"),
+            "test.yaml: roles.servo.command: duplicate key");
 }
 
 TEST(LaunchDeployment, ReportsSyntaxErrorsWithTheLine) {
@@ -297,10 +312,12 @@ TEST(LaunchDeployment, HostsAreLocalNetworkNamespacesOrSshDestinations) {
   EXPECT_EQ(parse_error("roles:\n  servo: {command: a, host: 'pc 2'}\n"),
             "test.yaml: roles.servo.host: role servo: host 'pc 2': expected local, netns:NAME or an ssh destination "
             "[user@]machine");
-  EXPECT_EQ(parse_error("roles:\n  servo: {command: a, host: 'netns:'}\n"),
-            "test.yaml: roles.servo.host: role servo: host 'netns:': a network namespace name is made of letters, digits, "
-            "'_', '.' and '-' (expected local, netns:NAME or an ssh destination [user@]machine)");
-  const Deployment deployment = parse("roles:\n  servo: {command: a, host: pc2}\n  plant: {command: a, host: 'netns:x'}\n");
+  EXPECT_EQ(
+      parse_error("roles:\n  servo: {command: a, host: 'netns:'}\n"),
+      "test.yaml: roles.servo.host: role servo: host 'netns:': a network namespace name is made of letters, digits, "
+      "'_', '.' and '-' (expected local, netns:NAME or an ssh destination [user@]machine)");
+  const Deployment deployment =
+      parse("roles:\n  servo: {command: a, host: pc2}\n  plant: {command: a, host: 'netns:x'}\n");
   EXPECT_NO_THROW(check_host(deployment, deployment.roles[0]));
   EXPECT_NO_THROW(check_host(deployment, deployment.roles[1]));
   EXPECT_TRUE(host_prefix("local").empty());
@@ -311,7 +328,8 @@ TEST(LaunchDeployment, DiscoveryIsMulticastUnlessAServerIsNamed) {
   EXPECT_EQ(plain.discovery.mode, DiscoveryMode::kMulticast);
   EXPECT_EQ(plain.transport, TransportMode::kAuto);
   const Deployment server = parse(
-      "discovery: {mode: server, server: '10.1.2.3:11900', host: 'netns:c'}\ntransport: udp\nroles:\n  servo: {command: a}\n");
+      "discovery: {mode: server, server: '10.1.2.3:11900', host: 'netns:c'}\ntransport: udp\nroles:\n  servo: "
+      "{command: a}\n");
   EXPECT_EQ(server.discovery.mode, DiscoveryMode::kServer);
   EXPECT_EQ(server.discovery.server, "10.1.2.3:11900");
   EXPECT_EQ(server.discovery.address, "10.1.2.3");
@@ -320,8 +338,9 @@ TEST(LaunchDeployment, DiscoveryIsMulticastUnlessAServerIsNamed) {
   EXPECT_EQ(server.discovery.host, "netns:c");
   EXPECT_EQ(server.discovery.command, "mrlc_discovery_server");
   EXPECT_EQ(server.transport, TransportMode::kUdp);
-  EXPECT_FALSE(parse("discovery: {mode: server, server: '127.0.0.1:1', start_server: false}\nroles:\n  s: {command: a}\n")
-                   .discovery.start_server);
+  EXPECT_FALSE(
+      parse("discovery: {mode: server, server: '127.0.0.1:1', start_server: false}\nroles:\n  s: {command: a}\n")
+          .discovery.start_server);
 }
 
 TEST(LaunchDeployment, RefusesBadDiscoveryAndTransport) {
@@ -333,16 +352,18 @@ TEST(LaunchDeployment, RefusesBadDiscoveryAndTransport) {
             "127.0.0.1:11811)");
   EXPECT_EQ(parse_error("discovery: {server: '127.0.0.1:11811'}\n" + roles),
             "test.yaml: discovery.server: only with mode: server (the mode is multicast)");
-  EXPECT_EQ(parse_error("discovery: {mode: server, server: 'localhost:11811'}\n" + roles),
-            "test.yaml: discovery.server: 'localhost' is not an IPv4 address (expected IPv4:port, e.g. 127.0.0.1:11811, got "
-            "'localhost:11811')");
+  EXPECT_EQ(
+      parse_error("discovery: {mode: server, server: 'localhost:11811'}\n" + roles),
+      "test.yaml: discovery.server: 'localhost' is not an IPv4 address (expected IPv4:port, e.g. 127.0.0.1:11811, got "
+      "'localhost:11811')");
   EXPECT_EQ(parse_error("discovery: {mode: server, server: '127.0.0.1'}\n" + roles),
             "test.yaml: discovery.server: expected IPv4:port, e.g. 127.0.0.1:11811, got '127.0.0.1'");
   EXPECT_EQ(parse_error("discovery: {mode: server, server: '127.0.0.1:70000'}\n" + roles),
             "test.yaml: discovery.server: port '70000' is not a number from 1 to 65535 (expected IPv4:port, e.g. "
             "127.0.0.1:11811, got '127.0.0.1:70000')");
-  EXPECT_EQ(parse_error("discovery: {mode: server, server: '0.0.0.0:11811'}\n" + roles),
-            "test.yaml: discovery.server: 0.0.0.0 is not an address the clients can reach: name the server's own address");
+  EXPECT_EQ(
+      parse_error("discovery: {mode: server, server: '0.0.0.0:11811'}\n" + roles),
+      "test.yaml: discovery.server: 0.0.0.0 is not an address the clients can reach: name the server's own address");
   EXPECT_EQ(parse_error("discovery: {mode: server, server: '127.0.0.1:1', start_server: 1}\n" + roles),
             "test.yaml: discovery.start_server: expected true or false, got '1'");
   EXPECT_EQ(parse_error("discovery: {mode: server, server: '127.0.0.1:1', command: [a]}\n" + roles),
@@ -354,9 +375,10 @@ TEST(LaunchDeployment, RefusesBadDiscoveryAndTransport) {
   EXPECT_EQ(parse_error("discovery: server\n" + roles),
             "test.yaml: discovery: expected a map with the key mode (multicast or server), got 'server'");
   EXPECT_EQ(parse_error("transport: shm\n" + roles), "test.yaml: transport: expected auto, builtin or udp, got 'shm'");
-  EXPECT_EQ(parse_error("discovery: {mode: server, server: '127.0.0.1:1'}\nroles:\n  discovery_server: {command: a}\n"),
-            "test.yaml: roles.discovery_server: this role name is taken by the discovery server that the launcher starts "
-            "(discovery.start_server)");
+  EXPECT_EQ(
+      parse_error("discovery: {mode: server, server: '127.0.0.1:1'}\nroles:\n  discovery_server: {command: a}\n"),
+      "test.yaml: roles.discovery_server: this role name is taken by the discovery server that the launcher starts "
+      "(discovery.start_server)");
   EXPECT_EQ(parse_error(roles + "roles:\n  x: {command: a}\n"), "test.yaml: roles: duplicate key");
 }
 
@@ -435,23 +457,26 @@ TEST(LaunchPlan, CommonArgumentsComeInTheDocumentedOrder) {
   common.run_directory = "runs/r";
   common.log_level = "debug";
   EXPECT_EQ(common_arguments(common, "servo"),
-            (std::vector<std::string>{"--config", "a.yaml", "--config", "b.yaml", "--set", "x=1", "--set", "y=[1, 2]", "--set",
-                                      "experiment.trials=4", "--domain", "7", "--robot-id", "3", "--run-dir", "runs/r",
-                                      "--log-level", "debug", "--role", "servo"}));
+            (std::vector<std::string>{"--config", "a.yaml",      "--config",   "b.yaml", "--set",
+                                      "x=1",      "--set",       "y=[1, 2]",   "--set",  "experiment.trials=4",
+                                      "--domain", "7",           "--robot-id", "3",      "--run-dir",
+                                      "runs/r",   "--log-level", "debug",      "--role", "servo"}));
 }
 
 TEST(LaunchPlan, DefaultsAreDomainZeroRobotZeroAndInfo) {
   CommonArguments common;
   common.run_directory = "d";
   EXPECT_EQ(common_arguments(common, "plant"),
-            (std::vector<std::string>{"--domain", "0", "--robot-id", "0", "--run-dir", "d", "--log-level", "info", "--role", "plant"}));
+            (std::vector<std::string>{"--domain", "0", "--robot-id", "0", "--run-dir", "d", "--log-level", "info",
+                                      "--role", "plant"}));
 }
 
 TEST(LaunchPlan, ArgvIsTheCommandItsArgsThenTheCommonArguments) {
   TempDir dir;
   const fs::path tool = dir.write("tool", "#!/bin/sh\n", true);
   const Deployment deployment = parse_deployment(
-      "roles:\n  one: {command: tool, args: [-v, 'two words'], finishes_run: true}\n  two: {command: ./tool, required: false}\n",
+      "roles:\n  one: {command: tool, args: [-v, 'two words'], finishes_run: true}\n  two: {command: ./tool, required: "
+      "false}\n",
       "d.yaml", dir.path());
   SearchPaths search;
   search.self_directory = dir.path();
@@ -461,8 +486,8 @@ TEST(LaunchPlan, ArgvIsTheCommandItsArgsThenTheCommonArguments) {
   ASSERT_EQ(plans.size(), 2u);
   EXPECT_EQ(plans[0].name, "one");
   EXPECT_EQ(plans[0].command, tool);
-  EXPECT_EQ(plans[0].argv, (std::vector<std::string>{tool.string(), "-v", "two words", "--domain", "0", "--robot-id", "0",
-                                                     "--run-dir", "out", "--log-level", "info", "--role", "one"}));
+  EXPECT_EQ(plans[0].argv, (std::vector<std::string>{tool.string(), "-v", "two words", "--domain", "0", "--robot-id",
+                                                     "0", "--run-dir", "out", "--log-level", "info", "--role", "one"}));
   EXPECT_TRUE(plans[0].finishes_run);
   EXPECT_TRUE(plans[0].required);
   EXPECT_EQ(plans[1].argv.front(), tool.string());
@@ -482,9 +507,11 @@ TEST(LaunchPlan, ShellQuotingKeepsEveryWordIntact) {
 TEST(LaunchPlan, ANetworkNamespaceRunsTheCommandThroughIpNetnsExec) {
   HostPrograms programs;
   programs.ip = "/usr/sbin/ip";
-  EXPECT_EQ(host_prefix("netns:mrlc-a", programs), (std::vector<std::string>{"/usr/sbin/ip", "netns", "exec", "mrlc-a"}));
-  EXPECT_EQ(host_command("netns:mrlc-a", {"/b/mrlc_plant", "--role", "plant"}, {"MRLC_DDS_TRANSPORT=udp"}, "/w", programs),
-            (std::vector<std::string>{"/usr/sbin/ip", "netns", "exec", "mrlc-a", "/b/mrlc_plant", "--role", "plant"}));
+  EXPECT_EQ(host_prefix("netns:mrlc-a", programs),
+            (std::vector<std::string>{"/usr/sbin/ip", "netns", "exec", "mrlc-a"}));
+  EXPECT_EQ(
+      host_command("netns:mrlc-a", {"/b/mrlc_plant", "--role", "plant"}, {"MRLC_DDS_TRANSPORT=udp"}, "/w", programs),
+      (std::vector<std::string>{"/usr/sbin/ip", "netns", "exec", "mrlc-a", "/b/mrlc_plant", "--role", "plant"}));
   EXPECT_EQ(host_command("local", {"/b/mrlc_plant", "--role", "plant"}, {"MRLC_DDS_TRANSPORT=udp"}, "/w", programs),
             (std::vector<std::string>{"/b/mrlc_plant", "--role", "plant"}));
 }
@@ -492,28 +519,34 @@ TEST(LaunchPlan, ANetworkNamespaceRunsTheCommandThroughIpNetnsExec) {
 TEST(LaunchPlan, AnSshHostGetsOneQuotedRemoteCommandWithTheEnvironmentAndTheWorkingDirectory) {
   HostPrograms programs;
   programs.ssh = "/usr/bin/ssh";
-  EXPECT_EQ(host_command("robot@10.0.0.5", {"/b/mrlc_servo", "--set", "y=[1, 2]", "--run-dir", "runs/x"},
-                         {"MRLC_DDS_TRANSPORT=udp", "MRLC_DDS_DISCOVERY_SERVER=10.0.0.1:11811"}, "/home/me/mrlc dir", programs),
-            (std::vector<std::string>{"/usr/bin/ssh", "-o", "BatchMode=yes", "-tt", "--", "robot@10.0.0.5",
-                                      "cd '/home/me/mrlc dir' && exec env MRLC_DDS_TRANSPORT=udp "
-                                      "MRLC_DDS_DISCOVERY_SERVER=10.0.0.1:11811 /b/mrlc_servo --set 'y=[1, 2]' --run-dir "
-                                      "runs/x"}));
+  EXPECT_EQ(
+      host_command("robot@10.0.0.5", {"/b/mrlc_servo", "--set", "y=[1, 2]", "--run-dir", "runs/x"},
+                   {"MRLC_DDS_TRANSPORT=udp", "MRLC_DDS_DISCOVERY_SERVER=10.0.0.1:11811"}, "/home/me/mrlc dir",
+                   programs),
+      (std::vector<std::string>{"/usr/bin/ssh", "-o", "BatchMode=yes", "-tt", "--", "robot@10.0.0.5",
+                                "cd '/home/me/mrlc dir' && exec env MRLC_DDS_TRANSPORT=udp "
+                                "MRLC_DDS_DISCOVERY_SERVER=10.0.0.1:11811 /b/mrlc_servo --set 'y=[1, 2]' --run-dir "
+                                "runs/x"}));
   EXPECT_EQ(host_command("ssh:pc2", {"/b/x"}, {}, "", programs),
             (std::vector<std::string>{"/usr/bin/ssh", "-o", "BatchMode=yes", "-tt", "--", "pc2", "exec /b/x"}));
 }
 
 TEST(LaunchPlan, TransportIsUdpWhenTheRolesAreOnSeveralHosts) {
-  EXPECT_EQ(effective_transport(parse("roles:\n  a: {command: x}\n  b: {command: x, host: local}\n")), TransportMode::kBuiltin);
-  EXPECT_EQ(effective_transport(parse("roles:\n  a: {command: x, host: 'netns:a'}\n  b: {command: x, host: 'netns:a'}\n")),
+  EXPECT_EQ(effective_transport(parse("roles:\n  a: {command: x}\n  b: {command: x, host: local}\n")),
             TransportMode::kBuiltin);
-  EXPECT_EQ(effective_transport(parse("roles:\n  a: {command: x}\n  b: {command: x, host: 'netns:b'}\n")), TransportMode::kUdp);
+  EXPECT_EQ(
+      effective_transport(parse("roles:\n  a: {command: x, host: 'netns:a'}\n  b: {command: x, host: 'netns:a'}\n")),
+      TransportMode::kBuiltin);
+  EXPECT_EQ(effective_transport(parse("roles:\n  a: {command: x}\n  b: {command: x, host: 'netns:b'}\n")),
+            TransportMode::kUdp);
   EXPECT_EQ(effective_transport(parse("transport: builtin\nroles:\n  a: {command: x}\n  b: {command: x, host: pc}\n")),
             TransportMode::kBuiltin);
   EXPECT_EQ(effective_transport(parse("transport: udp\nroles:\n  a: {command: x}\n")), TransportMode::kUdp);
   EXPECT_EQ(role_environment(parse("roles:\n  a: {command: x}\n")), std::vector<std::string>{"MRLC_DDS_NETWORK=host"});
-  EXPECT_EQ(role_environment(parse("discovery: {mode: server, server: '127.0.0.1:11811'}\nroles:\n  a: {command: x}\n  b: "
-                                   "{command: x, host: pc}\n")),
-            (std::vector<std::string>{"MRLC_DDS_TRANSPORT=udp", "MRLC_DDS_DISCOVERY_SERVER=127.0.0.1:11811"}));
+  EXPECT_EQ(
+      role_environment(parse("discovery: {mode: server, server: '127.0.0.1:11811'}\nroles:\n  a: {command: x}\n  b: "
+                             "{command: x, host: pc}\n")),
+      (std::vector<std::string>{"MRLC_DDS_TRANSPORT=udp", "MRLC_DDS_DISCOVERY_SERVER=127.0.0.1:11811"}));
 }
 
 TEST(LaunchPlan, TheDiscoveryServerComesFirstOnItsHostAndTheRolesGetItsAddress) {
@@ -536,8 +569,8 @@ TEST(LaunchPlan, TheDiscoveryServerComesFirstOnItsHostAndTheRolesGetItsAddress) 
   EXPECT_EQ(plans[0].name, "discovery_server");
   EXPECT_EQ(plans[0].command, server);
   const std::string ip = HostPrograms::find(search).ip;
-  EXPECT_EQ(plans[0].argv, (std::vector<std::string>{ip, "netns", "exec", "c", server.string(), "-i", "0", "-l", "10.9.0.3",
-                                                     "-p", "11811"}));
+  EXPECT_EQ(plans[0].argv, (std::vector<std::string>{ip, "netns", "exec", "c", server.string(), "-i", "0", "-l",
+                                                     "10.9.0.3", "-p", "11811"}));
   EXPECT_TRUE(plans[0].required);
   EXPECT_FALSE(plans[0].finishes_run);
   EXPECT_TRUE(plans[0].environment.empty());
@@ -546,15 +579,16 @@ TEST(LaunchPlan, TheDiscoveryServerComesFirstOnItsHostAndTheRolesGetItsAddress) 
   EXPECT_EQ(plans[1].environment,
             (std::vector<std::string>{"MRLC_DDS_TRANSPORT=udp", "MRLC_DDS_DISCOVERY_SERVER=10.9.0.3:11811"}));
   EXPECT_TRUE(plans[2].environment.empty());  // ssh: in the remote command
-  EXPECT_NE(plans[2].argv.back().find("exec env MRLC_DDS_TRANSPORT=udp MRLC_DDS_DISCOVERY_SERVER=10.9.0.3:11811 " + tool.string()),
+  EXPECT_NE(plans[2].argv.back().find("exec env MRLC_DDS_TRANSPORT=udp MRLC_DDS_DISCOVERY_SERVER=10.9.0.3:11811 " +
+                                      tool.string()),
             std::string::npos)
       << plans[2].argv.back();
   EXPECT_EQ(plans[2].argv.back().rfind("cd /w && ", 0), 0u);
 
   // start_server: false -- the roles are clients of a server someone else runs.
   const Deployment external = parse_deployment(
-      "discovery: {mode: server, server: '10.9.0.3:11811', start_server: false}\nroles:\n  one: {command: tool}\n", "d.yaml",
-      dir.path());
+      "discovery: {mode: server, server: '10.9.0.3:11811', start_server: false}\nroles:\n  one: {command: tool}\n",
+      "d.yaml", dir.path());
   const auto external_plans = plan_roles(external, search, common);
   ASSERT_EQ(external_plans.size(), 1u);
   EXPECT_EQ(external_plans[0].environment,
@@ -574,7 +608,9 @@ TEST(LaunchPlan, AMissingDiscoveryServerProgramIsRefusedWithItsPackage) {
     FAIL() << "no error";
   } catch (const DeploymentError& e) {
     EXPECT_EQ(e.key_path(), "discovery.command");
-    EXPECT_EQ(e.reason().rfind("the discovery server: role discovery_server: command 'mrlc_discovery_server' not found", 0), 0u)
+    EXPECT_EQ(
+        e.reason().rfind("the discovery server: role discovery_server: command 'mrlc_discovery_server' not found", 0),
+        0u)
         << e.reason();
   }
 }
@@ -594,8 +630,8 @@ TEST(LaunchProcess, TheEnvironmentIsAddedToTheLaunchersOwn) {
   std::string error, exec_error;
   const int fd = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   ASSERT_GE(fd, 0);
-  const pid_t pid = spawn_process({"/bin/sh", "-c", "echo \"$MRLC_LAUNCH_TEST_REPLACE $MRLC_LAUNCH_TEST_ADD\""}, fd, -1, error,
-                                  exec_error, {"MRLC_LAUNCH_TEST_REPLACE=new", "MRLC_LAUNCH_TEST_ADD=x"});
+  const pid_t pid = spawn_process({"/bin/sh", "-c", "echo \"$MRLC_LAUNCH_TEST_REPLACE $MRLC_LAUNCH_TEST_ADD\""}, fd, -1,
+                                  error, exec_error, {"MRLC_LAUNCH_TEST_REPLACE=new", "MRLC_LAUNCH_TEST_ADD=x"});
   ::close(fd);
   ASSERT_GT(pid, 0) << error;
   int status = 0;
@@ -626,7 +662,7 @@ TEST(LaunchOutput, TableLinesOnStdoutAreBareWithoutTheMarker) {
   EXPECT_EQ(format_line("logger", Stream::kOut, "|table| trial | w_inf"), "trial | w_inf\n");
   EXPECT_EQ(format_line("logger", Stream::kOut, "|table| "), "\n");
   EXPECT_EQ(format_line("logger", Stream::kErr, "|table| trial"), "[logger] |table| trial\n");  // stdout only
-  EXPECT_EQ(format_line("logger", Stream::kOut, "|table|trial"), "[logger] |table|trial\n");    // the space is part of it
+  EXPECT_EQ(format_line("logger", Stream::kOut, "|table|trial"), "[logger] |table|trial\n");  // the space is part of it
   EXPECT_EQ(format_line("logger", Stream::kOut, " |table| trial"), "[logger]  |table| trial\n");
 }
 
@@ -638,9 +674,11 @@ TEST(LaunchOutput, SplitsChunksIntoLinesAndPrintsAPartialLastLineAtTheEnd) {
   splitter.feed("c\n\n|table| row\nrest", 19);
   splitter.finish();
   splitter.finish();  // twice: nothing more
-  const std::vector<std::pair<Stream, std::string>> expected = {
-      {Stream::kOut, "[plant] a\n"}, {Stream::kOut, "[plant] bc\n"}, {Stream::kOut, "[plant] \n"},
-      {Stream::kOut, "row\n"},       {Stream::kOut, "[plant] rest\n"}};
+  const std::vector<std::pair<Stream, std::string>> expected = {{Stream::kOut, "[plant] a\n"},
+                                                                {Stream::kOut, "[plant] bc\n"},
+                                                                {Stream::kOut, "[plant] \n"},
+                                                                {Stream::kOut, "row\n"},
+                                                                {Stream::kOut, "[plant] rest\n"}};
   EXPECT_EQ(captured.lines, expected);
 }
 
@@ -836,7 +874,8 @@ TEST(LaunchRecord, WritesAtomically) {
 // ---------------------------------------------------------------------------------------------------------
 // The supervisor, on /bin/sh one-liners (each test runs in its own process under ctest).
 
-RolePlan shell_role(const std::string& name, const std::string& script, bool finishes_run = false, bool required = true) {
+RolePlan shell_role(const std::string& name, const std::string& script, bool finishes_run = false,
+                    bool required = true) {
   RolePlan plan;
   plan.name = name;
   plan.command = "/bin/sh";
@@ -860,8 +899,10 @@ TEST(LaunchSupervisor, WithALogDirectoryEachRolesLinesGoToItsFileAndTheInfoOnesA
   SupervisorOptions options;
   options.log_directory = dir.path();
   options.print_level = spdlog::level::warn;
-  Supervisor supervisor({shell_role("logger", "echo '[12:00:00.001] [info] recording'; echo '|table| row 0'; "
-                                              "echo '[12:00:00.002] [error] oops' >&2", true)},
+  Supervisor supervisor({shell_role("logger",
+                                    "echo '[12:00:00.001] [info] recording'; echo '|table| row 0'; "
+                                    "echo '[12:00:00.002] [error] oops' >&2",
+                                    true)},
                         options, signals, captured.sink());
   EXPECT_EQ(supervisor.run(), 0);
   const std::vector<std::pair<Stream, std::string>> printed_out = {{Stream::kOut, "row 0\n"}};
@@ -921,8 +962,8 @@ TEST(LaunchSupervisor, ANonRequiredRoleMayDieButTheExitStatusSaysSo) {
   SignalChannel signals;
   Captured captured;
   SupervisorOptions options;
-  Supervisor supervisor({shell_role("logger", "sleep 0.4", true), shell_role("viewer", "exit 5", false, false)}, options,
-                        signals, captured.sink());
+  Supervisor supervisor({shell_role("logger", "sleep 0.4", true), shell_role("viewer", "exit 5", false, false)},
+                        options, signals, captured.sink());
   EXPECT_EQ(supervisor.run(), 1);
   EXPECT_EQ(supervisor.state().outcome, Outcome::kComplete);
   ASSERT_EQ(supervisor.state().problems.size(), 1u);
@@ -1002,7 +1043,7 @@ TEST(LaunchShm, AProcessHoldsTheLocksOfItsOwnSegmentsOnly) {
       {"3", shm / "fastrtps_1873df6c57639919_el"},  // its own lock
       {"4", shm / "fastrtps_port7410_el"},          // a port it listens on: shared
       {"5", shm / "sem.fastrtps_port7410_mutex"},
-      {"6", shm / "fastrtps_0c57cecf6b9d2c8d"},     // a segment, not a lock
+      {"6", shm / "fastrtps_0c57cecf6b9d2c8d"},  // a segment, not a lock
       {"7", dir.path() / "elsewhere" / "fastrtps_aa_el"},
       {"8", "socket:[12345]"},
       {"9", shm / "fastrtps_1873df6c57639919_el"},  // the same lock twice
@@ -1010,7 +1051,8 @@ TEST(LaunchShm, AProcessHoldsTheLocksOfItsOwnSegmentsOnly) {
   };
   for (const auto& [name, target] : links) fs::create_symlink(target, fd / name);
   EXPECT_EQ(held_segments(fd, shm), (std::vector<std::string>{"fastrtps_00ff", "fastrtps_1873df6c57639919"}));
-  EXPECT_EQ(held_segments(fd, shm.string() + "/"), (std::vector<std::string>{"fastrtps_00ff", "fastrtps_1873df6c57639919"}));
+  EXPECT_EQ(held_segments(fd, shm.string() + "/"),
+            (std::vector<std::string>{"fastrtps_00ff", "fastrtps_1873df6c57639919"}));
   EXPECT_TRUE(held_segments(dir.path() / "no_such_process", shm).empty());
 }
 
@@ -1046,8 +1088,9 @@ struct ShmRoleFixture {
   }
   RolePlan role(const std::string& end, bool finishes_run = false, const std::string& before = "") const {
     const std::string d = dir.path().string();
-    return shell_role("servo", before + ": >" + d + "/fastrtps_00aa; : >" + d + "/fastrtps_00aa_el; exec 3<" + d +
-                                   "/fastrtps_00aa_el 4<" + d + "/fastrtps_port7410_el; flock -x -n 3 || exit 9; " + end,
+    return shell_role("servo",
+                      before + ": >" + d + "/fastrtps_00aa; : >" + d + "/fastrtps_00aa_el; exec 3<" + d +
+                          "/fastrtps_00aa_el 4<" + d + "/fastrtps_port7410_el; flock -x -n 3 || exit 9; " + end,
                       finishes_run);
   }
   SupervisorOptions options() const {
@@ -1154,7 +1197,7 @@ TEST(LaunchProcState, TheStateIsTheFieldAfterTheLastParenthesis) {
   EXPECT_EQ(parse_stat_state("19121 (mrlc_servo) S 19115 19115 1 0 -1 4194560 1432"), 'S');
   EXPECT_EQ(parse_stat_state("19121 (mrlc_servo) T 19115 19115"), 'T');
   EXPECT_EQ(parse_stat_state("19121 (mrlc_servo) t 19115 19115\n"), 't');
-  EXPECT_EQ(parse_stat_state("7 (a (b) c) T 1 2"), 'T');   // a command name with spaces and parentheses
+  EXPECT_EQ(parse_stat_state("7 (a (b) c) T 1 2"), 'T');  // a command name with spaces and parentheses
   EXPECT_EQ(parse_stat_state("7 (x) R (y) S 1 2"), 'S');  // ... even one that looks like the next fields
   EXPECT_EQ(parse_stat_state("7 (x) Z"), 'Z');
   EXPECT_EQ(parse_stat_state(""), std::nullopt);
@@ -1229,11 +1272,13 @@ TEST(LaunchSupervisor, AStoppedRoleIsLoggedOnceAndItsResumeWithTheTime) {
   {
     CapturedLog capture;
     // The sleeper stops itself; the waker lets it run again 0.6 s later; then the sleeper finishes the run.
-    Supervisor supervisor({shell_role("sleeper", "echo $$ >" + pid_file + ".tmp; mv " + pid_file + ".tmp " + pid_file +
-                                                     "; kill -STOP $$; sleep 0.1; exit 0",
+    Supervisor supervisor({shell_role("sleeper",
+                                      "echo $$ >" + pid_file + ".tmp; mv " + pid_file + ".tmp " + pid_file +
+                                          "; kill -STOP $$; sleep 0.1; exit 0",
                                       true),
-                           shell_role("waker", "while [ ! -s " + pid_file + " ]; do sleep 0.02; done; sleep 0.6; kill -CONT $(cat " +
-                                                   pid_file + ")",
+                           shell_role("waker",
+                                      "while [ ! -s " + pid_file +
+                                          " ]; do sleep 0.02; done; sleep 0.6; kill -CONT $(cat " + pid_file + ")",
                                       false, false)},
                           options, signals, captured.sink());
     EXPECT_EQ(supervisor.run(), 0);

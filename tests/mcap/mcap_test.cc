@@ -5,12 +5,12 @@
 // opcode, summary offsets, footer and its CRC, for every compression.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <cstdio>
 #include <fstream>
 #include <initializer_list>
 #include <iterator>
 #include <string>
-#include <unistd.h>
 
 #include "mrlc/mcap/compression.h"
 #include "mrlc/mcap/reader.h"
@@ -25,13 +25,31 @@ namespace {
 // Byte builders, to write the expected records as the specification's tables read.
 struct B {
   Bytes b;
-  B& u8(std::uint8_t v) { b.push_back(v); return *this; }
-  B& u16(std::uint16_t v) { for (int i = 0; i < 2; ++i) b.push_back(static_cast<std::uint8_t>(v >> (8 * i))); return *this; }
-  B& u32(std::uint32_t v) { for (int i = 0; i < 4; ++i) b.push_back(static_cast<std::uint8_t>(v >> (8 * i))); return *this; }
-  B& u64(std::uint64_t v) { for (int i = 0; i < 8; ++i) b.push_back(static_cast<std::uint8_t>(v >> (8 * i))); return *this; }
-  B& raw(const std::string& s) { b.insert(b.end(), s.begin(), s.end()); return *this; }
+  B& u8(std::uint8_t v) {
+    b.push_back(v);
+    return *this;
+  }
+  B& u16(std::uint16_t v) {
+    for (int i = 0; i < 2; ++i) b.push_back(static_cast<std::uint8_t>(v >> (8 * i)));
+    return *this;
+  }
+  B& u32(std::uint32_t v) {
+    for (int i = 0; i < 4; ++i) b.push_back(static_cast<std::uint8_t>(v >> (8 * i)));
+    return *this;
+  }
+  B& u64(std::uint64_t v) {
+    for (int i = 0; i < 8; ++i) b.push_back(static_cast<std::uint8_t>(v >> (8 * i)));
+    return *this;
+  }
+  B& raw(const std::string& s) {
+    b.insert(b.end(), s.begin(), s.end());
+    return *this;
+  }
   B& str(const std::string& s) { return u32(static_cast<std::uint32_t>(s.size())).raw(s); }
-  B& bytes(std::initializer_list<std::uint8_t> v) { b.insert(b.end(), v.begin(), v.end()); return *this; }
+  B& bytes(std::initializer_list<std::uint8_t> v) {
+    b.insert(b.end(), v.begin(), v.end());
+    return *this;
+  }
 };
 /// <opcode><uint64 length><content>
 Bytes record(std::uint8_t op, const B& content) {
@@ -96,8 +114,9 @@ TEST(Records, Schema) {
 TEST(Records, Channel) {
   // op 0x04: id uint16, schema_id uint16, topic String, message_encoding String, metadata Map<string, string>
   // (uint32 byte length of the entries, then key String, value String, ...)
-  const Bytes expected = record(0x04, B().u16(3).u16(7).str("t/x").str("cdr").u32(4 + 1 + 4 + 2 + 4 + 1 + 4 + 0)
-                                          .str("a").str("bc").str("d").str(""));
+  const Bytes expected = record(
+      0x04,
+      B().u16(3).u16(7).str("t/x").str("cdr").u32(4 + 1 + 4 + 2 + 4 + 1 + 4 + 0).str("a").str("bc").str("d").str(""));
   EXPECT_EQ(encoded(mcap::Channel{3, 7, "t/x", "cdr", {{"a", "bc"}, {"d", ""}}}), expected);
   const mcap::Channel c = mcap::parse_channel(view(expected));
   EXPECT_EQ(c.id, 3);
@@ -152,8 +171,8 @@ TEST(Records, MessageIndex) {
 TEST(Records, ChunkIndex) {
   // op 0x08: message_start_time, message_end_time, chunk_start_offset, chunk_length, message_index_offsets
   // Map<uint16, uint64>, message_index_length, compression String, compressed_size, uncompressed_size
-  const Bytes expected = record(0x08, B().u64(1).u64(2).u64(3).u64(4).u32(20).u16(0).u64(50).u16(1).u64(60)
-                                          .u64(70).str("lz4").u64(80).u64(90));
+  const Bytes expected = record(
+      0x08, B().u64(1).u64(2).u64(3).u64(4).u32(20).u16(0).u64(50).u16(1).u64(60).u64(70).str("lz4").u64(80).u64(90));
   mcap::ChunkIndex i{1, 2, 3, 4, {{0, 50}, {1, 60}}, 70, "lz4", 80, 90};
   EXPECT_EQ(encoded(i), expected);
   const mcap::ChunkIndex back = mcap::parse_chunk_index(view(expected));
@@ -344,10 +363,15 @@ TEST_P(WholeFile, LayoutAsTheSpecificationSays) {
       case mcap::Op::message_index:
         EXPECT_TRUE(previous == mcap::Op::chunk || previous == mcap::Op::message_index);
         break;
-      case mcap::Op::data_end: data_end_at = record_at; break;
+      case mcap::Op::data_end:
+        data_end_at = record_at;
+        break;
       case mcap::Op::metadata:
-      case mcap::Op::attachment: break;
-      default: ADD_FAILURE() << "unexpected record " << int(r.op) << " in the data section"; break;
+      case mcap::Op::attachment:
+        break;
+      default:
+        ADD_FAILURE() << "unexpected record " << int(r.op) << " in the data section";
+        break;
     }
     previous = r.op;
   }
@@ -383,9 +407,9 @@ TEST_P(WholeFile, LayoutAsTheSpecificationSays) {
     if (r.op == mcap::Op::chunk_index) chunk_indexes.push_back(mcap::parse_chunk_index(r));
     if (r.op == mcap::Op::statistics) statistics = mcap::parse_statistics(r);
   }
-  EXPECT_EQ(groups, (std::vector<mcap::Op>{mcap::Op::schema, mcap::Op::channel, mcap::Op::statistics,
-                                           mcap::Op::chunk_index, mcap::Op::attachment_index,
-                                           mcap::Op::metadata_index}));
+  EXPECT_EQ(groups,
+            (std::vector<mcap::Op>{mcap::Op::schema, mcap::Op::channel, mcap::Op::statistics, mcap::Op::chunk_index,
+                                   mcap::Op::attachment_index, mcap::Op::metadata_index}));
   // Summary Offsets: one per group, pointing at it.
   std::size_t offsets_seen = 0;
   while (at < footer_at) {
@@ -472,7 +496,8 @@ TEST_P(WholeFile, ACorruptChunkOrSummaryIsRefused) {
   {  // flip a byte inside the second chunk's records: its CRC (or decompression) fails
     Bytes bad = f;
     bad[ci.chunk_start_offset + ci.chunk_length - 3] ^= 0x40;
-    std::ofstream(path_, std::ios::binary).write(reinterpret_cast<const char*>(bad.data()), static_cast<std::streamsize>(bad.size()));
+    std::ofstream(path_, std::ios::binary)
+        .write(reinterpret_cast<const char*>(bad.data()), static_cast<std::streamsize>(bad.size()));
     mcap::Reader r;
     r.open(path_);
     EXPECT_THROW(r.for_each_message([](const mcap::MessageView&) { return true; }), mcap::FormatError);
@@ -480,12 +505,14 @@ TEST_P(WholeFile, ACorruptChunkOrSummaryIsRefused) {
   {  // a byte of the summary: the footer's CRC no longer matches
     Bytes bad = f;
     bad[f.size() - 8 - 29 - 20] ^= 0x01;
-    std::ofstream(path_, std::ios::binary).write(reinterpret_cast<const char*>(bad.data()), static_cast<std::streamsize>(bad.size()));
+    std::ofstream(path_, std::ios::binary)
+        .write(reinterpret_cast<const char*>(bad.data()), static_cast<std::streamsize>(bad.size()));
     mcap::Reader r;
     EXPECT_THROW(r.open(path_), mcap::FormatError);
   }
   {  // cut short, as an interrupted recording: no footer
-    std::ofstream(path_, std::ios::binary).write(reinterpret_cast<const char*>(f.data()), static_cast<std::streamsize>(f.size() / 2));
+    std::ofstream(path_, std::ios::binary)
+        .write(reinterpret_cast<const char*>(f.data()), static_cast<std::streamsize>(f.size() / 2));
     mcap::Reader r;
     EXPECT_THROW(r.open(path_), mcap::FormatError);
   }

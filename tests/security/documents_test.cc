@@ -142,8 +142,8 @@ TEST(SecurityDocuments, RefusesRolesOutsideTheTable) {
   const auto enclaves = mrlc::security::deployment_enclaves(2, {"servo", "plant"});
   std::vector<std::string> paths;
   for (const auto& e : enclaves) paths.push_back(e.path());
-  EXPECT_EQ(paths, (std::vector<std::string>{"robot0/servo", "robot0/plant", "robot1/servo", "robot1/plant",
-                                             "observer"}));
+  EXPECT_EQ(paths,
+            (std::vector<std::string>{"robot0/servo", "robot0/plant", "robot1/servo", "robot1/plant", "observer"}));
 }
 
 TEST(SecurityDocuments, RefusesBadDatesAndSubjects) {

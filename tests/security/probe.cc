@@ -91,9 +91,9 @@ void say(const std::string& line) {
 }
 
 class ParticipantEvents : public fdds::DomainParticipantListener {
-public:
-  void on_participant_discovery(fdds::DomainParticipant*, eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info)
-      override {
+ public:
+  void on_participant_discovery(fdds::DomainParticipant*,
+                                eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
     using Status = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS;
     if (info.status == Status::DISCOVERED_PARTICIPANT) say("discovered participant " + guid(info.info.m_guid));
   }
@@ -101,7 +101,7 @@ public:
                                    eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override {
     using Status = eprosima::fastrtps::rtps::ParticipantAuthenticationInfo::AUTHENTICATION_STATUS;
     say(std::string(info.status == Status::AUTHORIZED_PARTICIPANT ? "authenticated participant "
-                                                                   : "authentication refused: participant ") +
+                                                                  : "authentication refused: participant ") +
         guid(info.guid) + (info.status == Status::AUTHORIZED_PARTICIPANT ? "" : " (UNAUTHORIZED_PARTICIPANT)"));
   }
   void on_publication_matched(fdds::DataWriter*, const fdds::PublicationMatchedStatus& status) override {
@@ -119,7 +119,7 @@ public:
   std::shared_ptr<void> sample_;
   std::atomic<long> received_{0};
 
-private:
+ private:
   static std::string guid(const eprosima::fastrtps::rtps::GUID_t& g) {
     std::ostringstream out;
     out << g;
@@ -130,8 +130,9 @@ private:
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"mrlc_security_probe: one participant, secured by the given files or not, writes or reads one "
-               "MRLC topic for --duration seconds"};
+  CLI::App app{
+      "mrlc_security_probe: one participant, secured by the given files or not, writes or reads one "
+      "MRLC topic for --duration seconds"};
   int domain = 0;
   double duration_s = 5.0;
   std::string identity_ca, permissions_ca, governance, cert, key, permissions, write_topic, read_topic;
@@ -158,8 +159,8 @@ int main(int argc, char** argv) {
   }
   const bool secured = !(identity_ca.empty() && permissions_ca.empty() && governance.empty() && cert.empty() &&
                          key.empty() && permissions.empty());
-  if (secured && (identity_ca.empty() || permissions_ca.empty() || governance.empty() || cert.empty() ||
-                  key.empty() || permissions.empty())) {
+  if (secured && (identity_ca.empty() || permissions_ca.empty() || governance.empty() || cert.empty() || key.empty() ||
+                  permissions.empty())) {
     std::cerr << "mrlc_security_probe: security needs all six files (--identity-ca --permissions-ca --governance "
                  "--cert --key --permissions)\n";
     return 2;
@@ -195,8 +196,8 @@ int main(int argc, char** argv) {
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   // Not data_on_readers: with it, Fast DDS would hand new samples to the participant's (empty)
   // on_data_on_readers instead of the reader's on_data_available.
-  fdds::DomainParticipant* participant = factory->create_participant(
-      domain, qos, &events, fdds::StatusMask::all() >> fdds::StatusMask::data_on_readers());
+  fdds::DomainParticipant* participant =
+      factory->create_participant(domain, qos, &events, fdds::StatusMask::all() >> fdds::StatusMask::data_on_readers());
   if (participant == nullptr) {
     fdds::Log::Flush();
     say(std::string("participant refused: create_participant returned null") +
@@ -247,8 +248,7 @@ int main(int argc, char** argv) {
     } else {
       say("reader created");
       const auto start = Clock::now();
-      const auto end =
-          start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(duration_s));
+      const auto end = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(duration_s));
       long last = 0;
       for (int second = 1; Clock::now() < end; ++second) {
         std::this_thread::sleep_until(std::min<Clock::time_point>(end, start + std::chrono::seconds(second)));

@@ -36,9 +36,8 @@ Value sample() {
 }
 
 TEST(Value, JsonIsOneLineInDeclarationOrder) {
-  EXPECT_EQ(to_json(sample()),
-            R"({"robot_id":0,"step":17,"offset":-3,"position":[0.1,-2.5e-07,3],)"
-            R"("status":{"role":"pla\"nt","ok":true},"m":[{"value":[0.5]},{"value":[1.5]}]})");
+  EXPECT_EQ(to_json(sample()), R"({"robot_id":0,"step":17,"offset":-3,"position":[0.1,-2.5e-07,3],)"
+                               R"("status":{"role":"pla\"nt","ok":true},"m":[{"value":[0.5]},{"value":[1.5]}]})");
 }
 
 TEST(Value, YamlBlockWithFlowListsOfScalars) {

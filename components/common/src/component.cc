@@ -6,8 +6,8 @@
 
 #include <algorithm>
 #include <cerrno>
-#include <cstring>
 #include <cstdlib>
+#include <cstring>
 #include <future>
 
 namespace mrlc::component {
@@ -63,8 +63,10 @@ std::chrono::steady_clock::duration PauseDetector::poll() {
   const auto gap = now - last_;
   last_ = now;
   if (gap <= slack_) return std::chrono::steady_clock::duration::zero();
-  spdlog::warn("this process did not run for {:.1f} s (stopped, or the machine paused): its silence timers "
-               "leave that time out", std::chrono::duration<double>(gap).count());
+  spdlog::warn(
+      "this process did not run for {:.1f} s (stopped, or the machine paused): its silence timers "
+      "leave that time out",
+      std::chrono::duration<double>(gap).count());
   return gap - slack_;
 }
 
@@ -73,9 +75,10 @@ void use_realtime_scheduling(const TimingConfig& timing) {
   sched_param param{};
   param.sched_priority = timing.realtime_priority;
   if (sched_setscheduler(0, SCHED_FIFO, &param) != 0) {
-    spdlog::warn("SCHED_FIFO priority {} refused ({}): normal scheduling, so busy cores can make steps late "
-                 "(run as root or with CAP_SYS_NICE, or set timing.realtime_priority: 0 to silence this)",
-                 timing.realtime_priority, std::strerror(errno));
+    spdlog::warn(
+        "SCHED_FIFO priority {} refused ({}): normal scheduling, so busy cores can make steps late "
+        "(run as root or with CAP_SYS_NICE, or set timing.realtime_priority: 0 to silence this)",
+        timing.realtime_priority, std::strerror(errno));
     return;
   }
   spdlog::info("realtime: SCHED_FIFO priority {} for the control path's threads", timing.realtime_priority);

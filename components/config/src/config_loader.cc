@@ -53,9 +53,7 @@ std::string child_path(const std::string& path, const std::string& key) {
   return path.empty() ? key : path + "." + key;
 }
 
-std::string item_path(const std::string& path, std::size_t index) {
-  return path + "[" + std::to_string(index) + "]";
-}
+std::string item_path(const std::string& path, std::size_t index) { return path + "[" + std::to_string(index) + "]"; }
 
 std::string trim(const std::string& text) {
   const auto first = text.find_first_not_of(" \t");
@@ -77,9 +75,9 @@ std::string format_number(double value) {
 struct Node {
   enum class Kind { kNull, kScalar, kSequence, kMap };
   Kind kind = Kind::kNull;
-  std::string scalar;   ///< kScalar: the text as written.
-  bool plain = true;    ///< kScalar: written without quotes or tag, so it may be a number or a boolean.
-  std::vector<Node> items;                            ///< kSequence.
+  std::string scalar;       ///< kScalar: the text as written.
+  bool plain = true;        ///< kScalar: written without quotes or tag, so it may be a number or a boolean.
+  std::vector<Node> items;  ///< kSequence.
   std::vector<std::pair<std::string, Node>> entries;  ///< kMap, in the order first given.
   std::string source;
 
@@ -88,9 +86,7 @@ struct Node {
       if (entry.first == key) return &entry.second;
     return nullptr;
   }
-  Node* find(const std::string& key) {
-    return const_cast<Node*>(static_cast<const Node&>(*this).find(key));
-  }
+  Node* find(const std::string& key) { return const_cast<Node*>(static_cast<const Node&>(*this).find(key)); }
 };
 
 Node empty_map(const std::string& source) {
@@ -103,10 +99,14 @@ Node empty_map(const std::string& source) {
 /// How a value is named in a message: "2.5", "the string \"2.5\"", "a map", ...
 std::string describe(const Node& node) {
   switch (node.kind) {
-    case Node::Kind::kNull: return "nothing (null)";
-    case Node::Kind::kScalar: return node.plain ? node.scalar : "the string \"" + node.scalar + "\"";
-    case Node::Kind::kSequence: return "a sequence of " + std::to_string(node.items.size());
-    case Node::Kind::kMap: return "a map";
+    case Node::Kind::kNull:
+      return "nothing (null)";
+    case Node::Kind::kScalar:
+      return node.plain ? node.scalar : "the string \"" + node.scalar + "\"";
+    case Node::Kind::kSequence:
+      return "a sequence of " + std::to_string(node.items.size());
+    case Node::Kind::kMap:
+      return "a map";
   }
   return "?";
 }
@@ -125,12 +125,14 @@ Node from_yaml(const YAML::Node& yaml, const std::string& source, const std::str
       break;
     case YAML::NodeType::Sequence:
       node.kind = Node::Kind::kSequence;
-      for (std::size_t i = 0; i < yaml.size(); ++i) node.items.push_back(from_yaml(yaml[i], source, item_path(path, i)));
+      for (std::size_t i = 0; i < yaml.size(); ++i)
+        node.items.push_back(from_yaml(yaml[i], source, item_path(path, i)));
       break;
     case YAML::NodeType::Map:
       node.kind = Node::Kind::kMap;
       for (const auto& entry : yaml) {
-        if (!entry.first.IsScalar()) throw ConfigError(source, path, "a key must be a plain name, not a map or sequence");
+        if (!entry.first.IsScalar())
+          throw ConfigError(source, path, "a key must be a plain name, not a map or sequence");
         const std::string key = entry.first.Scalar();
         const std::string key_path = child_path(path, key);
         if (node.find(key) != nullptr) throw ConfigError(source, key_path, "duplicate key");
@@ -178,8 +180,9 @@ void emit(YAML::Emitter& out, const Node& node) {
       }
       break;
     case Node::Kind::kSequence: {
-      const bool flat = std::all_of(node.items.begin(), node.items.end(),
-                                    [](const Node& item) { return item.kind != Node::Kind::kMap && item.kind != Node::Kind::kSequence; });
+      const bool flat = std::all_of(node.items.begin(), node.items.end(), [](const Node& item) {
+        return item.kind != Node::Kind::kMap && item.kind != Node::Kind::kSequence;
+      });
       if (flat) out << YAML::Flow;
       out << YAML::BeginSeq;
       for (const auto& item : node.items) emit(out, item);
@@ -231,11 +234,13 @@ class BoundedScan : public YAML::EventHandler {
   void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor, const std::string&) override {
     node(mark, anchor);
   }
-  void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor, YAML::EmitterStyle::value) override {
+  void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor,
+                       YAML::EmitterStyle::value) override {
     open(mark, anchor);
   }
   void OnSequenceEnd() override { --depth_; }
-  void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor, YAML::EmitterStyle::value) override {
+  void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor,
+                  YAML::EmitterStyle::value) override {
     open(mark, anchor);
   }
   void OnMapEnd() override { --depth_; }
@@ -245,12 +250,15 @@ class BoundedScan : public YAML::EventHandler {
 
  private:
   void node(const YAML::Mark& mark, YAML::anchor_t anchor) {
-    if (anchor != YAML::NullAnchor) refuse(mark, "YAML anchors and aliases are not allowed in a configuration; write the value out");
-    if (++nodes_ > kMaxNodes) refuse(mark, "more than " + std::to_string(kMaxNodes) + " YAML nodes; a configuration has a few hundred");
+    if (anchor != YAML::NullAnchor)
+      refuse(mark, "YAML anchors and aliases are not allowed in a configuration; write the value out");
+    if (++nodes_ > kMaxNodes)
+      refuse(mark, "more than " + std::to_string(kMaxNodes) + " YAML nodes; a configuration has a few hundred");
   }
   void open(const YAML::Mark& mark, YAML::anchor_t anchor) {
     node(mark, anchor);
-    if (++depth_ > kMaxDepth) refuse(mark, "sequences and maps nested more than " + std::to_string(kMaxDepth) + " deep");
+    if (++depth_ > kMaxDepth)
+      refuse(mark, "sequences and maps nested more than " + std::to_string(kMaxDepth) + " deep");
   }
   [[noreturn]] void refuse(const YAML::Mark& mark, const std::string& reason) const {
     throw ConfigError(mark_text(source_, key_path_, mark), key_path_, reason);
@@ -283,17 +291,20 @@ std::vector<YAML::Node> load_bounded(const std::string& text, const std::string&
 
 Node parse_document(const std::string& text, const std::string& file) {
   const std::vector<YAML::Node> documents = load_bounded(text, file, "");
-  if (documents.size() > 1) throw ConfigError(file, "", "expected one YAML document, found " + std::to_string(documents.size()));
+  if (documents.size() > 1)
+    throw ConfigError(file, "", "expected one YAML document, found " + std::to_string(documents.size()));
   if (documents.empty() || documents.front().IsNull()) return empty_map(file);
   Node root = from_yaml(documents.front(), file, "");
-  if (root.kind != Node::Kind::kMap) throw ConfigError(file, "", "the top level must be a map of keys, got " + describe(root));
+  if (root.kind != Node::Kind::kMap)
+    throw ConfigError(file, "", "the top level must be a map of keys, got " + describe(root));
   return root;
 }
 
 Node parse_file(const std::string& file) {
   std::error_code error;
   if (!std::filesystem::exists(file, error)) throw ConfigError(file, "", "configuration file not found");
-  if (std::filesystem::is_directory(file, error)) throw ConfigError(file, "", "is a directory, not a configuration file");
+  if (std::filesystem::is_directory(file, error))
+    throw ConfigError(file, "", "is a directory, not a configuration file");
   std::ifstream in(file, std::ios::binary);
   if (!in) throw ConfigError(file, "", "cannot open the configuration file for reading");
   // At most one byte more than allowed, so that neither a huge file nor an endless one (a FIFO,
@@ -303,7 +314,8 @@ Node parse_file(const std::string& file) {
   if (in.bad()) throw ConfigError(file, "", "cannot read the configuration file");
   text.resize(static_cast<std::size_t>(in.gcount()));
   if (text.size() > kMaxFileBytes)
-    throw ConfigError(file, "", "larger than " + std::to_string(kMaxFileBytes / 1024) + " KiB; a configuration is a few KiB");
+    throw ConfigError(file, "",
+                      "larger than " + std::to_string(kMaxFileBytes / 1024) + " KiB; a configuration is a few KiB");
   return parse_document(text, file);
 }
 
@@ -323,7 +335,8 @@ std::string suggest_key_path(const std::string& path, const std::vector<std::str
   }
   const std::string sibling = closest_match(parent.empty() ? path : path.substr(parent.size() + 1), siblings);
   if (!sibling.empty()) return child_path(parent, sibling);
-  const bool parent_known = parent.empty() || std::find(schema_paths.begin(), schema_paths.end(), parent) != schema_paths.end();
+  const bool parent_known =
+      parent.empty() || std::find(schema_paths.begin(), schema_paths.end(), parent) != schema_paths.end();
   return parent_known ? "" : closest_match(path, same_depth);
 }
 
@@ -341,17 +354,21 @@ Node parse_override(const std::string& text, const std::vector<std::string>& sch
     begin = dot + 1;
   }
   if (std::any_of(keys.begin(), keys.end(), [](const std::string& key) { return key.empty(); }))
-    throw ConfigError(kOverrideSource, "", "malformed override \"" + text + "\": empty key in the key path \"" + path + "\"");
+    throw ConfigError(kOverrideSource, "",
+                      "malformed override \"" + text + "\": empty key in the key path \"" + path + "\"");
   if (std::find(schema_paths.begin(), schema_paths.end(), path) == schema_paths.end()) {
     const std::string suggestion = suggest_key_path(path, schema_paths);
-    throw ConfigError(kOverrideSource, path, suggestion.empty() ? "unknown key" : "unknown key; did you mean " + suggestion + "?");
+    throw ConfigError(kOverrideSource, path,
+                      suggestion.empty() ? "unknown key" : "unknown key; did you mean " + suggestion + "?");
   }
 
   const std::string value_text = text.substr(equals + 1);
   if (value_text.size() > kMaxFileBytes)
-    throw ConfigError(kOverrideSource, path, "the value is longer than " + std::to_string(kMaxFileBytes / 1024) + " KiB");
+    throw ConfigError(kOverrideSource, path,
+                      "the value is longer than " + std::to_string(kMaxFileBytes / 1024) + " KiB");
   const std::vector<YAML::Node> documents = load_bounded(value_text, kOverrideSource, path);
-  if (documents.size() > 1) throw ConfigError(kOverrideSource, path, "expected one YAML value, found " + std::to_string(documents.size()));
+  if (documents.size() > 1)
+    throw ConfigError(kOverrideSource, path, "expected one YAML value, found " + std::to_string(documents.size()));
   Node node = documents.empty() ? Node{} : from_yaml(documents.front(), kOverrideSource, path);
   node.source = kOverrideSource;
   for (auto key = keys.rbegin(); key != keys.rend(); ++key) {
@@ -379,7 +396,8 @@ struct Range {
     const bool has_lo = std::isfinite(lo);
     const bool has_hi = std::isfinite(hi);
     if (has_lo && has_hi)
-      return std::string("in ") + (lo_closed ? "[" : "(") + format_number(lo) + ", " + format_number(hi) + (hi_closed ? "]" : ")");
+      return std::string("in ") + (lo_closed ? "[" : "(") + format_number(lo) + ", " + format_number(hi) +
+             (hi_closed ? "]" : ")");
     if (has_lo) return (lo_closed ? ">= " : "> ") + format_number(lo);
     if (has_hi) return (hi_closed ? "<= " : "< ") + format_number(hi);
     return "finite";
@@ -407,8 +425,8 @@ bool integer_syntax(const std::string& text, bool allow_minus, std::string& digi
   digits = text;
   if (!digits.empty() && digits[0] == '+') digits.erase(0, 1);
   const std::size_t start = allow_minus && !digits.empty() && digits[0] == '-' ? 1 : 0;
-  return digits.size() > start &&
-         std::all_of(digits.begin() + static_cast<std::ptrdiff_t>(start), digits.end(), [](char c) { return c >= '0' && c <= '9'; });
+  return digits.size() > start && std::all_of(digits.begin() + static_cast<std::ptrdiff_t>(start), digits.end(),
+                                              [](char c) { return c >= '0' && c <= '9'; });
 }
 
 // ---------------------------------------------------------------------------------------------------------
@@ -452,8 +470,9 @@ class Section {
     const Node* node = take(key);
     if (node == nullptr) return false;
     if (node->kind != Node::Kind::kSequence) {
-      fail(*node, key, "expected a sequence of 3 numbers, got " +
-                           (node->kind == Node::Kind::kScalar ? "the single value " + describe(*node) : describe(*node)));
+      fail(*node, key,
+           "expected a sequence of 3 numbers, got " +
+               (node->kind == Node::Kind::kScalar ? "the single value " + describe(*node) : describe(*node)));
     }
     if (node->items.size() != 3)
       fail(*node, key, "expected a sequence of 3 numbers, got " + std::to_string(node->items.size()));
@@ -517,7 +536,8 @@ class Section {
   bool text(const char* key, std::string& out) {
     const Node* node = take(key);
     if (node == nullptr) return false;
-    if (node->kind != Node::Kind::kScalar || node->scalar.empty()) fail(*node, key, "expected a non-empty string, got " + describe(*node));
+    if (node->kind != Node::Kind::kScalar || node->scalar.empty())
+      fail(*node, key, "expected a non-empty string, got " + describe(*node));
     out = node->scalar;
     return true;
   }
@@ -540,14 +560,16 @@ class Section {
   /// Reads the map at key with read, then refuses its unknown keys.
   void map(const char* key, const SectionReader& read) {
     const Node* node = take(key);
-    if (node != nullptr && node->kind != Node::Kind::kMap) fail(*node, key, "expected a map of keys, got " + describe(*node));
+    if (node != nullptr && node->kind != Node::Kind::kMap)
+      fail(*node, key, "expected a map of keys, got " + describe(*node));
     read_map(reader_, node, child_path(path_, key), read);
   }
 
   /// The sequence at key (checked to be one), or null when absent.
   const Node* sequence(const char* key) {
     const Node* node = take(key);
-    if (node != nullptr && node->kind != Node::Kind::kSequence) fail(*node, key, "expected a sequence, got " + describe(*node));
+    if (node != nullptr && node->kind != Node::Kind::kSequence)
+      fail(*node, key, "expected a sequence, got " + describe(*node));
     return node;
   }
 
@@ -586,7 +608,8 @@ class Section {
   }
 
   double to_number(const Node& node, const char* key, const std::string& entry) const {
-    if (node.kind != Node::Kind::kScalar || !node.plain) fail(node, key, entry + "expected a number, got " + describe(node));
+    if (node.kind != Node::Kind::kScalar || !node.plain)
+      fail(node, key, entry + "expected a number, got " + describe(node));
     std::string text = node.scalar;
     if (!text.empty() && text[0] == '+') text.erase(0, 1);
     // YAML's .inf, -.inf, .nan (from_chars reads neither these nor a leading '+').
@@ -595,7 +618,8 @@ class Section {
       fail(node, key, entry + "expected a finite number, got " + node.scalar);
     double value = 0.0;
     const auto result = std::from_chars(text.data(), text.data() + text.size(), value);
-    if (result.ec == std::errc::result_out_of_range) fail(node, key, entry + "expected a finite number, got " + node.scalar);
+    if (result.ec == std::errc::result_out_of_range)
+      fail(node, key, entry + "expected a finite number, got " + node.scalar);
     if (result.ec != std::errc() || result.ptr != text.data() + text.size() || text.empty())
       fail(node, key, entry + "expected a number, got " + describe(node));
     if (!std::isfinite(value)) fail(node, key, entry + "expected a finite number, got " + node.scalar);
@@ -671,9 +695,9 @@ void read_plant(Section& s, PlantConfig& c) {
   s.vec3("rotor_inertia", c.rotor_inertia, left_open(0.0, 1.0e4));
   // Also bounded by the explicit integration (check_integration_step below).
   s.vec3("viscous_friction", c.viscous_friction, closed(0.0, 1.0e6));
-  s.number("gravity_mps2", c.gravity_mps2, closed(0.0, 100.0));  // 0 (horizontal) to 10 g
+  s.number("gravity_mps2", c.gravity_mps2, closed(0.0, 100.0));          // 0 (horizontal) to 10 g
   s.number("counterbalance_N", c.counterbalance_N, closed(0.0, 1.0e6));  // up to ~3 links x 1000 kg x 10 g
-  s.vec3("drive_gain", c.drive_gain, closed(1.0e-6, 1.0e6));  // the inertia-scaled gain divides by it
+  s.vec3("drive_gain", c.drive_gain, closed(1.0e-6, 1.0e6));             // the inertia-scaled gain divides by it
   s.vec3("effort_limit", c.effort_limit, left_open(0.0, 1.0e7));
   const bool lower = s.vec3("joint_lower", c.joint_lower, {kPrismatic, kRevolute, kRevolute});
   const bool upper = s.vec3("joint_upper", c.joint_upper, {kPrismatic, kRevolute, kRevolute});
@@ -725,8 +749,11 @@ void read_model_based(Section& s, ModelBasedConfig& c) {
 void read_learning(Section& s, LearningConfig& c) {
   using G = LearningConfig::Gain;
   using L = LearningConfig::Law;
-  s.choice("law", c.law, {{"model_reference", L::kModelReference}, {"trajectory", L::kTrajectory}, {"none", L::kNone},
-                          {"model_based", L::kModelBased}});
+  s.choice("law", c.law,
+           {{"model_reference", L::kModelReference},
+            {"trajectory", L::kTrajectory},
+            {"none", L::kNone},
+            {"model_based", L::kModelBased}});
   s.choice("gain", c.gain, {{"constant", G::kConstant}, {"inertia_scaled", G::kInertiaScaled}});
   s.vec3("L1", c.L1, kGain);
   s.vec3("L2", c.L2, kGain);
@@ -751,14 +778,24 @@ void read_measurement(Section& s, MeasurementConfig& c) {
 /// A stage has the key model and exactly the parameters of that model.
 void read_force_noise_stage(Section& s, ForceNoiseStage& c) {
   using M = ForceNoiseStage::Model;
-  if (!s.choice("model", c.model, {{"uniform", M::kUniform}, {"gaussian", M::kGaussian}, {"quantised", M::kQuantised},
-                                   {"bias_drift", M::kBiasDrift}, {"outlier", M::kOutlier}})) {
+  if (!s.choice("model", c.model,
+                {{"uniform", M::kUniform},
+                 {"gaussian", M::kGaussian},
+                 {"quantised", M::kQuantised},
+                 {"bias_drift", M::kBiasDrift},
+                 {"outlier", M::kOutlier}})) {
     return;
   }
   switch (c.model) {
-    case M::kUniform: s.number("bound_N", c.bound_N, kNoiseForce); break;
-    case M::kGaussian: s.number("sigma_N", c.sigma_N, kNoiseForce); break;
-    case M::kQuantised: s.number("step_N", c.step_N, kNoiseForce); break;
+    case M::kUniform:
+      s.number("bound_N", c.bound_N, kNoiseForce);
+      break;
+    case M::kGaussian:
+      s.number("sigma_N", c.sigma_N, kNoiseForce);
+      break;
+    case M::kQuantised:
+      s.number("step_N", c.step_N, kNoiseForce);
+      break;
     case M::kBiasDrift:
       s.number("bias_N", c.bias_N, closed(-1.0e4, 1.0e4));  // a bias may have either sign
       s.number("drift_N_per_sqrt_s", c.drift_N_per_sqrt_s, kNoiseForce);
@@ -812,8 +849,9 @@ void read_config(Reader& reader, const Node& root, Config& c) {
     s.map("measurement", [&](Section& t) { read_measurement(t, c.measurement); });
     if (const Node* stages = s.sequence("force_noise")) {
       if (stages->items.size() > kMaxForceNoiseStages)
-        throw ConfigError(stages->source, "force_noise", "at most " + std::to_string(kMaxForceNoiseStages) + " stages (got " +
-                                                             std::to_string(stages->items.size()) + ")");
+        throw ConfigError(stages->source, "force_noise",
+                          "at most " + std::to_string(kMaxForceNoiseStages) + " stages (got " +
+                              std::to_string(stages->items.size()) + ")");
       c.force_noise.assign(stages->items.size(), ForceNoiseStage{});
       for (std::size_t i = 0; i < stages->items.size(); ++i) {
         const Node& item = stages->items[i];
@@ -839,8 +877,9 @@ std::string source_at(const Node& tree, const std::string& key_path) {
   const Node* node = &tree;
   for (std::size_t begin = 0; node != nullptr;) {
     const auto dot = key_path.find('.', begin);
-    node = node->kind == Node::Kind::kMap ? node->find(key_path.substr(begin, dot == std::string::npos ? std::string::npos : dot - begin))
-                                          : nullptr;
+    node = node->kind == Node::Kind::kMap
+               ? node->find(key_path.substr(begin, dot == std::string::npos ? std::string::npos : dot - begin))
+               : nullptr;
     if (dot == std::string::npos) break;
     begin = dot + 1;
   }
@@ -866,12 +905,14 @@ void check_poses_within_limits(const Node& tree, const Config& c) {
   const auto entry = [](int i) { return "entry " + std::to_string(i + 1) + ": "; };
 
   if (!inside(0, start[0]))
-    refuse_at(tree, "task.z1_start_m", "the start pose must lie within the joint limits: z1 = " + format_number(start[0]) +
-                                           " is outside " + limits(0));
+    refuse_at(tree, "task.z1_start_m",
+              "the start pose must lie within the joint limits: z1 = " + format_number(start[0]) + " is outside " +
+                  limits(0));
   for (int i = 1; i < kJoints; ++i) {
     if (!inside(i, start[i]))
-      refuse_at(tree, "task.theta_start", entry(i) + "the start pose must lie within the joint limits: " + format_number(start[i]) +
-                                              " is outside " + limits(i));
+      refuse_at(tree, "task.theta_start",
+                entry(i) + "the start pose must lie within the joint limits: " + format_number(start[i]) +
+                    " is outside " + limits(i));
   }
   const Vec3& error = c.disturbance.initial_position_error;
   for (int i = 0; i < kJoints; ++i) {
@@ -881,12 +922,14 @@ void check_poses_within_limits(const Node& tree, const Config& c) {
                     format_number(start[i] + error[i]) + "], must lie within " + limits(i));
   }
   if (!inside(0, start[0] - t.z1_depth_m))
-    refuse_at(tree, "task.z1_depth_m", "the reference reaches z1_start_m - z1_depth_m = " + format_number(start[0] - t.z1_depth_m) +
-                                           ", outside " + limits(0));
+    refuse_at(tree, "task.z1_depth_m",
+              "the reference reaches z1_start_m - z1_depth_m = " + format_number(start[0] - t.z1_depth_m) +
+                  ", outside " + limits(0));
   for (int i = 1; i < kJoints; ++i) {
     if (!inside(i, start[i] + t.theta_travel[i]))
-      refuse_at(tree, "task.theta_travel", entry(i) + "the reference reaches theta_start + theta_travel = " +
-                                               format_number(start[i] + t.theta_travel[i]) + ", outside " + limits(i));
+      refuse_at(tree, "task.theta_travel",
+                entry(i) + "the reference reaches theta_start + theta_travel = " +
+                    format_number(start[i] + t.theta_travel[i]) + ", outside " + limits(i));
   }
 }
 
@@ -911,13 +954,14 @@ void check_integration_step(const Node& tree, const Config& c) {
 
   constexpr double kRealAxis = 2.785, kImaginaryAxis = 2.828;
   const auto refuse = [&](const std::string& key, int i, const std::string& what, double rate, double limit,
-                           const std::string& lower) {
+                          const std::string& lower) {
     const double needed = std::ceil(c.task.control_period_s() * rate / limit);
     std::ostringstream reason;
-    reason << "entry " << i + 1 << " is too large for the explicit integration of the plant: " << what << " = " << h * rate
-           << " > " << limit << ", where RK4 diverges (h = Delta / plant.substeps = " << h << " s; M_" << i + 1 << i + 1
-           << " = " << inertia[i] << ", the smallest inertia of joint " << i + 1 << " within the joint limits); lower "
-           << lower << (needed <= 1000.0 ? " or raise plant.substeps to " + format_number(needed) : "");
+    reason << "entry " << i + 1 << " is too large for the explicit integration of the plant: " << what << " = "
+           << h * rate << " > " << limit << ", where RK4 diverges (h = Delta / plant.substeps = " << h << " s; M_"
+           << i + 1 << i + 1 << " = " << inertia[i] << ", the smallest inertia of joint " << i + 1
+           << " within the joint limits); lower " << lower
+           << (needed <= 1000.0 ? " or raise plant.substeps to " + format_number(needed) : "");
     refuse_at(tree, key, reason.str());
   };
   for (int i = 0; i < kJoints; ++i) {
@@ -966,10 +1010,14 @@ LoadedConfig load_config(const std::vector<std::string>& files, const std::vecto
     std::string reason = "missing key";
     if (missing.size() > 1) {
       const std::size_t shown = std::min<std::size_t>(missing.size() - 1, 5);
-      reason += "; also missing: " + join(std::vector<std::string>(missing.begin() + 1, missing.begin() + 1 + static_cast<std::ptrdiff_t>(shown)), ", ");
+      reason +=
+          "; also missing: " +
+          join(std::vector<std::string>(missing.begin() + 1, missing.begin() + 1 + static_cast<std::ptrdiff_t>(shown)),
+               ", ");
       if (missing.size() - 1 > shown) reason += " and " + std::to_string(missing.size() - 1 - shown) + " more";
     }
-    throw ConfigError(files.empty() ? std::string("no configuration file") : join(files, ", "), missing.front(), reason);
+    throw ConfigError(files.empty() ? std::string("no configuration file") : join(files, ", "), missing.front(),
+                      reason);
   }
 
   check_poses_within_limits(tree, loaded.config);
@@ -994,7 +1042,8 @@ LoadedConfig load_config(const std::vector<std::string>& files, const std::vecto
   YAML::Emitter out;
   out.SetIndent(2);
   emit(out, tree);
-  if (!out.good()) throw ConfigError(join(loaded.sources, ", "), "", "cannot emit the effective configuration: " + out.GetLastError());
+  if (!out.good())
+    throw ConfigError(join(loaded.sources, ", "), "", "cannot emit the effective configuration: " + out.GetLastError());
   loaded.effective_yaml = std::string(out.c_str()) + "\n";
   return loaded;
 }

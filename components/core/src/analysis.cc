@@ -18,13 +18,13 @@ using Matrix = Eigen::MatrixXd;
 
 /// Central-difference Jacobians of the closed-loop step map x(j+1) = F(x(j), m(j)) at step j.
 struct StepJacobians {
-  Mat6 A;     // dx(j+1) / dx(j)
-  Mat63 B;    // dx(j+1) / dm(j)
-  Mat36 F;    // df(j) / dx(j)
+  Mat6 A;   // dx(j+1) / dx(j)
+  Mat63 B;  // dx(j+1) / dm(j)
+  Mat36 F;  // df(j) / dx(j)
 };
 
-StepJacobians linearise_step(const Experiment& experiment, const Vec6& x, const Vec6& desired,
-                             const Vec3& feedforward, double surface_height) {
+StepJacobians linearise_step(const Experiment& experiment, const Vec6& x, const Vec6& desired, const Vec3& feedforward,
+                             double surface_height) {
   const Plant& plant = experiment.plant();
   const ServoLaw& servo = experiment.servo();
   auto closed_loop = [&](const Vec6& state, const Vec3& m) {
@@ -57,11 +57,14 @@ StepJacobians linearise_step(const Experiment& experiment, const Vec6& x, const 
 int first_non_finite_step(const TrialRecord& record, std::string& what) {
   const auto bad = [](const auto& series, std::size_t j) { return j < series.size() && !series[j].allFinite(); };
   for (std::size_t j = 0; j < record.true_state.size(); ++j) {
-    const std::pair<bool, const char*> checks[] = {
-        {bad(record.true_state, j), "the simulated state x(j)"},       {bad(record.measured, j), "the measured state"},
-        {bad(record.force_true, j), "the contact force"},               {bad(record.force_measured, j), "the measured force"},
-        {bad(record.command, j), "the command u(j)"},                   {bad(record.feedforward, j), "the feedforward m(j)"},
-        {bad(record.impedance_error, j), "the impedance error w_hat(j)"}, {bad(record.desired, j), "the reference x_d(j)"}};
+    const std::pair<bool, const char*> checks[] = {{bad(record.true_state, j), "the simulated state x(j)"},
+                                                   {bad(record.measured, j), "the measured state"},
+                                                   {bad(record.force_true, j), "the contact force"},
+                                                   {bad(record.force_measured, j), "the measured force"},
+                                                   {bad(record.command, j), "the command u(j)"},
+                                                   {bad(record.feedforward, j), "the feedforward m(j)"},
+                                                   {bad(record.impedance_error, j), "the impedance error w_hat(j)"},
+                                                   {bad(record.desired, j), "the reference x_d(j)"}};
     for (const auto& check : checks) {
       if (check.first) {
         what = check.second;
@@ -95,7 +98,8 @@ ConvergenceAnalysis analyse_convergence(const Experiment& experiment, const Tria
   if (const int j = first_non_finite_step(record, what); j >= 0) {
     std::ostringstream where;
     where << what << " of the analysed trial is not finite from step " << j << " of " << record.steps()
-          << " (the integration of the plant diverged or overflowed; see plant.substeps and the stiffness, friction and gains)";
+          << " (the integration of the plant diverged or overflowed; see plant.substeps and the stiffness, friction "
+             "and gains)";
     return numerically_unstable(where.str());
   }
   ConvergenceAnalysis result;
@@ -124,7 +128,8 @@ ConvergenceAnalysis analyse_convergence(const Experiment& experiment, const Tria
     const auto s = static_cast<std::size_t>(j);
     jacobians[s] = linearise_step(experiment, record.true_state[s], record.desired[s], record.feedforward[s],
                                   record.surface_height);
-    if (law == LearningConfig::Law::kModelReference || model_based) output_map[s] = model.G_m - model.H_m * jacobians[s].F;
+    if (law == LearningConfig::Law::kModelReference || model_based)
+      output_map[s] = model.G_m - model.H_m * jacobians[s].F;
     if (!jacobians[s].A.allFinite() || !jacobians[s].B.allFinite() || !output_map[s].allFinite()) {
       return numerically_unstable("the linearisation of the closed loop at step " + std::to_string(j) + " of " +
                                   std::to_string(N) + " is not finite");
@@ -154,7 +159,8 @@ ConvergenceAnalysis analyse_convergence(const Experiment& experiment, const Tria
   LiftedSystem model_map;
   if (model_based) {
     if (!P.allFinite())
-      return numerically_unstable("the lifted map P (response of w to m, products of the step Jacobians) is not finite");
+      return numerically_unstable(
+          "the lifted map P (response of w to m, products of the step Jacobians) is not finite");
     model_law.emplace(experiment.config());
     model_map = model_law->linearise(record);
   }
@@ -202,25 +208,27 @@ ConvergenceAnalysis analyse_convergence(const Experiment& experiment, const Tria
       apply_model_based(v, image);
       log_growth += std::log(image.norm());
       v.swap(image);
-      if (!v.allFinite()) return numerically_unstable("the model-based learning map applied to a unit error is not finite");
+      if (!v.allFinite())
+        return numerically_unstable("the model-based learning map applied to a unit error is not finite");
     }
     result.lifted_spectral_radius = std::exp(log_growth / kPowerIterations);
   } else {
-  result.lifted_inf_norm = T.cwiseAbs().rowwise().sum().maxCoeff();
-  // The eigenvalues of T's diagonal block (1 - psi) I_r + P_jj L_j are those of the input-space block
-  // (1 - psi) I_3 + L_j P_jj plus, when r = 6, three equal to 1 - psi: the rows of w that m(j) cannot move
-  // within one step, which stay as they are rather than grow. Learning converges with the input block.
-  if (!std::isfinite(result.lifted_inf_norm)) return numerically_unstable("||T||_inf is not finite");
-  for (int j = 0; j < N; ++j) {
-    const auto s = static_cast<std::size_t>(j);
-    Mat3 block = (1.0 - psi) * Mat3::Identity();
-    if (law != LearningConfig::Law::kNone)
-      block += learning.gain()(record.measured[s]).rightCols(r) * P.block(r * j, kJoints * j, r, kJoints);
-    result.lifted_spectral_radius =
-        std::max(result.lifted_spectral_radius, block.eigenvalues().cwiseAbs().maxCoeff());
-    if (!std::isfinite(result.lifted_spectral_radius))
-      return numerically_unstable("the eigenvalues of the diagonal block of T at step " + std::to_string(j) + " are not finite");
-  }
+    result.lifted_inf_norm = T.cwiseAbs().rowwise().sum().maxCoeff();
+    // The eigenvalues of T's diagonal block (1 - psi) I_r + P_jj L_j are those of the input-space block
+    // (1 - psi) I_3 + L_j P_jj plus, when r = 6, three equal to 1 - psi: the rows of w that m(j) cannot move
+    // within one step, which stay as they are rather than grow. Learning converges with the input block.
+    if (!std::isfinite(result.lifted_inf_norm)) return numerically_unstable("||T||_inf is not finite");
+    for (int j = 0; j < N; ++j) {
+      const auto s = static_cast<std::size_t>(j);
+      Mat3 block = (1.0 - psi) * Mat3::Identity();
+      if (law != LearningConfig::Law::kNone)
+        block += learning.gain()(record.measured[s]).rightCols(r) * P.block(r * j, kJoints * j, r, kJoints);
+      result.lifted_spectral_radius =
+          std::max(result.lifted_spectral_radius, block.eigenvalues().cwiseAbs().maxCoeff());
+      if (!std::isfinite(result.lifted_spectral_radius))
+        return numerically_unstable("the eigenvalues of the diagonal block of T at step " + std::to_string(j) +
+                                    " are not finite");
+    }
   }
 
   // Iterate the observed error under T; measure each joint's velocity row (w_hat_2 of (52)) on its own,
@@ -228,8 +236,9 @@ ConvergenceAnalysis analyse_convergence(const Experiment& experiment, const Tria
   Eigen::VectorXd w(r * N);
   for (int j = 0; j < N; ++j) {
     const auto s = static_cast<std::size_t>(j);
-    w.segment(r * j, r) = law == LearningConfig::Law::kTrajectory ? Vec6(record.desired[s + 1] - record.measured[s + 1]).tail(r)
-                                                                  : Vec6(record.impedance_error[s]).tail(r);
+    w.segment(r * j, r) = law == LearningConfig::Law::kTrajectory
+                              ? Vec6(record.desired[s + 1] - record.measured[s + 1]).tail(r)
+                              : Vec6(record.impedance_error[s]).tail(r);
   }
   auto joint_sup = [&](const Eigen::VectorXd& v) {
     Vec3 sup = Vec3::Zero();
@@ -297,8 +306,7 @@ ConvergenceAnalysis analyse_convergence(const Experiment& experiment, const Tria
     } else {
       verdict << "convergence predicted: p_bar = " << result.p_bar << " < 1, error x" << result.horizon_ratio;
     }
-    verdict
-            << " after " << config.horizon_trials << " trials, peak growth x" << result.peak_growth;
+    verdict << " after " << config.horizon_trials << " trials, peak growth x" << result.peak_growth;
   }
   result.verdict = verdict.str();
   return result;

@@ -81,16 +81,18 @@ Vec6 LearnerModel::derivative(const Vec6& x, const Vec3& effort, const ContactBe
     Mat3 dr_dtheta = dfdx.leftCols<kJoints>(), dr_dtheta_dot = dfdx.rightCols<kJoints>();
     dr_dtheta_dot.diagonal() -= p.viscous_friction;
     for (int i = 0; i < kJoints; ++i) {  // end stops (scara.h): a spring-damper only while it pushes
-      const bool below = theta[i] < p.joint_lower[i], above = theta[i] > p.joint_upper[i];
-      const double push = below   ? p.limit_stiffness[i] * (p.joint_lower[i] - theta[i]) - p.limit_damping[i] * theta_dot[i]
-                          : above ? p.limit_stiffness[i] * (theta[i] - p.joint_upper[i]) + p.limit_damping[i] * theta_dot[i]
-                                  : 0.0;
+      const bool below = theta[i]<p.joint_lower[i], above = theta[i]> p.joint_upper[i];
+      const double push =
+          below   ? p.limit_stiffness[i] * (p.joint_lower[i] - theta[i]) - p.limit_damping[i] * theta_dot[i]
+          : above ? p.limit_stiffness[i] * (theta[i] - p.joint_upper[i]) + p.limit_damping[i] * theta_dot[i]
+                  : 0.0;
       if ((below || above) && push > 0.0) {
         dr_dtheta(i, i) -= p.limit_stiffness[i];
         dr_dtheta_dot(i, i) -= p.limit_damping[i];
       }
     }
-    // Coriolis terms of (40): h = m3 a2 a3 sin(theta3), v2 = -h (theta3_dot^2 + 2 theta2_dot theta3_dot), v3 = h theta2_dot^2.
+    // Coriolis terms of (40): h = m3 a2 a3 sin(theta3), v2 = -h (theta3_dot^2 + 2 theta2_dot theta3_dot), v3 = h
+    // theta2_dot^2.
     const double m3a2a3 = p.link_mass_kg[2] * p.link2_length_m * p.link3_length_m;
     const double h = m3a2a3 * std::sin(theta[2]), dh = m3a2a3 * std::cos(theta[2]);
     const double t2 = theta_dot[1], t3 = theta_dot[2];

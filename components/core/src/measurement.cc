@@ -64,8 +64,8 @@ Vec3 ForceNoise::apply(const Vec3& force) {
           bias_[s][i] += stage.drift_N_per_sqrt_s * std::sqrt(dt_) * random.normal();
           break;
         case ForceNoiseStage::Model::kOutlier:
-          if (random.uniform01() < stage.probability) f[i] += random.symmetric() < 0.0 ? -stage.magnitude_N
-                                                                                         : stage.magnitude_N;
+          if (random.uniform01() < stage.probability)
+            f[i] += random.symmetric() < 0.0 ? -stage.magnitude_N : stage.magnitude_N;
           break;
       }
     }

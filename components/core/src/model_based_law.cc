@@ -42,14 +42,14 @@ struct ModelBasedLaw::Prediction {
 ModelBasedLaw::ModelBasedLaw(const Config& config)
     : config_(config.learning.model_based),
       reference_(ReferenceModel::make(config.reference_model, config.task.control_period_s())),
-      model_(learner_plant(config), config.servo, config.task.control_period_s(), config.learning.model_based.model_substeps),
+      model_(learner_plant(config), config.servo, config.task.control_period_s(),
+             config.learning.model_based.model_substeps),
       configured_(configured_belief(config)) {
   // w_hat_2 weighted as the force that would remove it within one period, M_ii w / Delta (the Euler nu of
   // (43) inverted), at the start pose: joints in m/s and rad/s become comparable, and lambda dimensionless.
   const double dt = config.task.control_period_s();
   const Vec3 start(config.task.z1_start_m, config.task.theta_start[1], config.task.theta_start[2]);
-  const Vec3 q = model_.model().mass_matrix(start).diagonal().cwiseQuotient(
-                     model_.model().config().drive_gain) / dt;
+  const Vec3 q = model_.model().mass_matrix(start).diagonal().cwiseQuotient(model_.model().config().drive_gain) / dt;
   Q_ = q.cwiseProduct(q).asDiagonal();
   R_ = config_.lambda * Mat3::Identity();
 }
@@ -76,12 +76,13 @@ void ModelBasedLaw::predict(const TrialRecord& record, const ContactBelief& cont
   Mat36 F;
   for (std::size_t j = 0; j < n; ++j) {
     const Vec6& x = out.x[j];
-    out.x[j + 1] = model_.step(x, record.desired[j], m[j], contact, with_jacobians ? &A : nullptr,
-                               with_jacobians ? &B : nullptr) + state_residual[j];
+    out.x[j + 1] =
+        model_.step(x, record.desired[j], m[j], contact, with_jacobians ? &A : nullptr, with_jacobians ? &B : nullptr) +
+        state_residual[j];
     const Vec3 f = model_.force(x, contact, with_jacobians ? &F : nullptr) + force_residual[j];
     // (48)/(52): velocity rows of (x_d(j+1) - x(j+1)) - G_m (x_d(j) - x(j)) - H_m f(j).
-    out.w[j] = impedance_error_2(
-        impedance_error(reference_, record.desired[j], record.desired[j + 1], x, out.x[j + 1], f));
+    out.w[j] =
+        impedance_error_2(impedance_error(reference_, record.desired[j], record.desired[j + 1], x, out.x[j + 1], f));
     if (with_jacobians) {
       // dw(j) = [-dx(j+1) + (G_m - H_m F_j) dx(j)]_velocity, dx(j+1) = A_j dx(j) + B_j dm(j).
       const Mat6 output = reference_.G_m - reference_.H_m * F - A;
@@ -126,7 +127,8 @@ void ModelBasedLaw::invert(const TrialRecord& record, const ContactBelief& conta
     Vec6 next = model_.step(x, record.desired[j], mj, contact, &A, &B) + state_residual[j];
     const Eigen::PartialPivLU<Mat3> lu(B.bottomRows<kJoints>());
     for (int it = 0; it < 8; ++it) {
-      const Vec3 w = impedance_error_2(impedance_error(reference_, record.desired[j], record.desired[j + 1], x, next, f));
+      const Vec3 w =
+          impedance_error_2(impedance_error(reference_, record.desired[j], record.desired[j + 1], x, next, f));
       const Vec3 step = lu.solve(w);
       if (!step.allFinite()) break;
       const Vec3 updated = within_effort(record.desired[j], x, mj + step);
@@ -191,7 +193,8 @@ bool ModelBasedLaw::update(const TrialRecord& record, const FeedforwardProfile& 
   std::vector<Vec6> state_residual(n);
   Profile force_residual(n);
   for (std::size_t j = 0; j < n; ++j) {
-    state_residual[j] = record.measured[j + 1] - model_.step(record.measured[j], record.desired[j], current[j], contact);
+    state_residual[j] =
+        record.measured[j + 1] - model_.step(record.measured[j], record.desired[j], current[j], contact);
     force_residual[j] = record.force_measured[j] - model_.force(record.measured[j], contact);
   }
   const bool gradient = config_.update == ModelBasedConfig::Update::kGradient;

@@ -63,8 +63,8 @@ ReferenceModel ReferenceModel::make(const ReferenceModelConfig& config, double d
     if (!(radius < 1.0)) {
       std::ostringstream msg;
       msg << "reference model of joint " << i + 1 << " is not asymptotically stable: spectral radius of G_m is "
-          << radius << " >= 1 at Delta = " << dt << " s (M_m = " << config.mass_Mm[i] << ", C_m = "
-          << config.damping_Cm[i] << ", K_m = " << config.stiffness_Km[i]
+          << radius << " >= 1 at Delta = " << dt << " s (M_m = " << config.mass_Mm[i]
+          << ", C_m = " << config.damping_Cm[i] << ", K_m = " << config.stiffness_Km[i]
           << "); choose a slower target impedance, or the zero-order-hold discretisation";
       throw std::invalid_argument(msg.str());
     }

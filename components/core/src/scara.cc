@@ -23,8 +23,7 @@ Vec3 ScaraModel::bias(const Vec3& theta, const Vec3& theta_dot) const {
   const double m3 = config_.link_mass_kg[2];
   const double h = m3 * config_.link2_length_m * config_.link3_length_m * std::sin(theta[2]);
   const double weight = config_.link_mass_kg.sum() * config_.gravity_mps2;
-  return Vec3(weight - config_.counterbalance_N,
-              -h * (theta_dot[2] * theta_dot[2] + 2.0 * theta_dot[1] * theta_dot[2]),
+  return Vec3(weight - config_.counterbalance_N, -h * (theta_dot[2] * theta_dot[2] + 2.0 * theta_dot[1] * theta_dot[2]),
               h * theta_dot[1] * theta_dot[1]);
 }
 
@@ -36,12 +35,12 @@ Vec3 ScaraModel::joint_limit_effort(const Vec3& theta, const Vec3& theta_dot) co
   Vec3 tau = Vec3::Zero();
   for (int i = 0; i < kJoints; ++i) {
     if (theta[i] < config_.joint_lower[i]) {
-      const double push = config_.limit_stiffness[i] * (config_.joint_lower[i] - theta[i]) -
-                          config_.limit_damping[i] * theta_dot[i];
+      const double push =
+          config_.limit_stiffness[i] * (config_.joint_lower[i] - theta[i]) - config_.limit_damping[i] * theta_dot[i];
       tau[i] = std::max(0.0, push);
     } else if (theta[i] > config_.joint_upper[i]) {
-      const double push = config_.limit_stiffness[i] * (theta[i] - config_.joint_upper[i]) +
-                          config_.limit_damping[i] * theta_dot[i];
+      const double push =
+          config_.limit_stiffness[i] * (theta[i] - config_.joint_upper[i]) + config_.limit_damping[i] * theta_dot[i];
       tau[i] = -std::max(0.0, push);
     }
   }

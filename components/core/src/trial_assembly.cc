@@ -77,8 +77,8 @@ TrialAssembler::Verdict TrialAssembler::add_force(std::uint32_t trial, std::uint
   return v;
 }
 
-TrialAssembler::Verdict TrialAssembler::add_plant_state(std::uint32_t trial, std::uint32_t step,
-                                                        const Vec6& true_state, const Vec3& force_true) {
+TrialAssembler::Verdict TrialAssembler::add_plant_state(std::uint32_t trial, std::uint32_t step, const Vec6& true_state,
+                                                        const Vec3& force_true) {
   const Verdict v = check(Stream::kPlantState, trial, step);
   if (v == Verdict::kAccepted) {
     record_.true_state[step] = true_state;
@@ -115,11 +115,16 @@ bool TrialAssembler::complete() const {
 
 const char* describe(TrialAssembler::Verdict verdict) {
   switch (verdict) {
-    case TrialAssembler::Verdict::kAccepted: return "accepted";
-    case TrialAssembler::Verdict::kOtherTrial: return "not the trial being assembled";
-    case TrialAssembler::Verdict::kStepOutOfRange: return "step out of range";
-    case TrialAssembler::Verdict::kDuplicate: return "duplicate step";
-    case TrialAssembler::Verdict::kConflict: return "integrity error: different values for steps already received";
+    case TrialAssembler::Verdict::kAccepted:
+      return "accepted";
+    case TrialAssembler::Verdict::kOtherTrial:
+      return "not the trial being assembled";
+    case TrialAssembler::Verdict::kStepOutOfRange:
+      return "step out of range";
+    case TrialAssembler::Verdict::kDuplicate:
+      return "duplicate step";
+    case TrialAssembler::Verdict::kConflict:
+      return "integrity error: different values for steps already received";
   }
   return "?";
 }

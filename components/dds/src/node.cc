@@ -23,7 +23,8 @@ ParticipantOptions participant_options(const component::Options& options, PeerTa
   p.listener = &peers;  // discovery callbacks always reach it; no status callbacks
   if (const std::string keystore = keystore_from_environment(); !keystore.empty()) {
     if (find_role(options.role) == nullptr)
-      throw DdsError("DDS Security: role '" + options.role + "' has no permissions in the keystore (roles: plant, "
+      throw DdsError("DDS Security: role '" + options.role +
+                     "' has no permissions in the keystore (roles: plant, "
                      "servo, force_sensor, learner, logger)");
     p.security = keystore_files(keystore, enclave_name(options.robot_id, options.role));
     spdlog::info("DDS Security on: identity and permissions of enclave {} from keystore {}",
@@ -35,8 +36,9 @@ ParticipantOptions participant_options(const component::Options& options, PeerTa
 PeerAnnouncement self_announcement(const component::Options& options) {
   const std::string token = run_token_from_environment();
   if (token.empty())
-    spdlog::warn("no run token ($MRLC_RUN_TOKEN, set by mrlc_launch): samples are taken from any participant "
-                 "that announces the right role");
+    spdlog::warn(
+        "no run token ($MRLC_RUN_TOKEN, set by mrlc_launch): samples are taken from any participant "
+        "that announces the right role");
   return {token, options.role, options.robot_id};
 }
 

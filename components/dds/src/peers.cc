@@ -39,8 +39,7 @@ std::optional<PeerAnnouncement> parse_peer_user_data(std::string_view text) {
   if (a.run == "-") a.run.clear();
   a.role = std::string(field(text, "role"));
   const std::string robot(field(text, "robot"));
-  if (a.role.empty() || robot.empty() || robot.find_first_not_of("0123456789") != std::string::npos ||
-      robot.size() > 9)
+  if (a.role.empty() || robot.empty() || robot.find_first_not_of("0123456789") != std::string::npos || robot.size() > 9)
     return std::nullopt;
   a.robot = static_cast<std::uint32_t>(std::stoul(robot));
   return a;
@@ -94,9 +93,12 @@ std::string PeerTable::describe(const rtps::GuidPrefix_t& prefix) const {
     } else {
       const Remote& r = it->second;
       text = "participant '" + r.name + "'";
-      if (!r.announced) text += " (no MRLC announcement)";
-      else if (r.announced->run != self_.run) text += " (role " + r.announced->role + " of another run)";
-      else text += " (role " + r.announced->role + ", robot " + std::to_string(r.announced->robot) + ")";
+      if (!r.announced)
+        text += " (no MRLC announcement)";
+      else if (r.announced->run != self_.run)
+        text += " (role " + r.announced->role + " of another run)";
+      else
+        text += " (role " + r.announced->role + ", robot " + std::to_string(r.announced->robot) + ")";
       if (!r.address.empty()) text += " at " + r.address;
     }
   }
@@ -137,9 +139,10 @@ void PeerTable::on_participant_discovery(eprosima::fastdds::dds::DomainParticipa
 void PeerTable::onParticipantAuthentication(eprosima::fastdds::dds::DomainParticipant*,
                                             rtps::ParticipantAuthenticationInfo&& info) {
   if (info.status == rtps::ParticipantAuthenticationInfo::UNAUTHORIZED_PARTICIPANT)
-    spdlog::warn("DDS Security: participant {} failed authentication and was refused (Fast DDS's reason is in its "
-                 "log above)",
-                 describe_prefix(info.guid.guidPrefix));
+    spdlog::warn(
+        "DDS Security: participant {} failed authentication and was refused (Fast DDS's reason is in its "
+        "log above)",
+        describe_prefix(info.guid.guidPrefix));
 }
 #endif
 

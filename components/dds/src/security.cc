@@ -21,28 +21,31 @@ std::string enclave_name(std::uint32_t robot_id, std::string_view role) {
 SecurityFiles keystore_files(const fs::path& keystore, const std::string& enclave) {
   const fs::path root = fs::absolute(keystore);
   const fs::path own = root / "enclaves" / enclave;
-  SecurityFiles files{root / "public" / "identity_ca.cert.pem", root / "public" / "permissions_ca.cert.pem",
-                      root / "public" / "governance.p7s",       own / "cert.pem",
-                      own / "key.pem",                          own / "permissions.p7s"};
+  SecurityFiles files{root / "public" / "identity_ca.cert.pem",
+                      root / "public" / "permissions_ca.cert.pem",
+                      root / "public" / "governance.p7s",
+                      own / "cert.pem",
+                      own / "key.pem",
+                      own / "permissions.p7s"};
   for (const fs::path* file : {&files.identity_ca, &files.permissions_ca, &files.governance, &files.certificate,
                                &files.private_key, &files.permissions}) {
     std::error_code ec;
     if (!fs::is_regular_file(*file, ec))
       throw std::runtime_error("keystore '" + keystore.string() + "': no " + file->lexically_relative(root).string() +
-                     " for enclave '" + enclave + "' (deploy/keys init DIR makes a keystore for a deployment)");
+                               " for enclave '" + enclave +
+                               "' (deploy/keys init DIR makes a keystore for a deployment)");
   }
   struct stat st {};
   if (::stat(files.private_key.c_str(), &st) != 0 || (st.st_mode & (S_IRWXG | S_IRWXO)) != 0)
-    throw std::runtime_error("keystore '" + keystore.string() + "': " + files.private_key.lexically_relative(root).string() +
-                   " may be read by others: chmod 600 it (a private key is for its own role only)");
+    throw std::runtime_error("keystore '" + keystore.string() +
+                             "': " + files.private_key.lexically_relative(root).string() +
+                             " may be read by others: chmod 600 it (a private key is for its own role only)");
   return files;
 }
 
 void apply_security(const SecurityFiles& files, eprosima::fastdds::dds::DomainParticipantQos& qos) {
   auto& properties = qos.properties().properties();
-  auto set = [&properties](const std::string& name, const std::string& value) {
-    properties.emplace_back(name, value);
-  };
+  auto set = [&properties](const std::string& name, const std::string& value) { properties.emplace_back(name, value); };
   auto uri = [](const fs::path& path) { return "file://" + path.string(); };
   set("dds.sec.auth.plugin", "builtin.PKI-DH");
   set("dds.sec.auth.builtin.PKI-DH.identity_ca", uri(files.identity_ca));

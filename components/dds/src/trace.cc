@@ -143,7 +143,8 @@ TrialAssembler::Verdict add_chunk(const msg::PlantTrace& chunk, TrialAssembler& 
     const std::uint32_t j = chunk.step() + r;
     const int i = static_cast<int>(r);
     assembler.add_joint_state(chunk.trial(), j, row<kState>(chunk.measured(), i));
-    assembler.add_plant_state(chunk.trial(), j, row<kState>(chunk.true_state(), i), row<kJoints>(chunk.force_true(), i));
+    assembler.add_plant_state(chunk.trial(), j, row<kState>(chunk.true_state(), i),
+                              row<kJoints>(chunk.force_true(), i));
   }
   if (with_commands)
     for (std::uint32_t r = 0; r < commands; ++r)

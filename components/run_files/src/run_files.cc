@@ -8,9 +8,9 @@
 #include <string_view>
 #include <system_error>
 
-#include <cerrno>
 #include <fcntl.h>
 #include <unistd.h>
+#include <cerrno>
 
 #include "mrlc/learning.h"  // impedance_error_2
 
@@ -79,8 +79,7 @@ CsvWriter::CsvWriter(const fs::path& path, const std::vector<std::string>& heade
     std::ifstream in(path);
     std::string first;
     std::getline(in, first);
-    if (first != row_)
-      throw std::runtime_error(path.string() + ": cannot append, its header is not " + row_);
+    if (first != row_) throw std::runtime_error(path.string() + ": cannot append, its header is not " + row_);
   }
   fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC | (continuing ? 0 : O_TRUNC), 0644);
   if (fd_ < 0) throw std::runtime_error("cannot open " + path.string() + " for writing: " + system_error_text(errno));
@@ -139,16 +138,28 @@ void CsvWriter::rollback_to(long long size) {
   row_.clear();
   first_in_row_ = true;
   if (::ftruncate(fd_, static_cast<off_t>(size)) != 0)
-    throw std::runtime_error("cannot cut " + path_.string() + " back to its last whole row: " + system_error_text(errno));
+    throw std::runtime_error("cannot cut " + path_.string() +
+                             " back to its last whole row: " + system_error_text(errno));
   committed_size_ = size;
 }
 
 namespace {
 
 std::vector<std::string> summary_header(const std::vector<std::string>& extra) {
-  std::vector<std::string> header = {"trial",   "w_inf_1", "w_inf_2", "w_inf_3",           "e_inf_1",
-                                     "e_inf_2", "e_inf_3", "f_max",   "contact_first_step", "contact_last_step",
-                                     "p_bar",   "w_true_inf_1", "w_true_inf_2", "w_true_inf_3"};
+  std::vector<std::string> header = {"trial",
+                                     "w_inf_1",
+                                     "w_inf_2",
+                                     "w_inf_3",
+                                     "e_inf_1",
+                                     "e_inf_2",
+                                     "e_inf_3",
+                                     "f_max",
+                                     "contact_first_step",
+                                     "contact_last_step",
+                                     "p_bar",
+                                     "w_true_inf_1",
+                                     "w_true_inf_2",
+                                     "w_true_inf_3"};
   header.insert(header.end(), extra.begin(), extra.end());
   return header;
 }
@@ -192,9 +203,9 @@ void StepsWriter::add(const TrialRecord& r) {
     const auto s = static_cast<std::size_t>(j);
     csv_.add(r.trial).add(j);
     const Vec3 w = impedance_error_2(r.impedance_error[s]);
-    for (const Vec3& v : {Vec3(position(r.desired[s])), Vec3(velocity(r.desired[s])), Vec3(position(r.measured[s])),
-                          Vec3(velocity(r.measured[s])), r.force_measured[s], r.force_true[s], r.command[s],
-                          r.feedforward[s], w})
+    for (const Vec3& v :
+         {Vec3(position(r.desired[s])), Vec3(velocity(r.desired[s])), Vec3(position(r.measured[s])),
+          Vec3(velocity(r.measured[s])), r.force_measured[s], r.force_true[s], r.command[s], r.feedforward[s], w})
       for (int i = 0; i < kJoints; ++i) csv_.add(v[i]);
     csv_.end_row();
   }
@@ -267,7 +278,8 @@ bool LearnerState::load_file(const fs::path& path) {
     const char* end = line.data() + line.size();
     for (int i = 0; i < kJoints; ++i) {
       const auto r = std::from_chars(p, end, v[i]);
-      if (r.ec != std::errc()) throw std::runtime_error(path.string() + ":" + std::to_string(number) + ": malformed row");
+      if (r.ec != std::errc())
+        throw std::runtime_error(path.string() + ":" + std::to_string(number) + ": malformed row");
       p = r.ptr + (r.ptr < end ? 1 : 0);
     }
     feedforward.push_back(v);

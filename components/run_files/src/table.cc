@@ -7,8 +7,8 @@ namespace mrlc {
 
 std::string format_table_header() {
   char line[2][160];
-  std::snprintf(line[0], sizeof line[0], "%5s | %-29s | %-29s | %7s | %-9s | %6s", "trial", "  impedance error w_inf (52)",
-                " tracking error e_inf", "f_max", " contact", "p_bar");
+  std::snprintf(line[0], sizeof line[0], "%5s | %-29s | %-29s | %7s | %-9s | %6s", "trial",
+                "  impedance error w_inf (52)", " tracking error e_inf", "f_max", " contact", "p_bar");
   std::snprintf(line[1], sizeof line[1], "%5s | %9s %9s %9s | %9s %9s %9s | %7s | %4s %4s | %6s", "", "m/s", "rad/s",
                 "rad/s", "m", "rad", "rad", "N", "from", "to", "(16)");
   return std::string(line[0]) + "\n" + line[1];
@@ -35,7 +35,8 @@ void print_table_row(std::FILE* out, const TrialSummary& s) {
 std::string format_analysis(const ConvergenceAnalysis& a, int every_nth_trial) {
   std::ostringstream out;
   out << "convergence analysis\n"
-      << "  p_bar, left side of (16)/(50) along the trajectory : " << a.p_bar << (a.p_bar < 1 ? "  (< 1)\n" : "  (>= 1!)\n")
+      << "  p_bar, left side of (16)/(50) along the trajectory : " << a.p_bar
+      << (a.p_bar < 1 ? "  (< 1)\n" : "  (>= 1!)\n")
       << "  lifted trial-to-trial map T of w, dimension        : " << a.lifted_dimension << " x " << a.lifted_dimension
       << "\n"
       << "  ||T||_inf (induced infinity-norm)                  : ";
@@ -44,11 +45,11 @@ std::string format_analysis(const ConvergenceAnalysis& a, int every_nth_trial) {
   } else {
     out << "not formed (the model-based update is not causal; T is applied)\n";
   }
-  out
-      << "  spectral radius of T                               : " << a.lifted_spectral_radius << "\n"
+  out << "  spectral radius of T                               : " << a.lifted_spectral_radius << "\n"
       << "  predicted sup_j |w_2(j)| under T^k, per joint, from the observed w:\n"
       << "    " << std::setw(4) << "k" << std::setw(17) << "joint 1 [m/s]" << std::setw(17) << "joint 2 [rad/s]"
-      << std::setw(17) << "joint 3 [rad/s]" << "\n";
+      << std::setw(17) << "joint 3 [rad/s]"
+      << "\n";
   for (std::size_t k = 0; k < a.predicted_sup.size(); ++k) {
     if (k % static_cast<std::size_t>(every_nth_trial) != 0 && k + 1 != a.predicted_sup.size()) continue;
     out << "    " << std::setw(4) << k;

@@ -33,11 +33,20 @@ std::string xml_text(std::string_view text) {
   std::string out;
   for (char c : text) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -198,7 +207,9 @@ std::string governance_xml(const DocumentOptions& options) {
       << (options.payload_encryption ? "; its data and metadata are encrypted\n     once more, end to end. -->\n"
                                      : ". -->\n")
       << "<dds xmlns:xsi=\"http://www.w3.org/2001/XMLSchema-instance\"\n"
-      << "     xsi:noNamespaceSchemaLocation=\"http://www.omg.org/spec/DDS-SECURITY/20170901/omg_shared_ca_governance.xsd\">\n"
+      << "     "
+         "xsi:noNamespaceSchemaLocation=\"http://www.omg.org/spec/DDS-SECURITY/20170901/"
+         "omg_shared_ca_governance.xsd\">\n"
       << "  <domain_access_rules>\n"
       << "    <domain_rule>\n"
       << domains_xml(options, "      ")
@@ -235,9 +246,12 @@ std::string permissions_xml(const Enclave& enclave, const DocumentOptions& optio
 
   std::ostringstream out;
   out << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
-      << "<!-- MRLC permissions of enclave " << xml_text(enclave.path()) << ", written by mrlc_keys from the role table. -->\n"
+      << "<!-- MRLC permissions of enclave " << xml_text(enclave.path())
+      << ", written by mrlc_keys from the role table. -->\n"
       << "<dds xmlns:xsi=\"http://www.w3.org/2001/XMLSchema-instance\"\n"
-      << "     xsi:noNamespaceSchemaLocation=\"http://www.omg.org/spec/DDS-SECURITY/20170901/omg_shared_ca_permissions.xsd\">\n"
+      << "     "
+         "xsi:noNamespaceSchemaLocation=\"http://www.omg.org/spec/DDS-SECURITY/20170901/"
+         "omg_shared_ca_permissions.xsd\">\n"
       << "  <permissions>\n"
       << "    <grant name=\"" << xml_text(enclave.common_name()) << "\">\n"
       << "      <subject_name>" << xml_text(rfc2253(enclave_subject(enclave, options))) << "</subject_name>\n"
@@ -273,8 +287,7 @@ std::vector<fs::path> write_documents(const fs::path& out, const std::vector<Enc
     std::ofstream file(path, std::ios::binary | std::ios::trunc);
     file << text;
     file.close();
-    if (!file)
-      throw fs::filesystem_error("cannot write", path, std::make_error_code(std::errc::io_error));
+    if (!file) throw fs::filesystem_error("cannot write", path, std::make_error_code(std::errc::io_error));
     written.push_back(path);
   }
   return written;

@@ -36,8 +36,9 @@ std::string joined(const std::vector<std::string>& items) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"mrlc_keys: the DDS Security documents (governance, per-enclave permissions) of an MRLC deployment, "
-               "from the role table. Signing, keys and certificates: deploy/keys."};
+  CLI::App app{
+      "mrlc_keys: the DDS Security documents (governance, per-enclave permissions) of an MRLC deployment, "
+      "from the role table. Signing, keys and certificates: deploy/keys."};
   app.require_subcommand(1);
 
   std::string out;
@@ -57,17 +58,19 @@ int main(int argc, char** argv) {
   documents
       ->add_option("--roles", roles, "Comma-separated roles of the table (default: all: " + joined(table_roles()) + ")")
       ->delimiter(',');
-  documents->add_option("--domain", domain,
-                        "The one DDS domain the documents allow (default: every domain, 0.." +
-                            std::to_string(mrlc::security::kMaxDomainId) + ")")
+  documents
+      ->add_option("--domain", domain,
+                   "The one DDS domain the documents allow (default: every domain, 0.." +
+                       std::to_string(mrlc::security::kMaxDomainId) + ")")
       ->check(CLI::Range(0u, mrlc::security::kMaxDomainId));
   documents->add_option("--not-before", not_before, "Start of the permissions' validity, UTC, YYYY-MM-DDTHH:MM:SS")
       ->required();
   documents->add_option("--not-after", not_after, "End of the permissions' validity, UTC, YYYY-MM-DDTHH:MM:SS")
       ->required();
-  documents->add_option("--subject-base", subject_base,
-                        "Subject attributes before each enclave's CN=robot<R>.<role> (or CN=observer), most general "
-                        "first, comma-separated: C, ST, L, O, OU")
+  documents
+      ->add_option("--subject-base", subject_base,
+                   "Subject attributes before each enclave's CN=robot<R>.<role> (or CN=observer), most general "
+                   "first, comma-separated: C, ST, L, O, OU")
       ->capture_default_str();
   documents->add_flag("--payload-encryption", payload_encryption,
                       "Encrypt every sample's payload and submessages end to end too (data and metadata "

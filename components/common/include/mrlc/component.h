@@ -95,5 +95,4 @@ class KeepCpusAwake {
   std::vector<std::thread> threads_;
 };
 
-
 }  // namespace mrlc::component

@@ -24,8 +24,8 @@ using ConfigError = ValidationError;
 
 struct LoadedConfig {
   Config config;
-  std::string effective_yaml;         ///< the merged configuration, all keys, as YAML (written into run dirs).
-  std::vector<std::string> sources;   ///< the files and overrides, in the order applied.
+  std::string effective_yaml;        ///< the merged configuration, all keys, as YAML (written into run dirs).
+  std::vector<std::string> sources;  ///< the files and overrides, in the order applied.
 };
 
 /// Loads, merges and validates. Throws ConfigError on any problem (file missing, syntax, a YAML anchor or

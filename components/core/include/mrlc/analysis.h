@@ -12,8 +12,9 @@
 //    (learning.law: trajectory) w is the tracking error x_d(j+1) - x(j+1) and the same construction holds
 //    with G_m - H_m F_j replaced by zero. Since T is block lower-triangular, its spectral radius is that of
 //    its diagonal blocks (taken in input space, (1 - psi) I + L_j P_jj, which leaves out the rows m(j)
-//    cannot move), but its powers can grow enormously before they decay. The analysis reports ||T||_inf and iterates the observed error under T over the next trials:
-//    the predicted sup-norm of w per trial, its peak growth and where it ends.
+//    cannot move), but its powers can grow enormously before they decay. The analysis reports ||T||_inf and iterates
+//    the observed error under T over the next trials: the predicted sup-norm of w per trial, its peak growth and where
+//    it ends.
 // Convergence is predicted when p_bar < 1, the spectral radius is < 1, the peak growth stays within
 // growth_limit and the error at the horizon is below where it started. A number that is not finite where
 // it arises (the analysed trial, the linearisation, the lifted map, its figures) makes the verdict
@@ -31,18 +32,19 @@
 namespace mrlc {
 
 struct ConvergenceAnalysis {
-  double p_bar = 0.0;                   ///< (16) along the visited states
-  double lifted_inf_norm = 0.0;         ///< ||T||_inf, induced infinity-norm (NaN when not formed)
-  bool lifted_inf_norm_formed = true;   ///< false for the model-based law, whose T is applied, not formed
-  double lifted_spectral_radius = 0.0;  ///< max |eig| of the diagonal blocks, in input space; model-based: power iteration
-  int lifted_dimension = 0;             ///< rows of T (3N or 6N)
-  std::vector<Vec3> predicted_sup;      ///< sup_j |(T^k w_0)_2(j)| per joint, k = 0..horizon (0: observed)
-  double peak_growth = 0.0;             ///< max over joints and k of predicted_sup[k] / predicted_sup[0]
-  int peak_trial = 0;                   ///< the k of that maximum
-  int peak_joint = 0;                   ///< the joint (1..3) of that maximum
-  double horizon_ratio = 0.0;           ///< max over joints of predicted_sup[H] / predicted_sup[0]
+  double p_bar = 0.0;                  ///< (16) along the visited states
+  double lifted_inf_norm = 0.0;        ///< ||T||_inf, induced infinity-norm (NaN when not formed)
+  bool lifted_inf_norm_formed = true;  ///< false for the model-based law, whose T is applied, not formed
+  double lifted_spectral_radius =
+      0.0;                          ///< max |eig| of the diagonal blocks, in input space; model-based: power iteration
+  int lifted_dimension = 0;         ///< rows of T (3N or 6N)
+  std::vector<Vec3> predicted_sup;  ///< sup_j |(T^k w_0)_2(j)| per joint, k = 0..horizon (0: observed)
+  double peak_growth = 0.0;         ///< max over joints and k of predicted_sup[k] / predicted_sup[0]
+  int peak_trial = 0;               ///< the k of that maximum
+  int peak_joint = 0;               ///< the joint (1..3) of that maximum
+  double horizon_ratio = 0.0;       ///< max over joints of predicted_sup[H] / predicted_sup[0]
   bool converges = false;
-  std::string verdict;                  ///< one line: why convergence is or is not predicted
+  std::string verdict;  ///< one line: why convergence is or is not predicted
 };
 
 /// Analyses the loop along a recorded trial (its true states and surface), starting from its observed

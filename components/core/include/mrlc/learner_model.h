@@ -24,10 +24,10 @@ namespace mrlc {
 
 /// The surface as the learner believes it: f1 = k d^e (+ lambda d^e d_dot), d = height - z1.
 struct ContactBelief {
-  SurfaceConfig surface;   ///< stiffness, exponent, damping, enabled (height_m unused: see height_m below)
-  double height_m = 0.0;   ///< x_s [m]
-  bool fitted = false;     ///< true when fitted to measured force and position (else as configured)
-  int samples = 0;         ///< contact samples the fit used
+  SurfaceConfig surface;  ///< stiffness, exponent, damping, enabled (height_m unused: see height_m below)
+  double height_m = 0.0;  ///< x_s [m]
+  bool fitted = false;    ///< true when fitted to measured force and position (else as configured)
+  int samples = 0;        ///< contact samples the fit used
 };
 
 /// Fits f1 = k (h - z1)^e to the samples (z1_hat(j), f1_hat(j)) of a trial with f1_hat above a fifth of its
@@ -44,8 +44,8 @@ class LearnerModel {
 
   /// One period of the closed loop from x with feedforward m under the desired state x_d (servo (44) on the
   /// model's own state, as on an exact measurement). A, B: its Jacobians, if asked for.
-  Vec6 step(const Vec6& x, const Vec6& desired, const Vec3& feedforward, const ContactBelief& contact, Mat6* A = nullptr,
-            Mat63* B = nullptr) const;
+  Vec6 step(const Vec6& x, const Vec6& desired, const Vec3& feedforward, const ContactBelief& contact,
+            Mat6* A = nullptr, Mat63* B = nullptr) const;
   /// One period of the plant alone under a held command (no servo); dx, du: Jacobians, if asked for.
   Vec6 advance(const Vec6& x, const Vec3& command, const ContactBelief& contact, Mat6* dx = nullptr,
                Mat63* du = nullptr) const;

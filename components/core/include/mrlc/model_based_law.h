@@ -11,7 +11,8 @@
 // each real trial teaches only what the model got wrong.
 //
 // update: norm_optimal (Amann, Owens and Rogers' norm-optimal ILC, on the impedance error):
-//     m_opt = argmin_m  |w(m)|_Q^2 + lambda |m - m_k|^2,   Q = diag(M_ii / Delta)^2,   m_{k+1} = m_k + beta (m_opt - m_k)
+//     m_opt = argmin_m  |w(m)|_Q^2 + lambda |m - m_k|^2,   Q = diag(M_ii / Delta)^2,   m_{k+1} = m_k + beta (m_opt -
+//     m_k)
 // (w weighted as the force that removes it within one period, so lambda is dimensionless: with no dynamics
 // beyond one period, norm_optimal is (11) with rho = beta / (1 + lambda)). Solved on the nonlinear corrected
 // model: first its exact inverse, the m that zeroes its w, found step by step (causality: m(j) reaches w(j)
@@ -48,11 +49,11 @@ class ModelBasedLaw {
   /// What one update did (for tests, the analysis and the benchmark).
   struct Report {
     ContactBelief contact;
-    int iterations = 0;              ///< Gauss-Newton iterations taken
-    double cost_before = 0.0;        ///< |w|_Q^2 of the last trial, on the corrected model
-    double cost_after = 0.0;         ///< the objective at m_opt: |w|_Q^2 + lambda |m_opt - m_k|^2
-    double error_cost_after = 0.0;   ///< |w|_Q^2 the corrected model predicts at m_opt
-    double gain_squared = 0.0;       ///< gradient: |Q^(1/2) P|^2
+    int iterations = 0;             ///< Gauss-Newton iterations taken
+    double cost_before = 0.0;       ///< |w|_Q^2 of the last trial, on the corrected model
+    double cost_after = 0.0;        ///< the objective at m_opt: |w|_Q^2 + lambda |m_opt - m_k|^2
+    double error_cost_after = 0.0;  ///< |w|_Q^2 the corrected model predicts at m_opt
+    double gain_squared = 0.0;      ///< gradient: |Q^(1/2) P|^2
   };
 
   /// m_{k+1} from m_k and the trial's measured signals. False (next untouched) if no finite update exists.

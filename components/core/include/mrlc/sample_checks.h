@@ -15,8 +15,8 @@
 #include <cstddef>
 
 #include "mrlc/config.h"
-#include "mrlc/trial_record.h"
 #include "mrlc/learning.h"
+#include "mrlc/trial_record.h"
 #include "mrlc/types.h"
 
 namespace mrlc {

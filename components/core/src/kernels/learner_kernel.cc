@@ -86,8 +86,8 @@ LearnerOutcome LearnerKernel::finish_trial(TrialRecord& record) {
   if (const char* why = checks_.summary(outcome.summary))
     outcome.refused = "trial " + std::to_string(k) + ": its summary holds " + why + ", computed from finite samples";
   else if (const char* bad = checks_.profile(next_))
-    outcome.refused = "trial " + std::to_string(k) + ": the learning update produced " + bad + " in m_" +
-                      std::to_string(k + 1);
+    outcome.refused =
+        "trial " + std::to_string(k) + ": the learning update produced " + bad + " in m_" + std::to_string(k + 1);
   m_.swap(next_);
   next_trial_ = k + 1;
   in_trial_ = false;

@@ -13,14 +13,18 @@ namespace {
 
 using Channel = TrialAssembler::Stream;
 constexpr std::array<Channel, 4> kStreams = {Channel::kJointState, Channel::kForce, Channel::kPlantState,
-                                            Channel::kCommand};
+                                             Channel::kCommand};
 
 const char* stream_name(Channel stream) {
   switch (stream) {
-    case Channel::kJointState: return "joint_state";
-    case Channel::kForce: return "force";
-    case Channel::kPlantState: return "plant_state";
-    case Channel::kCommand: return "servo_command";
+    case Channel::kJointState:
+      return "joint_state";
+    case Channel::kForce:
+      return "force";
+    case Channel::kPlantState:
+      return "plant_state";
+    case Channel::kCommand:
+      return "servo_command";
   }
   return "?";
 }
@@ -33,11 +37,16 @@ long whole_seconds(std::chrono::steady_clock::duration d) {
 
 const char* topic_name(RecordedTopic topic) {
   switch (topic) {
-    case RecordedTopic::kPlantTrace: return "plant_trace";
-    case RecordedTopic::kForceTrace: return "force_trace";
-    case RecordedTopic::kFeedforward: return "feedforward";
-    case RecordedTopic::kSummary: return "trial_summary";
-    case RecordedTopic::kControl: return "trial_control";
+    case RecordedTopic::kPlantTrace:
+      return "plant_trace";
+    case RecordedTopic::kForceTrace:
+      return "force_trace";
+    case RecordedTopic::kFeedforward:
+      return "feedforward";
+    case RecordedTopic::kSummary:
+      return "trial_summary";
+    case RecordedTopic::kControl:
+      return "trial_control";
   }
   return "?";
 }
@@ -213,8 +222,8 @@ std::string RecorderKernel::describe_missing(int k) const {
 
 void RecorderKernel::note_conflict(RecordedTopic topic, int k, std::uint32_t step) {
   if (!integrity_error_.empty()) return;
-  integrity_error_ = std::string(topic_name(topic)) + ": trial " + std::to_string(k) + " step " +
-                     std::to_string(step) + " differs from the sample already received";
+  integrity_error_ = std::string(topic_name(topic)) + ": trial " + std::to_string(k) + " step " + std::to_string(step) +
+                     " differs from the sample already received";
 }
 
 std::string RecorderKernel::give_up(int k, const std::string& why) {

@@ -16,8 +16,8 @@ ServoKernel::ServoKernel(const Config& config) : law_(config.servo) {
 
 void ServoKernel::take_profile(int trial, FeedforwardProfile& profile) {
   if (static_cast<int>(profile.size()) != steps())
-    throw std::invalid_argument("ServoKernel: a profile of " + std::to_string(profile.size()) + " steps for a task of " +
-                                std::to_string(steps()));
+    throw std::invalid_argument("ServoKernel: a profile of " + std::to_string(profile.size()) +
+                                " steps for a task of " + std::to_string(steps()));
   profile_.swap(profile);
   profile_trial_ = trial;
 }

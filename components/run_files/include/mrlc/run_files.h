@@ -142,9 +142,9 @@ struct LearnerState {
 
 /// Where an interrupted run goes on, after its files were made to agree.
 struct ResumePoint {
-  int next_trial = 0;        ///< the first trial the resumed run runs
-  int recorded_trials = 0;   ///< rows of summary.csv
-  int last_recorded = -1;    ///< the trial of its last row, -1 when none
+  int next_trial = 0;                ///< the first trial the resumed run runs
+  int recorded_trials = 0;           ///< rows of summary.csv
+  int last_recorded = -1;            ///< the trial of its last row, -1 when none
   std::vector<std::string> repairs;  ///< what was changed, one sentence each
   bool complete(int trials) const { return next_trial >= trials; }
 };

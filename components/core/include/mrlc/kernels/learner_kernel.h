@@ -21,11 +21,11 @@
 #include <vector>
 
 #include "mrlc/config.h"
-#include "mrlc/trial_record.h"
 #include "mrlc/learning.h"
 #include "mrlc/reference_model.h"
 #include "mrlc/sample_checks.h"
 #include "mrlc/trial_assembly.h"
+#include "mrlc/trial_record.h"
 #include "mrlc/types.h"
 
 namespace mrlc {

@@ -56,7 +56,7 @@ struct RecorderReport {
   };
   std::array<Counts, kRecordedTopics> counts{};
   int trials_written = 0;
-  std::vector<NotRecorded> incomplete;   ///< trials given up or in flight at a stop, in order
+  std::vector<NotRecorded> incomplete;       ///< trials given up or in flight at a stop, in order
   std::uint64_t feedforward_mismatches = 0;  ///< steps where the servo's m_k(j) differs from the published m_k
 };
 
@@ -183,10 +183,10 @@ class RecorderKernel {
   std::vector<Vec6> desired_;
   const FeedforwardProfile no_feedforward_;  ///< begin()'s placeholder: the commands carry the m_k(j) used
   std::array<Slot, kSlots> slots_;
-  int next_ = 0;                   ///< the next trial to write; earlier ones are closed
-  int latest_summary_ = -1;        ///< the latest trial whose summary arrived
-  Time latest_summary_at_{};       ///< when it arrived
-  Time last_used_{};               ///< the latest sample used, of any topic
+  int next_ = 0;              ///< the next trial to write; earlier ones are closed
+  int latest_summary_ = -1;   ///< the latest trial whose summary arrived
+  Time latest_summary_at_{};  ///< when it arrived
+  Time last_used_{};          ///< the latest sample used, of any topic
   std::string integrity_error_;
   const char* last_refusal_ = nullptr;
   RecorderReport report_;

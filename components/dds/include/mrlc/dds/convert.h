@@ -8,8 +8,8 @@
 #include <algorithm>
 #include <cstdint>
 
-#include "mrlc/trial_record.h"
 #include "mrlc/learning.h"
+#include "mrlc/trial_record.h"
 #include "mrlc/types.h"
 
 namespace mrlc::dds {
@@ -53,7 +53,8 @@ inline int profile_steps(const msg::FeedforwardProfile& s) {
 }
 inline void to_profile(const msg::FeedforwardProfile& s, FeedforwardProfile& m) {
   m.resize(s.m().size() / kJoints);
-  for (std::size_t j = 0; j < m.size(); ++j) m[j] = Vec3(s.m()[kJoints * j], s.m()[kJoints * j + 1], s.m()[kJoints * j + 2]);
+  for (std::size_t j = 0; j < m.size(); ++j)
+    m[j] = Vec3(s.m()[kJoints * j], s.m()[kJoints * j + 1], s.m()[kJoints * j + 2]);
 }
 inline void from_profile(const FeedforwardProfile& m, msg::FeedforwardProfile& s) {
   s.m().resize(kJoints * m.size());

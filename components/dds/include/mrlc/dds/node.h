@@ -46,17 +46,17 @@ template <class Qos>
 std::function<void(Qos&)> command_deadline(const TimingConfig& timing) {
   if (timing.mode != TimingConfig::Mode::kRealtime) return {};
   constexpr double kPeriods = 1.5;
-  const auto deadline = std::chrono::ceil<std::chrono::milliseconds>(
-                            std::chrono::duration<double>(kPeriods / timing.realtime_rate_Hz)) +
-                        std::chrono::microseconds(500);
+  const auto deadline =
+      std::chrono::ceil<std::chrono::milliseconds>(std::chrono::duration<double>(kPeriods / timing.realtime_rate_Hz)) +
+      std::chrono::microseconds(500);
   return [deadline](Qos& qos) { qos.deadline().period = detail::to_duration(deadline); };
 }
 
 /// How long a sample took from its writer's write() to this reader's callback (its source timestamp
 /// against this host's clock: meaningful when both ends share a clock, i.e. on one host) [us].
 inline double delivery_delay_us(const fdds::SampleInfo& info) {
-  const auto sent = std::chrono::seconds(info.source_timestamp.seconds()) +
-                    std::chrono::nanoseconds(info.source_timestamp.nanosec());
+  const auto sent =
+      std::chrono::seconds(info.source_timestamp.seconds()) + std::chrono::nanoseconds(info.source_timestamp.nanosec());
   const auto now = std::chrono::system_clock::now().time_since_epoch();
   return std::chrono::duration<double, std::micro>(now - sent).count();
 }
@@ -152,8 +152,8 @@ class Node {
   Reader<msg::ComponentStatusPubSubType> status_reader(
       const std::string& role, std::function<void(const msg::ComponentStatus&, const fdds::SampleInfo&)> on_sample) {
     return peer_reader<msg::ComponentStatusPubSubType>(status_topic_name(robot_id_, role), "status/" + role,
-                                                      std::string(topics::kStatus.reader_profile),
-                                                      std::move(on_sample), {});
+                                                       std::string(topics::kStatus.reader_profile),
+                                                       std::move(on_sample), {});
   }
 
   /// Waits until each endpoint has at least its count of matched peers (this run's processes of the roles
@@ -172,8 +172,7 @@ class Node {
   [[nodiscard]] bool publish(Writer<PubSubT>& writer, const typename PubSubT::type& sample) {
     if (writer.write(sample)) return true;
     const std::uint64_t n = ++write_failures_;
-    if (component::worth_logging(n))
-      spdlog::error("write to {} refused by Fast DDS ({} so far)", writer.topic(), n);
+    if (component::worth_logging(n)) spdlog::error("write to {} refused by Fast DDS ({} so far)", writer.topic(), n);
     return false;
   }
   /// publish() of a sample the run cannot go on without: a refusal fails the role (fail()).
@@ -235,7 +234,7 @@ class Node {
 
   component::Options options_;
   std::uint32_t robot_id_;
-  PeerTable peers_;  // before participant_: it is the participant's listener, so it must outlive it
+  PeerTable peers_;       // before participant_: it is the participant's listener, so it must outlive it
   bool secured_ = false;  // DDS Security on (a keystore)
   Participant participant_;
   Counters counters_;

@@ -14,8 +14,8 @@
 // what it may write.
 #pragma once
 
-#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/rtps/common/Guid.h>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 
 #include <chrono>
 #include <condition_variable>
@@ -31,7 +31,7 @@ namespace mrlc::dds {
 
 /// What a participant announced about itself.
 struct PeerAnnouncement {
-  std::string run;   ///< the run token ("" when the launcher gave none)
+  std::string run;  ///< the run token ("" when the launcher gave none)
   std::string role;
   std::uint32_t robot = 0;
 };

@@ -27,9 +27,7 @@ struct RoleGrants {
 /// reads every topic of every robot and writes none.
 inline const std::vector<RoleGrants>& role_grants() {
   static const std::vector<RoleGrants> table = {
-      {"plant",
-       {"joint_state", "plant_state", "plant_trace", "status/plant"},
-       {"servo_command", "trial_control"}},
+      {"plant", {"joint_state", "plant_state", "plant_trace", "status/plant"}, {"servo_command", "trial_control"}},
       {"servo", {"servo_command", "status/servo"}, {"joint_state", "feedforward"}},
       {"force_sensor", {"force", "force_trace", "status/force_sensor"}, {"plant_trace"}},
       {"learner",
@@ -37,8 +35,8 @@ inline const std::vector<RoleGrants>& role_grants() {
        {"plant_trace", "force_trace", "status/plant", "status/servo", "status/force_sensor", "status/logger"}},
       {"logger",
        {"status/logger"},
-       {"plant_trace", "force_trace", "feedforward", "trial_control", "trial_summary", "status/plant",
-        "status/servo", "status/force_sensor", "status/learner"}},
+       {"plant_trace", "force_trace", "feedforward", "trial_control", "trial_summary", "status/plant", "status/servo",
+        "status/force_sensor", "status/learner"}},
   };
   return table;
 }

@@ -15,11 +15,10 @@
 namespace mrlc::dds {
 
 /// A topic leaf name with the XML profiles its writer and readers use.
-struct TopicSpec
-{
-    std::string_view leaf;
-    std::string_view writer_profile;
-    std::string_view reader_profile;
+struct TopicSpec {
+  std::string_view leaf;
+  std::string_view writer_profile;
+  std::string_view reader_profile;
 };
 
 namespace topics {
@@ -46,10 +45,7 @@ inline constexpr TopicSpec kStatus{"status", "status_writer", "status_reader"};
 std::string topic_name(std::uint32_t robot_id, std::string_view leaf);
 
 /// "mrlc/robot<robot_id>/<spec.leaf>"
-inline std::string topic_name(std::uint32_t robot_id, const TopicSpec& spec)
-{
-    return topic_name(robot_id, spec.leaf);
-}
+inline std::string topic_name(std::uint32_t robot_id, const TopicSpec& spec) { return topic_name(robot_id, spec.leaf); }
 
 /// "mrlc/robot<robot_id>/status/<role>"
 std::string status_topic_name(std::uint32_t robot_id, std::string_view role);

@@ -89,7 +89,9 @@ class Writer {
 
   const WriterStats& stats() const { return stats_; }
   /// Messages per channel id so far.
-  const std::map<std::uint16_t, std::uint64_t>& channel_message_counts() const { return statistics_.channel_message_counts; }
+  const std::map<std::uint16_t, std::uint64_t>& channel_message_counts() const {
+    return statistics_.channel_message_counts;
+  }
 
  private:
   void write(const void* data, std::size_t size);
