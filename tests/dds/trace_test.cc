@@ -147,3 +147,34 @@ TEST(TraceChunks, ARepeatedChunkIsADuplicateADifferentOneAConflict) {
 
 }  // namespace
 }  // namespace mrlc::dds
+
+// MatchedSet (matched_set.h): the matched endpoints kept from the matched-status callbacks, also when a
+// callback's count change reads 0 (reset by a status query in between), which lost a match under load.
+#include "mrlc/dds/matched_set.h"
+
+namespace mrlc::dds {
+namespace {
+
+eprosima::fastrtps::rtps::InstanceHandle_t handle_of(std::uint8_t id) {
+  eprosima::fastrtps::rtps::GUID_t guid;
+  guid.guidPrefix.value[0] = id;
+  guid.entityId.value[3] = 0x04;
+  return eprosima::fastrtps::rtps::InstanceHandle_t(guid);
+}
+
+TEST(MatchedSet, KeepsEveryMatchAlsoWhenTheChangeReadsZero) {
+  MatchedSet set;
+  set.update(handle_of(1), +1, 1);
+  set.update(handle_of(2), 0, 2);  // the change was reset by a get_*_matched_status() in between
+  ASSERT_EQ(set.snapshot().size(), 2u) << "the total says the second reader came";
+  set.update(handle_of(2), 0, 2);  // a repeated callback adds nothing
+  EXPECT_EQ(set.snapshot().size(), 2u);
+  set.update(handle_of(1), 0, 1);  // it went, the change reset again
+  ASSERT_EQ(set.snapshot().size(), 1u);
+  EXPECT_EQ(set.snapshot()[0].guidPrefix.value[0], 2);
+  set.update(handle_of(2), -1, 0);
+  EXPECT_TRUE(set.snapshot().empty());
+}
+
+}  // namespace
+}  // namespace mrlc::dds

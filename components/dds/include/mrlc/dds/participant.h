@@ -26,6 +26,7 @@
 // fine (the ping-pong benchmark answers that way, the lowest-latency path).
 #pragma once
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
@@ -52,6 +53,7 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <optional>
 
+#include "mrlc/dds/matched_set.h"
 #include "mrlc/dds/security.h"
 
 namespace mrlc::dds {
@@ -134,35 +136,6 @@ class Endpoint {
   virtual std::vector<eprosima::fastrtps::rtps::GUID_t> matched_peers() const = 0;
   virtual const std::string& topic() const = 0;
   virtual bool is_writer() const = 0;
-};
-
-/// The endpoints matched with one of ours, kept from the matched-status callbacks (Fast DDS 2.9 does
-/// not implement get_matched_publications / get_matched_subscriptions).
-class MatchedSet {
- public:
-  void update(const eprosima::fastrtps::rtps::InstanceHandle_t& handle, int change) {
-    eprosima::fastrtps::rtps::GUID_t guid;
-    eprosima::fastrtps::rtps::iHandle2GUID(guid, handle);
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (change > 0) {
-      guids_.push_back(guid);
-    } else if (change < 0) {
-      for (auto it = guids_.begin(); it != guids_.end(); ++it) {
-        if (*it == guid) {
-          guids_.erase(it);
-          break;
-        }
-      }
-    }
-  }
-  std::vector<eprosima::fastrtps::rtps::GUID_t> snapshot() const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return guids_;
-  }
-
- private:
-  mutable std::mutex mutex_;
-  std::vector<eprosima::fastrtps::rtps::GUID_t> guids_;
 };
 
 template <class PubSubT>
@@ -267,7 +240,7 @@ class Writer final : public Endpoint {
   class Listener final : public fdds::DataWriterListener {
    public:
     void on_publication_matched(fdds::DataWriter*, const fdds::PublicationMatchedStatus& status) override {
-      matched.update(status.last_subscription_handle, status.current_count_change);
+      matched.update(status.last_subscription_handle, status.current_count_change, status.current_count);
     }
     MatchedSet matched;
   };
@@ -352,7 +325,7 @@ class Reader final : public Endpoint {
     explicit Listener(Callback cb) : cb_(std::move(cb)) {}
 
     void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus& status) override {
-      matched.update(status.last_publication_handle, status.current_count_change);
+      matched.update(status.last_publication_handle, status.current_count_change, status.current_count);
     }
     MatchedSet matched;
     std::atomic<bool> closing{false};
