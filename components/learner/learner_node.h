@@ -134,6 +134,7 @@ class LearnerNode {
     const double simulated_s =
         (config_.experiment.trials - first) * config_.task.steps * config_.task.control_period_s();
     YAML::Emitter timing;
+    timing.SetDoublePrecision(6);  // figures of a measurement: six digits, not the double's 17
     timing << YAML::Comment(
                   "from START of the first trial to the end of the last, this learner's trials only; of the wall "
                   "time:\ntrials_s: START(k) to the trial's last sample; logger_wait_s: waiting for the logger "

@@ -45,9 +45,12 @@
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <map>
 #include <mutex>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <system_error>
@@ -233,6 +236,37 @@ class RunFiles {
   TrialFiles files_;
   bool header_printed_ = false;
 };
+
+/// Where the logger's recording starts.
+struct RunStart {
+  bool resuming = false;
+  int first_trial = 0;
+};
+
+/// Readies the run directory. One that holds trials, or a learner state, is a run to resume (mrlc_launch --resume
+/// has made its files agree): the logger appends from the learner's next trial, under the same configuration
+/// only, and the first part's metadata.yaml and run.mcap stay, renamed *.until-trial-K.*. Any other directory
+/// is a new run. Throws with the reason when the directory cannot be recorded into.
+inline RunStart prepare_run_directory(const fs::path& dir, const LoadedConfig& loaded) {
+  RunStart start;
+  for (const char* file : {"summary.csv", "steps.csv", "learner_state.csv", "learner_state.next.csv"})
+    start.resuming = start.resuming || fs::exists(dir / file);
+  if (!start.resuming) {
+    create_run_directory(dir);
+    return start;
+  }
+  start.first_trial = prepare_resume(dir, loaded.config.task.steps, /*with_steps=*/true, /*repair=*/false).next_trial;
+  std::ifstream previous(dir / "config.yaml");
+  const std::string before((std::istreambuf_iterator<char>(previous)), std::istreambuf_iterator<char>());
+  if (before != loaded.effective_yaml)
+    throw std::runtime_error("cannot resume " + dir.string() + " with another configuration than its config.yaml");
+  const std::string until = "until-trial-" + std::to_string(start.first_trial);
+  if (fs::exists(dir / "metadata.yaml")) fs::rename(dir / "metadata.yaml", dir / ("metadata." + until + ".yaml"));
+  if (fs::exists(dir / RunRecording::kFileName))
+    fs::rename(dir / RunRecording::kFileName, dir / ("run." + until + ".mcap"));
+  spdlog::info("resuming the run in {} at trial {}", dir.string(), start.first_trial);
+  return start;
+}
 
 /// run.mcap's channels (McapChannel order): each topic read here, its type and its writer profile's QoS as
 /// channel metadata (the dds.* keys of mrlc_topic record, which mrlc_topic play reads back).

@@ -12,29 +12,9 @@ int main(int argc, char** argv) {
       argc, argv, "logger", "MRLC logger: records every topic of the robot's run into the run directory.");
   const mrlc::LoadedConfig loaded = mrlc::component::load_configuration(options);
   const fs::path dir(options.run_dir);
-  // A run directory that holds trials, or a learner state, is a run to resume (mrlc_launch --resume has made
-  // its files agree): append from the learner's next trial. A directory without them is a new run.
-  bool resuming = false;
-  int first_trial = 0;
+  mrlc::logger::RunStart start;
   try {
-    for (const char* file : {"summary.csv", "steps.csv", "learner_state.csv", "learner_state.next.csv"})
-      resuming = resuming || fs::exists(dir / file);
-    if (resuming) {
-      first_trial =
-          mrlc::prepare_resume(dir, loaded.config.task.steps, /*with_steps=*/true, /*repair=*/false).next_trial;
-      std::ifstream previous(dir / "config.yaml");
-      const std::string before((std::istreambuf_iterator<char>(previous)), std::istreambuf_iterator<char>());
-      if (before != loaded.effective_yaml)
-        throw std::runtime_error("cannot resume " + dir.string() + " with another configuration than its config.yaml");
-      if (fs::exists(dir / "metadata.yaml"))
-        fs::rename(dir / "metadata.yaml", dir / ("metadata.until-trial-" + std::to_string(first_trial) + ".yaml"));
-      if (fs::exists(dir / mrlc::logger::RunRecording::kFileName))  // the first part's recording stays as it is
-        fs::rename(dir / mrlc::logger::RunRecording::kFileName,
-                   dir / ("run.until-trial-" + std::to_string(first_trial) + ".mcap"));
-      spdlog::info("resuming the run in {} at trial {}", dir.string(), first_trial);
-    } else {
-      mrlc::create_run_directory(dir);
-    }
+    start = mrlc::logger::prepare_run_directory(dir, loaded);
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return 2;
@@ -56,7 +36,7 @@ int main(int argc, char** argv) {
     mrlc::write_text_file(dir / "config.yaml", loaded.effective_yaml);
     metadata.emplace(dir / "metadata.yaml", options, loaded, mrlc::logger::executable_path(argv[0]));
     metadata->write_start();
-    mrlc::logger::RunFiles files(dir, resuming);
+    mrlc::logger::RunFiles files(dir, start.resuming);
     spdlog::info("recording robot {} into {}", options.robot_id, dir.string());
     const int status = mrlc::dds::run_role(options, [&](mrlc::dds::Node& node) {
       report = mrlc::logger::Report{};  // a new attempt starts afresh
@@ -66,7 +46,7 @@ int main(int argc, char** argv) {
         if (loaded.config.recording.mcap && !recording)
           recording = std::make_unique<mrlc::logger::RunRecording>(dir / mrlc::logger::RunRecording::kFileName,
                                                                    mrlc::logger::recording_channels(node));
-        mrlc::logger::Recorder recorder(loaded.config, node, files, report, first_trial, recording.get());
+        mrlc::logger::Recorder recorder(loaded.config, node, files, report, start.first_trial, recording.get());
         return recorder.run();
       } catch (const std::exception& e) {
         report.status = std::string("failed: ") + e.what();

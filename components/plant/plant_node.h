@@ -271,6 +271,7 @@ class PlantNode {
   std::string timing_report() {
     std::lock_guard<std::mutex> lock(mutex_);
     YAML::Emitter out;
+    out.SetDoublePrecision(6);  // figures of a measurement: six digits, not the double's 17
     out << YAML::Comment(
         "step_*: the step period, from x(j) going out to x(j + 1) going out, the whole cost of a step in\n"
         "lockstep (in realtime mode the tick) [us]; latency_*: the command latency, from x(j) going out to u(j)\n"

@@ -96,9 +96,7 @@ LearnerOutcome LearnerKernel::finish_trial(TrialRecord& record) {
 }
 
 void LearnerKernel::compute_impedance_error(TrialRecord& record) const {
-  for (std::size_t j = 0; j < record.impedance_error.size(); ++j)
-    record.impedance_error[j] = impedance_error(reference_model_, record.desired[j], record.desired[j + 1],
-                                                record.measured[j], record.measured[j + 1], record.force_measured[j]);
+  mrlc::compute_impedance_error(reference_model_, record);
 }
 
 TrialSummary LearnerKernel::summarise(const TrialRecord& record) const {

@@ -309,9 +309,7 @@ RecorderKernel::Written RecorderKernel::prepare(Slot& slot) const {
   written.deadline_misses = slot.deadline_misses;
   if (slot.summary.trial != record.trial) throw std::logic_error("summary and record of different trials");
   record.surface_height = draw_trial_conditions(config_, desired_.front(), record.trial).surface_height;
-  for (std::size_t j = 0; j < record.impedance_error.size(); ++j)
-    record.impedance_error[j] = impedance_error(reference_model_, record.desired[j], record.desired[j + 1],
-                                                record.measured[j], record.measured[j + 1], record.force_measured[j]);
+  compute_impedance_error(reference_model_, record);
   // The m that came with each applied command must be the learner's m_k (a held command's is the step before's).
   // The record gets m_k itself, beside the u that was applied.
   if (slot.has_profile)
