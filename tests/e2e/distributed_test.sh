@@ -58,7 +58,7 @@ killed_pid=""
 kill_role_mid_run() {
   local role=$1 pid status=0
   wait_lines "$tmp/run/summary.csv" 3 60 || fail "the run did not get through two trials"
-  pid=$(pgrep -f -- "mrlc_$role .*--domain $domain --robot-id" | head -1)
+  pid=$(pgrep -P "$launcher_pid" -f -- "mrlc_$role( |$)" | head -1)  # a role of the launcher this test started
   [ -n "$pid" ] || fail "no $role process found"
   check "SIGKILL to the $role (pid $pid) mid-trial: the run stops"
   killed_pid=$pid
@@ -226,7 +226,7 @@ stopped_by: self"
     # and at 20 kHz late commands still arrive every 50 us. A stall leaves a real gap.
     launch_background "$tmp/stall" --trials 3 --set timing.mode=realtime --set timing.realtime_rate_Hz=1000
     wait_lines "$tmp/stall/summary.csv" 2 60 || fail "trial 0 did not complete"
-    servo_pid=$(pgrep -f -- "mrlc_servo .*--domain $domain --robot-id" | head -1)
+    servo_pid=$(pgrep -P "$launcher_pid" -x mrlc_servo | head -1)
     [ -n "$servo_pid" ] || fail "no servo process found"
     kill -STOP "$servo_pid"
     sleep 0.2
