@@ -118,3 +118,4 @@ experiment:
 
 recording:                         # what the distributed run records beside its CSV files (not the in-process runner)
   mcap: false                      # the logger also writes run.mcap, every topic it reads, for Foxglove: true | false
+  mcap_compression: zstd           # run.mcap's chunks: zstd (smallest) | lz4 | none

@@ -171,7 +171,11 @@ class Metadata {
       out << YAML::Key << "bytes" << YAML::Value << m.bytes;
       out << YAML::Key << "chunks" << YAML::Value << m.chunks;
       out << YAML::Key << "messages" << YAML::Value << YAML::BeginMap;
-      for (const auto& [topic, count] : m.messages) out << YAML::Key << topic << YAML::Value << count;
+      for (const auto& topic : m.topics) out << YAML::Key << topic.leaf << YAML::Value << topic.messages;
+      out << YAML::EndMap;
+      out << YAML::Key << "lost" << YAML::Comment("samples missing from a writer's sequence numbers") << YAML::Value
+          << YAML::BeginMap;
+      for (const auto& topic : m.topics) out << YAML::Key << topic.leaf << YAML::Value << topic.lost;
       out << YAML::EndMap << YAML::EndMap;
     }
     out << YAML::EndMap;

@@ -18,6 +18,18 @@ std::uint64_t now_ns() {
 
 }  // namespace
 
+mcap::Compression mcap_compression(RecordingConfig::Compression c) {
+  switch (c) {
+    case RecordingConfig::Compression::kLz4:
+      return mcap::Compression::lz4;
+    case RecordingConfig::Compression::kNone:
+      return mcap::Compression::none;
+    case RecordingConfig::Compression::kZstd:
+      break;
+  }
+  return mcap::Compression::zstd;
+}
+
 RunRecording::RunRecording(std::filesystem::path path, const std::vector<ChannelSpec>& channels,
                            mcap::Compression compression)
     : path_(std::move(path)), specs_(channels), compression_(mcap::compression_name(compression)) {
@@ -45,9 +57,13 @@ void RunRecording::add_serialized(McapChannel channel, const void* data, std::si
   last_log_time_ = std::max(last_log_time_ + 1, now_ns());
   const std::int64_t source = info.source_timestamp.to_ns();
   const std::uint64_t publish = source > 0 ? static_cast<std::uint64_t>(source) : last_log_time_;
-  const auto sequence = static_cast<std::uint32_t>(info.sample_identity.sequence_number().to64long());
+  const std::int64_t sequence = info.sample_identity.sequence_number().to64long();
+  const auto& guid = info.sample_identity.writer_guid();
+  std::string writer(reinterpret_cast<const char*>(guid.guidPrefix.value), sizeof(guid.guidPrefix.value));
+  writer.append(reinterpret_cast<const char*>(guid.entityId.value), sizeof(guid.entityId.value));
+  gaps_[c].add(writer, sequence);
   try {
-    writer_.add_message(ids_[c], sequence, last_log_time_, publish, data, size);
+    writer_.add_message(ids_[c], static_cast<std::uint32_t>(sequence), last_log_time_, publish, data, size);
     ++counts_[c];
   } catch (const std::exception& e) {
     give_up(e.what());
@@ -75,8 +91,13 @@ void RunRecording::close(const mcap::StringMap& extra) {
   writing_ = false;
   try {
     mcap::StringMap metadata = extra;
-    for (std::size_t c = 0; c < kMcapChannels; ++c)
+    for (std::size_t c = 0; c < kMcapChannels; ++c) {
       metadata["messages." + specs_[c].topic] = std::to_string(counts_[c]);
+      metadata["lost." + specs_[c].topic] = std::to_string(gaps_[c].lost());
+      if (gaps_[c].lost() != 0)
+        spdlog::warn("{}: {} samples of {} lost (gaps in its writers' sequence numbers)", path_.string(),
+                     gaps_[c].lost(), specs_[c].topic);
+    }
     writer_.add_metadata(kMetadataName, metadata);
     writer_.close();
     status_ = "closed";
@@ -107,7 +128,7 @@ McapReport RunRecording::report() const {
   const auto size = std::filesystem::file_size(path_, error);
   r.bytes = error ? 0 : static_cast<std::uint64_t>(size);
   r.chunks = writer_.stats().chunks;
-  for (std::size_t c = 0; c < kMcapChannels; ++c) r.messages.emplace_back(specs_[c].leaf, counts_[c]);
+  for (std::size_t c = 0; c < kMcapChannels; ++c) r.topics.push_back({specs_[c].leaf, counts_[c], gaps_[c].lost()});
   return r;
 }
 

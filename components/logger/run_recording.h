@@ -9,8 +9,9 @@
 //   one message per sample    its serialized CDR payload (encapsulation header first), as the logger's
 //                             callback received it; publish time the writer's source timestamp, log time
 //                             the reception time (non-decreasing), sequence the writer's sequence number
-//   at the end                a Metadata record "mrlc_logger" (the messages written per topic, the logger's
-//                             received counts), the summary section (statistics, chunk indexes)
+//   at the end                a Metadata record "mrlc_logger" (per topic the messages written and the
+//                             samples lost, gaps in the writers' sequence numbers; the logger's received
+//                             counts), the summary section (statistics, chunk indexes)
 //
 // The chunk in progress is written out (flush) before every trial the logger writes to steps.csv: a
 // SIGKILL leaves a file without summary section whose chunks hold every sample of the trials already in
@@ -32,6 +33,8 @@
 #include <string>
 #include <vector>
 
+#include "mrlc/config.h"
+#include "mrlc/mcap/sequence_gaps.h"
 #include "mrlc/mcap/writer.h"
 
 namespace mrlc::logger {
@@ -57,8 +60,18 @@ struct McapReport {
   std::string status;       ///< "closed", "open" (still being written), "failed: ..."
   std::uint64_t bytes = 0;  ///< the file's size
   std::uint32_t chunks = 0;
-  std::vector<std::pair<std::string, std::uint64_t>> messages;  ///< per topic leaf (plant_trace, status/plant)
+  /// Per topic leaf (plant_trace, status/plant): the messages written, and the samples lost (gaps in its
+  /// writers' sequence numbers: 0 on every topic the run paces by the logger).
+  struct Topic {
+    std::string leaf;
+    std::uint64_t messages = 0;
+    std::uint64_t lost = 0;
+  };
+  std::vector<Topic> topics;
 };
+
+/// The MCAP compression of the configuration's recording.mcap_compression.
+mcap::Compression mcap_compression(RecordingConfig::Compression c);
 
 class RunRecording {
  public:
@@ -116,6 +129,7 @@ class RunRecording {
   mcap::Writer writer_;
   std::array<std::uint16_t, kMcapChannels> ids_{};
   std::array<std::uint64_t, kMcapChannels> counts_{};
+  std::array<mcap::SequenceGaps, kMcapChannels> gaps_;
   std::uint64_t last_log_time_ = 0;
   std::string status_ = "open";
   bool writing_ = true;  // false once closed or given up

@@ -22,6 +22,7 @@
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 
 #include "mrlc/mcap/reader.h"
+#include "mrlc/mcap/sequence_gaps.h"
 #include "mrlc/mcap/writer.h"
 #include "raw_type.h"
 #include "type_text.h"
@@ -146,9 +147,7 @@ std::optional<std::string> idl_declaring(const std::vector<std::pair<std::string
 struct TopicCounts {
   std::uint64_t samples = 0;
   std::uint64_t bytes = 0;
-  std::uint64_t lost = 0;          ///< sequence gaps, over every writer
-  std::uint64_t before_first = 0;  ///< samples its writers sent before the first one received (joined late)
-  std::map<std::string, std::int64_t> last_sequence;  ///< per writer GUID
+  mcap::SequenceGaps gaps;  ///< per writer GUID
 };
 
 /// The MCAP file, shared by every topic's listener (Fast DDS calls them from its own threads).
@@ -175,13 +174,7 @@ class Recording {
     std::ostringstream guid;
     guid << info.sample_identity.writer_guid();
     TopicCounts& counts = topics_[channel];
-    const auto [it, first] = counts.last_sequence.emplace(guid.str(), sequence);
-    if (first) {
-      counts.before_first += sequence > 1 ? static_cast<std::uint64_t>(sequence - 1) : 0;
-    } else {
-      if (sequence > it->second + 1) counts.lost += static_cast<std::uint64_t>(sequence - it->second - 1);
-      it->second = std::max(it->second, sequence);
-    }
+    counts.gaps.add(guid.str(), sequence);
     ++counts.samples;
     counts.bytes += sample.bytes.size();
     try {
@@ -352,8 +345,8 @@ int run_record(const Options& o, const RecordOptions& r) {
         << bytes_text(recording.file_bytes()) << " written\n";
     for (const auto& [channel, c] : counts) {
       out << "  " << recording.names().at(channel) << ": " << c.samples << " samples, " << bytes_text(c.bytes);
-      if (c.lost != 0 || final_line) out << ", " << c.lost << " lost";
-      if (c.before_first != 0) out << " (and " << c.before_first << " sent before the first received)";
+      if (c.gaps.lost() != 0 || final_line) out << ", " << c.gaps.lost() << " lost";
+      if (c.gaps.before_first() != 0) out << " (and " << c.gaps.before_first() << " sent before the first received)";
       out << '\n';
     }
     std::cerr << out.str() << std::flush;
@@ -384,9 +377,9 @@ int run_record(const Options& o, const RecordOptions& r) {
   for (const auto& [channel, c] : counts) {
     const std::string& topic = recording.names().at(channel);
     metadata["samples." + topic] = std::to_string(c.samples);
-    metadata["lost." + topic] = std::to_string(c.lost);
-    metadata["writers." + topic] = std::to_string(c.last_sequence.size());
-    metadata["sent_before_first." + topic] = std::to_string(c.before_first);
+    metadata["lost." + topic] = std::to_string(c.gaps.lost());
+    metadata["writers." + topic] = std::to_string(c.gaps.writers());
+    metadata["sent_before_first." + topic] = std::to_string(c.gaps.before_first());
   }
   try {
     std::lock_guard<std::mutex> lock(recording.mutex());

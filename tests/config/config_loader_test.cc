@@ -115,6 +115,7 @@ void ExpectSameConfig(const Config& a, const Config& b) {
   EXPECT_EQ(a.experiment.seed, b.experiment.seed);
 
   EXPECT_EQ(a.recording.mcap, b.recording.mcap);
+  EXPECT_EQ(a.recording.mcap_compression, b.recording.mcap_compression);
 }
 
 std::string ReadText(const std::string& path) {
@@ -207,6 +208,17 @@ TEST_F(ConfigLoaderTest, RealtimeOverlayChangesTheTimingOnly) {
   ExpectSameConfig(load_config({kDefaultFile, overlay}, {}).config, expected);
 }
 
+TEST_F(ConfigLoaderTest, RecordingMcapCompressionIsZstdByDefaultAndOneOfThree) {
+  using C = RecordingConfig::Compression;
+  EXPECT_EQ(load_config({kDefaultFile}, {}).config.recording.mcap_compression, C::kZstd);
+  EXPECT_EQ(load_config({kDefaultFile}, {"recording.mcap_compression=lz4"}).config.recording.mcap_compression, C::kLz4);
+  EXPECT_EQ(load_config({kDefaultFile}, {"recording.mcap_compression=none"}).config.recording.mcap_compression,
+            C::kNone);
+  const ConfigError e = Refused({kDefaultFile}, {"recording.mcap_compression=gzip"});
+  EXPECT_EQ(e.key_path(), "recording.mcap_compression");
+  EXPECT_TRUE(Contains(e.reason(), "zstd")) << e.what();
+}
+
 TEST_F(ConfigLoaderTest, RecordingMcapIsOffByDefaultAndOnlyABoolean) {
   EXPECT_FALSE(load_config({kDefaultFile}, {}).config.recording.mcap);
   Config expected;
@@ -224,7 +236,8 @@ TEST_F(ConfigLoaderTest, RecordingMcapIsOffByDefaultAndOnlyABoolean) {
   const ConfigError unknown = Refused({kDefaultFile}, {"recording.mcpa=true"});
   EXPECT_EQ(unknown.key_path(), "recording.mcpa");
   EXPECT_TRUE(Contains(unknown.reason(), "did you mean recording.mcap?")) << unknown.what();
-  const std::string without = WithoutLine(WithoutLine(ReadText(kDefaultFile), "recording:"), "  mcap:");
+  const std::string without =
+      WithoutLine(WithoutLine(WithoutLine(ReadText(kDefaultFile), "recording:"), "  mcap:"), "  mcap_compression:");
   const ConfigError no_section = Refused({Write("base.yaml", without)});
   EXPECT_EQ(no_section.key_path(), "recording");
   EXPECT_TRUE(Contains(no_section.reason(), "missing key")) << no_section.what();

@@ -16,7 +16,8 @@
 // state too (a run with exact sensors: steps.csv has no column of the true state).
 // --contiguous: that topic's sequence numbers are 1, 2, ..., n (n messages: every sample its writer sent).
 // --metadata-counts NAME: the Metadata record NAME holds messages.<topic> for every channel, equal to the
-// statistics (the writer's own count of what it wrote).
+// statistics (the writer's own count of what it wrote), and lost.<topic> where it has one, equal to the
+// gaps between the sequence numbers of the topic's messages in the file (one writer a topic).
 // --no-summary: a file cut short (a killed recorder): only the stream reader, up to where the file ends;
 // every complete record reads, every message in it decodes; the summary checks are skipped.
 // --expect-topic: that topic has exactly COUNT messages (COUNT "+": at least one).
@@ -168,6 +169,15 @@ async function main() {
       check(md.get("messages." + topic) === String(n),
             "metadata " + args.metadataCounts + ": messages." + topic + " = " + md.get("messages." + topic) +
             ", the statistics " + n);
+      // lost.<topic>: the gaps in the sequence numbers, as this file's messages show them (one writer a topic)
+      if (md.has("lost." + topic)) {
+        const seqs = (decoded.get(topic) || []).map((m) => m.__sequence);
+        let gaps = 0;
+        for (let i = 1; i < seqs.length; ++i) gaps += Math.max(0, seqs[i] - seqs[i - 1] - 1);
+        check(md.get("lost." + topic) === String(gaps),
+              "metadata " + args.metadataCounts + ": lost." + topic + " = " + md.get("lost." + topic) +
+              ", the gaps in the file's sequence numbers " + gaps);
+      }
     }
   }
   for (const v of args.values) {

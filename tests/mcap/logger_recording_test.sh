@@ -2,14 +2,17 @@
 # End to end: the logger's run.mcap (recording.mcap: true) read by Foxglove's own libraries
 # (check_recording.cjs: @mcap/core, @foxglove/omgidl-parser, @foxglove/omgidl-serialization, under Node).
 #
-#   logger_recording_test.sh BIN_DIR SOURCE_DIR DOMAIN [CASE...]     CASE: run kill cost (default: all three)
+#   logger_recording_test.sh BIN_DIR SOURCE_DIR DOMAIN [CASE...]     CASE: run compression kill cost (default: all)
 #
 # run:  a 5-trial lockstep run with --set recording.mcap=true. run.mcap passes the stream and the indexed
 #       reader's validation, every schema parses, every message decodes; plant_trace (measured and true state,
 #       true force, command, feedforward) and force_trace (measured force) equal steps.csv exactly, every
 #       step; each topic has exactly what its writer sent (30 chunks of each trace, 5 profiles and summaries,
 #       10 trial controls; sequence numbers 1..n, none missing), the Metadata record and metadata.yaml's mcap
-#       block count the same, and that equals what the logger received (metadata.yaml's samples block).
+#       block count the same, and that equals what the logger received (metadata.yaml's samples block);
+#       both count 0 samples lost on every topic, the gaps the file's sequence numbers show.
+# compression: 2-trial runs with recording.mcap_compression lz4 and none: the chunks are so compressed,
+#       metadata.yaml says so, and Foxglove's readers read them and find steps.csv in them.
 # kill: the logger killed by SIGKILL mid-run: run.mcap has no summary, yet the stream reader reads it, and its
 #       chunks hold every step of every trial that steps.csv holds.
 # cost: a 20-trial run's run.mcap is under 2x its steps.csv (both printed), and the wall time of the run
@@ -21,7 +24,7 @@ set -euo pipefail
 bin=$1 src=$2 domain=$3
 shift 3
 cases=("$@")
-[ ${#cases[@]} -gt 0 ] || cases=(run kill cost)
+[ ${#cases[@]} -gt 0 ] || cases=(run compression kill cost)
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 tmp=$(mktemp -d)
 pids=()
@@ -92,8 +95,23 @@ for topic, counts in meta["samples"].items():
     assert mcap["messages"][topic] == counts["received"], (topic, mcap["messages"][topic], counts)
     assert counts["rejected"] == 0, (topic, counts)
 assert all(mcap["messages"]["status/" + r] > 0 for r in ("plant", "servo", "force_sensor", "learner")), mcap
+assert set(mcap["lost"]) == set(mcap["messages"]) and not any(mcap["lost"].values()), mcap["lost"]
 print("  " + ", ".join(f"{k} {v}" for k, v in mcap["messages"].items()))
 EOF
+      ;;
+
+    compression)
+      for compression in lz4 none; do
+        check "recording.mcap_compression=$compression: chunks so compressed, read by Foxglove's readers"
+        launch "$tmp/$compression" 2 --set recording.mcap=true --set recording.mcap_compression=$compression \
+          >"$tmp/launch.log" 2>&1 || fail "the run failed"
+        node "$here/check_recording.cjs" "$tmp/$compression/run.mcap" --steps "$tmp/$compression/steps.csv" --trials 2 \
+          --steps-topics plant_trace,force_trace --true-state-measured --metadata-counts mrlc_logger \
+          >"$tmp/check.log" 2>&1 || fail "Foxglove's readers refuse run.mcap ($(grep FAIL "$tmp/check.log"))"
+        grep -q "compression: $compression\$" "$tmp/check.log" || fail "the chunks are not $compression ($(grep compression: "$tmp/check.log"))"
+        grep -q "compression: $compression\$" "$tmp/$compression/metadata.yaml" || fail "metadata.yaml does not say $compression"
+        echo "  $(stat -c %s "$tmp/$compression/run.mcap") bytes for 2 trials"
+      done
       ;;
 
     kill)

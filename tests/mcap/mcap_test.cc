@@ -15,6 +15,7 @@
 #include "mrlc/mcap/compression.h"
 #include "mrlc/mcap/reader.h"
 #include "mrlc/mcap/records.h"
+#include "mrlc/mcap/sequence_gaps.h"
 #include "mrlc/mcap/writer.h"
 
 namespace mcap = mrlc::mcap;
@@ -67,6 +68,22 @@ Bytes encoded(const R& r) {
 mcap::RecordView view(const Bytes& b) {
   std::size_t at = 0;
   return mcap::next_record(b.data(), b.size(), at);
+}
+
+TEST(SequenceGaps, CountsWhatIsMissingBetweenEachWritersSamplesOnly) {
+  mrlc::mcap::SequenceGaps gaps;
+  gaps.add("a", 1);
+  gaps.add("a", 2);
+  gaps.add("a", 5);  // 3 and 4 never came
+  gaps.add("b", 7);  // joined b late: 6 sent before, not lost
+  gaps.add("b", 8);
+  gaps.add("a", 5);  // a repeat is no gap
+  gaps.add("b", 10);
+  EXPECT_EQ(gaps.lost(), 3u);
+  EXPECT_EQ(gaps.before_first(), 6u);
+  EXPECT_EQ(gaps.writers(), 2u);
+  gaps.add("a", 6);
+  EXPECT_EQ(gaps.lost(), 3u);
 }
 
 TEST(Crc32, CheckValueOfTheIsoHdlcCrc) {

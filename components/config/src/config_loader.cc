@@ -835,7 +835,11 @@ void read_experiment(Section& s, ExperimentConfig& c) {
   s.unsigned64("seed", c.seed);
 }
 
-void read_recording(Section& s, RecordingConfig& c) { s.boolean("mcap", c.mcap); }
+void read_recording(Section& s, RecordingConfig& c) {
+  using C = RecordingConfig::Compression;
+  s.boolean("mcap", c.mcap);
+  s.choice("mcap_compression", c.mcap_compression, {{"zstd", C::kZstd}, {"lz4", C::kLz4}, {"none", C::kNone}});
+}
 
 void read_config(Reader& reader, const Node& root, Config& c) {
   Section::read_map(reader, &root, "", [&](Section& s) {

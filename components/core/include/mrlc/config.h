@@ -188,6 +188,10 @@ struct RecordingConfig {
   /// The logger also writes run.mcap into the run directory: every topic of the robot it reads, as the
   /// samples travelled (omgidl schemas, CDR messages), for Foxglove Studio and the MCAP tools.
   bool mcap = false;
+  /// run.mcap's chunk compression. zstd by default: the smallest file at no measurable cost to the run (the
+  /// logger writes off the closed loop); lz4 where readers need speed; none for tools without either.
+  enum class Compression { kZstd, kLz4, kNone };
+  Compression mcap_compression = Compression::kZstd;
 };
 
 struct Config {
