@@ -51,6 +51,8 @@ add_test(NAME cli.inprocess
 add_subdirectory(launcher)
 add_subdirectory(dds)
 add_subdirectory(security)
+# A recorded run's readings played by mrlc_force_replay --recording (unit tests).
+add_subdirectory(force_sensor)
 
 # End to end: the five real processes over Fast DDS, each case on its own private domain, one at a time
 # (five processes each on a 2-core machine).
