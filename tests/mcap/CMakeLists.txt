@@ -37,3 +37,12 @@ endforeach()
 add_test(NAME mcap.logger_recording
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/logger_recording_test.sh $<TARGET_FILE_DIR:mrlc_logger> ${PROJECT_SOURCE_DIR} 226)
 set_tests_properties(mcap.logger_recording PROPERTIES RUN_SERIAL TRUE TIMEOUT 400 SKIP_RETURN_CODE 77)
+
+# The third way to swap the sensor-noise component, on domain 232: run A (gaussian force noise) recorded by
+# the logger; run B without noise, its force_sensor mrlc_force_replay --recording A's run.mcap
+# (deploy/examples/replay-recording.yaml): steps.csv and summary.csv byte-equal to A's; run C with the normal
+# sensor differs; a 1-trial run on a stiffer surface is told it replays another motion; 6 trials against the
+# 5-trial recording refused (exit 2, the file and what is missing).
+add_test(NAME mcap.sensor_swap
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/sensor_swap_test.sh $<TARGET_FILE_DIR:mrlc_force_replay> ${PROJECT_SOURCE_DIR} 232)
+set_tests_properties(mcap.sensor_swap PROPERTIES RUN_SERIAL TRUE TIMEOUT 400)
