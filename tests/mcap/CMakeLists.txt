@@ -31,7 +31,8 @@ foreach(case foreign run)
 endforeach()
 
 # The logger's run.mcap (recording.mcap: true), on domain 226: a 5-trial run read by Foxglove's readers
-# and equal to steps.csv, what its writers sent and what the logger received; a logger killed by SIGKILL
+# and equal to steps.csv, what its writers sent and what the logger received, 0 samples lost on every topic;
+# lz4 and uncompressed chunks (recording.mcap_compression) read by the same readers; a logger killed by SIGKILL
 # leaves a file the stream reader reads; a 20-trial run's size against steps.csv and the wall time with and
 # without recording (printed).
 add_test(NAME mcap.logger_recording
