@@ -114,6 +114,11 @@ add_test(NAME e2e.integrity.conflict
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/integrity_test.sh $<TARGET_FILE_DIR:mrlc_launch>
                  ${PROJECT_SOURCE_DIR} conflict 225)
 set_tests_properties(e2e.integrity.conflict PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
+# A forged plant_trace chunk of another trial: the force sensor's integrity error, not a stall (227).
+add_test(NAME e2e.integrity.plant
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/integrity_test.sh $<TARGET_FILE_DIR:mrlc_launch>
+                 ${PROJECT_SOURCE_DIR} plant 227)
+set_tests_properties(e2e.integrity.plant PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
 # No trial is lost (domains 222-224): a role SIGKILLed at 20 random moments and resumed, each role paused 10 s,
 # the run directory's filesystem full mid-run and resumed after it grows (root: a tmpfs; else skipped).
 set(mrlc_e2e_domain 222)

@@ -185,8 +185,12 @@ class LearnerNode {
     while (!component::stop_requested()) {
       std::string waiting;
       for (const char* role : {"plant", "servo", "force_sensor", "logger"}) {
+        // RUNNING comes only after READY: a role that already works on samples (a forged identity's, before
+        // trial 0) has its peers, and what it makes of the samples is its own check's to stop on.
         const auto it = peer_state_.find(role);
-        if (it == peer_state_.end() || it->second != msg::COMPONENT_READY) waiting += std::string(" ") + role;
+        const bool ready =
+            it != peer_state_.end() && (it->second == msg::COMPONENT_READY || it->second == msg::COMPONENT_RUNNING);
+        if (!ready) waiting += std::string(" ") + role;
       }
       if (waiting.empty()) return true;
       if (std::chrono::steady_clock::now() > deadline) {

@@ -308,10 +308,52 @@ TEST(ForceSensorKernel, RefusesStepsOutOfOrderAndRestartsItsStreamsAtStepZero) {
   EXPECT_STREQ(sensor.measure(2, 8, f.data(), 8, other.data()), "plant trace chunk out of order") << "another trial";
   ASSERT_EQ(sensor.measure(1, 8, f.data(), kSteps - 7, first_run.data() + 8), nullptr);
   EXPECT_STREQ(sensor.measure(1, kSteps, f.data(), 2, other.data()), "steps beyond the trial");
-  ASSERT_EQ(sensor.measure(1, 0, f.data(), kSteps + 1, again.data()), nullptr) << "trial 1 run again";
-  EXPECT_EQ(again, first_run) << "the streams restart with the trial";
+  EXPECT_STREQ(sensor.measure(1, 0, f.data(), kSteps + 1, again.data()), "a repeat of steps already measured")
+      << "the same chunk again is not measured twice";
   ASSERT_EQ(sensor.measure(2, 0, f.data(), kSteps + 1, other.data()), nullptr);
   EXPECT_NE(other, first_run) << "each trial has streams of its own";
+  EXPECT_TRUE(sensor.integrity_error().empty());
+  // A sensor made afresh (a resumed run) measuring trial 1 again draws trial 1's streams again.
+  ForceSensorKernel<ConfiguredForceNoise> fresh(ConfiguredForceNoise(config), kSteps);
+  ASSERT_EQ(fresh.measure(1, 0, f.data(), kSteps + 1, again.data()), nullptr);
+  EXPECT_EQ(again, first_run) << "the streams restart with the trial";
+}
+
+// A second writer of plant_trace (a forged identity with the run's token): steps measured already coming again
+// with other forces, or a trial beginning while another is under way, are an integrity error; nothing more is
+// measured. Before, a step-0 chunk of another trial restarted the sensor's trial and the run stalled.
+TEST(ForceSensorKernel, ASecondWriterOfThePlantTraceIsAnIntegrityError) {
+  const Config config = short_paper();
+  using Kernel = ForceSensorKernel<ConfiguredForceNoise>;
+  const std::vector<Vec3> f(kSteps + 1, Vec3(3.0, 0.5, -0.2)), forged(kSteps + 1, Vec3(1e-3, 1e-3, 1e-3));
+  std::vector<Vec3> out(kSteps + 1);
+  {
+    Kernel sensor(ConfiguredForceNoise(config), kSteps);
+    ASSERT_EQ(sensor.measure(0, 0, f.data(), 16, out.data()), nullptr);
+    EXPECT_STREQ(sensor.measure(0, 0, forged.data(), 16, out.data()), Kernel::kIntegrityError);
+    EXPECT_EQ(sensor.integrity_error(), "trial 0, step 0: a true force other than the one already measured");
+    EXPECT_STREQ(sensor.measure(0, 16, f.data(), 16, out.data()), Kernel::kIntegrityError) << "nothing more";
+  }
+  {
+    Kernel sensor(ConfiguredForceNoise(config), kSteps);
+    ASSERT_EQ(sensor.measure(0, 0, f.data(), 16, out.data()), nullptr);
+    EXPECT_STREQ(sensor.measure(25, 0, forged.data(), 16, out.data()), Kernel::kIntegrityError);
+    EXPECT_EQ(sensor.integrity_error(), "trial 25 begins while trial 0 is at step 16");
+  }
+  {
+    // The forged chunk first: the run's own trial then begins while the forged one is under way.
+    Kernel sensor(ConfiguredForceNoise(config), kSteps);
+    ASSERT_EQ(sensor.measure(25, 0, forged.data(), 16, out.data()), nullptr);
+    EXPECT_STREQ(sensor.measure(0, 0, f.data(), 16, out.data()), Kernel::kIntegrityError);
+    EXPECT_EQ(sensor.integrity_error(), "trial 0 begins while trial 25 is at step 16");
+  }
+  {
+    // After a whole trial the next may be any (a run resumed elsewhere is a new sensor; trials need not be k + 1).
+    Kernel sensor(ConfiguredForceNoise(config), kSteps);
+    ASSERT_EQ(sensor.measure(3, 0, f.data(), kSteps + 1, out.data()), nullptr);
+    EXPECT_EQ(sensor.measure(7, 0, f.data(), 16, out.data()), nullptr);
+    EXPECT_TRUE(sensor.integrity_error().empty());
+  }
 }
 
 }  // namespace

@@ -14,16 +14,20 @@
 #       conflict  a forger with the run's token, as the force sensor, writes an in-range force_trace chunk of
 #             1 mN forces for trial 25 every 5 ms: the learner and the logger each receive two different chunks for
 #             the same steps, an integrity error: the run stops with exit 1 naming force_trace, the trials
-#             before are recorded whole, and nothing of trial 25 is. (A forged plant_trace would first derail
-#             the force sensor, which takes a chunk at step 0 as the start of a trial: the run would stall
-#             and stop on the learner's silence limit instead. Only DDS Security stops a forged identity.)
+#             before are recorded whole, and nothing of trial 25 is.
+#       plant     a forger with the run's token, as the plant, writes an in-range plant_trace chunk for trial 25,
+#             step 0, every 5 ms: the force sensor sees a trial begin while another is under way (whichever
+#             came first), an integrity error: the run stops with exit 1 naming plant_trace, the trials
+#             recorded are whole and the in-process run's. (Before, the sensor took the chunk as the start of
+#             a trial and the run stalled to the learner's silence limit.) Only DDS Security stops a forged
+#             identity; without it a forger can stop a run, never enter it.
 # Everything it starts is stopped by pid, and its scratch directory removed, on exit, pass or fail.
 set -euo pipefail
 
 bin=$1 src=$2 case=$3 domain=$4
 source "$(dirname "${BASH_SOURCE[0]}")/frame.sh"
 
-case "$case" in nan) trials=40 ;; conflict) trials=30 ;; *) echo "integrity_test.sh: unknown case '$case'" >&2; exit 2 ;; esac
+case "$case" in nan) trials=40 ;; conflict | plant) trials=30 ;; *) echo "integrity_test.sh: unknown case '$case'" >&2; exit 2 ;; esac
 robot="$src/config/seiko_tt3000.yaml"
 "$bin/mrlc_inprocess" --robot "$robot" --trials "$trials" --out "$tmp/reference" >"$tmp/inprocess.log" 2>&1 ||
   fail "the in-process reference run failed"
@@ -64,6 +68,24 @@ if [ "$case" = conflict ]; then
   [ "$(($(wc -l <"$tmp/run/summary.csv") - 1))" -eq 25 ] || fail "summary.csv does not hold trials 0-24"
   cmp <(head -$((1 + 25 * 720)) "$tmp/reference/steps.csv") "$tmp/run/steps.csv" ||
     fail "steps.csv is not the in-process run's trials 0-24"
+  echo "PASS [$case]"
+  exit 0
+fi
+if [ "$case" = plant ]; then
+  check "a forger with the run's token writes a plant_trace chunk for trial 25, step 0, every 5 ms"
+  forge as_plant plant --value=1e-3 --trial=25 --period-ms=5 plant_trace
+  status=0
+  timeout 200 tail --pid="$launcher" -f /dev/null || fail "the run did not end within 200 s"
+  wait "$launcher" || status=$?
+  check "the run stopped with exit 1 and the force sensor's integrity error naming plant_trace; the trials recorded whole"
+  [ "$status" -eq 1 ] || fail "mrlc_launch exited $status"
+  grep -q "integrity error: plant_trace: trial .* begins while trial .* is at step" "$tmp/launch.log" ||
+    fail "no integrity error naming plant_trace"
+  grep -q "silence" "$tmp/launch.log" && fail "the run stopped on a silence limit"
+  recorded=$(($(wc -l <"$tmp/run/summary.csv") - 1))
+  cmp <(head -$((1 + recorded * 720)) "$tmp/reference/steps.csv") "$tmp/run/steps.csv" ||
+    fail "steps.csv is not the in-process run's first $recorded trials"
+  echo "  $recorded trials recorded before the stop: $(grep -o "integrity error: plant_trace: [^(]*" "$tmp/launch.log" | head -1)"
   echo "PASS [$case]"
   exit 0
 fi

@@ -6,13 +6,19 @@
 //   inputs   measure(k, j, f_true[0..n))   the true forces of steps j .. j + n - 1 of trial k (plant_trace);
 //                                          steps from 0 start trial k: the noise streams restart
 //   outputs  f_hat[0..n)                    the measured forces of the same steps (force, force_trace), or why
-//                                          the steps were refused (not the next ones of the trial)
+//                                          the steps were refused (not the next ones of the trial, a repeat)
+//            integrity_error()             two writers of plant_trace disagree: steps already measured come
+//                                          again with other forces, or a trial begins while another is under
+//                                          way (a run never does either); the caller stops, nothing more is
+//                                          measured
 //
 // A NoiseModel has  void start_trial(int k);  Vec3 measure(const Vec3& f_true, int k, int j);
 #pragma once
 
 #include <cstdint>
+#include <string>
 #include <utility>
+#include <vector>
 
 #include "mrlc/config.h"
 #include "mrlc/measurement.h"
@@ -36,31 +42,58 @@ class ConfiguredForceNoise {
 template <class NoiseModel>
 class ForceSensorKernel {
  public:
-  ForceSensorKernel(NoiseModel noise, int steps) : noise_(std::move(noise)), steps_(steps) {}
+  ForceSensorKernel(NoiseModel noise, int steps)
+      : noise_(std::move(noise)), steps_(steps), f_true_(static_cast<std::size_t>(steps) + 1) {}
+
+  /// What measure() returns once integrity_error() is set.
+  static constexpr const char* kIntegrityError = "integrity error";
 
   /// f_hat of steps first .. first + count - 1 of trial k into f_hat[0 .. count). nullptr, or why refused:
-  /// steps that are not the next ones of the trial, or beyond N.
+  /// steps beyond N, steps that are not the next ones of the trial, a repeat of steps already measured (with
+  /// the same true forces), or kIntegrityError.
   const char* measure(int trial, int first, const Vec3* f_true, int count, Vec3* f_hat) {
+    if (!integrity_error_.empty()) return kIntegrityError;
     if (first < 0 || count < 0 || first + count > steps_ + 1) return "steps beyond the trial";
-    if (first == 0) {  // a new trial (or one run again): restart the noise streams
+    if (trial == trial_ && first < next_step_) {  // measured already: the same chunk again, or another writer's
+      for (int r = 0; r < count && first + r < next_step_; ++r)
+        if (f_true[r] != f_true_[static_cast<std::size_t>(first + r)]) {
+          integrity_error_ = "trial " + std::to_string(trial) + ", step " + std::to_string(first + r) +
+                             ": a true force other than the one already measured";
+          return kIntegrityError;
+        }
+      return "a repeat of steps already measured";
+    }
+    if (first == 0 && trial != trial_) {  // a new trial: its noise streams start
+      if (trial_ >= 0 && next_step_ <= steps_) {
+        integrity_error_ = "trial " + std::to_string(trial) + " begins while trial " + std::to_string(trial_) +
+                           " is at step " + std::to_string(next_step_);
+        return kIntegrityError;
+      }
       trial_ = trial;
       next_step_ = 0;
       noise_.start_trial(trial);
     }
     if (trial != trial_ || first != next_step_) return "plant trace chunk out of order";
-    for (int r = 0; r < count; ++r) f_hat[r] = noise_.measure(f_true[r], trial, first + r);
+    for (int r = 0; r < count; ++r) {
+      f_true_[static_cast<std::size_t>(first + r)] = f_true[r];
+      f_hat[r] = noise_.measure(f_true[r], trial, first + r);
+    }
     next_step_ = first + count;
     return nullptr;
   }
 
   int trial() const { return trial_; }          ///< -1 before the first
   int next_step() const { return next_step_; }  ///< the step the next chunk of the trial starts at
+  /// Empty, or what two writers of plant_trace disagree on ("trial 3, step 128: ...").
+  const std::string& integrity_error() const { return integrity_error_; }
 
  private:
   NoiseModel noise_;
   int steps_;
   int trial_ = -1;
   int next_step_ = 0;
+  std::vector<Vec3> f_true_;  // the true forces of the trial's steps measured so far
+  std::string integrity_error_;
 };
 
 }  // namespace mrlc
