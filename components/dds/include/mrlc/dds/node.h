@@ -3,7 +3,8 @@
 // Every component creates one Node, then its writers and readers on the robot's topics (topics.h), then
 // calls wait_for_peers(): it returns once every endpoint has matched the peers it needs, or throws naming
 // the missing ones after --peer-timeout-s. The heartbeat (ComponentStatus on mrlc/robot<r>/status/<role>)
-// says READY from then on; the learner starts trial 0 only when every role it needs says READY.
+// says READY from then on (RUNNING once it works on samples); the learner starts trial 0 only when every role
+// it needs says READY or RUNNING.
 #pragma once
 
 #include <mrlc_idl/mrlcPubSubTypes.h>
