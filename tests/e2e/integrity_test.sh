@@ -56,35 +56,40 @@ forge() {  # forge NAME ROLE [intruder options...] TOPIC...
     >"$tmp/$name.out" 2>"$tmp/$name.log" &
   pids+=("$!")
 }
-if [ "$case" = conflict ]; then
-  check "a forger with the run's token writes a force_trace chunk of 1 mN forces for trial 25 every 5 ms"
-  forge as_sensor force_sensor --value=1e-3 --trial=25 --period-ms=5 force_trace
+# Waits (at most 200 s) for the run to end; status: mrlc_launch's exit status.
+wait_for_run() {
   status=0
   timeout 200 tail --pid="$launcher" -f /dev/null || fail "the run did not end within 200 s"
   wait "$launcher" || status=$?
+}
+# check_first_trials K: the run's steps.csv is the in-process run's trials 0 .. K-1, nothing more.
+check_first_trials() {
+  cmp <(head -$((1 + $1 * 720)) "$tmp/reference/steps.csv") "$tmp/run/steps.csv" ||
+    fail "steps.csv is not the in-process run's first $1 trials"
+}
+if [ "$case" = conflict ]; then
+  check "a forger with the run's token writes a force_trace chunk of 1 mN forces for trial 25 every 5 ms"
+  forge as_sensor force_sensor --value=1e-3 --trial=25 --period-ms=5 force_trace
+  wait_for_run
   check "the run stopped with exit 1 and an integrity error naming force_trace; trials 0-24 whole, no trial 25"
   [ "$status" -eq 1 ] || fail "mrlc_launch exited $status"
   grep -q "integrity error: force_trace: trial 25" "$tmp/launch.log" || fail "no integrity error naming force_trace trial 25"
   [ "$(($(wc -l <"$tmp/run/summary.csv") - 1))" -eq 25 ] || fail "summary.csv does not hold trials 0-24"
-  cmp <(head -$((1 + 25 * 720)) "$tmp/reference/steps.csv") "$tmp/run/steps.csv" ||
-    fail "steps.csv is not the in-process run's trials 0-24"
+  check_first_trials 25
   echo "PASS [$case]"
   exit 0
 fi
 if [ "$case" = plant ]; then
   check "a forger with the run's token writes a plant_trace chunk for trial 25, step 0, every 5 ms"
   forge as_plant plant --value=1e-3 --trial=25 --period-ms=5 plant_trace
-  status=0
-  timeout 200 tail --pid="$launcher" -f /dev/null || fail "the run did not end within 200 s"
-  wait "$launcher" || status=$?
+  wait_for_run
   check "the run stopped with exit 1 and the force sensor's integrity error naming plant_trace; the trials recorded whole"
   [ "$status" -eq 1 ] || fail "mrlc_launch exited $status"
   grep -q "integrity error: plant_trace: trial .* begins while trial .* is at step" "$tmp/launch.log" ||
     fail "no integrity error naming plant_trace"
   grep -q "silence" "$tmp/launch.log" && fail "the run stopped on a silence limit"
   recorded=$(($(wc -l <"$tmp/run/summary.csv") - 1))
-  cmp <(head -$((1 + recorded * 720)) "$tmp/reference/steps.csv") "$tmp/run/steps.csv" ||
-    fail "steps.csv is not the in-process run's first $recorded trials"
+  check_first_trials "$recorded"
   echo "  $recorded trials recorded before the stop: $(grep -o "integrity error: plant_trace: [^(]*" "$tmp/launch.log" | head -1)"
   echo "PASS [$case]"
   exit 0
@@ -94,9 +99,7 @@ forge as_servo servo --nan --period-ms=10 servo_command
 forge as_plant plant --nan --period-ms=10 joint_state plant_trace
 forge as_learner learner --nan --period-ms=10 feedforward
 forge as_sensor force_sensor --nan --period-ms=10 force_trace
-status=0
-timeout 200 tail --pid="$launcher" -f /dev/null || fail "the run did not end within 200 s"
-wait "$launcher" || status=$?
+wait_for_run
 check "the run completed, equal to the in-process run, no nan or inf in its files"
 [ "$status" -eq 0 ] || fail "mrlc_launch exited $status"
 cmp "$tmp/reference/steps.csv" "$tmp/run/steps.csv" || fail "steps.csv differs from the in-process run"
