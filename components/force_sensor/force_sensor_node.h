@@ -69,13 +69,11 @@ class ForceSensorNode {
     const int states = dds::chunk_states(first, steps_);
     for (int r = 0; r < states; ++r) f_true_[static_cast<std::size_t>(r)] = dds::true_force(chunk, r);
     if (const char* why = kernel_.measure(k, first, f_true_.data(), states, f_hat_.data())) {
-      if (why != ForceSensorKernel<NoiseModel>::kIntegrityError) return node_.reject(why);
       node_.reject(why);
-      // Once: nothing more is measured, and the role stops with the reason (exit 1).
-      if (!failed_)
+      // Nothing more is measured, and the role stops with the reason (exit 1).
+      if (why == ForceSensorKernel<NoiseModel>::kIntegrityError && !node_.failed())
         node_.fail("integrity error: plant_trace: " + kernel_.integrity_error() +
                    " (two writers of one topic: stopping, nothing more is measured)");
-      failed_ = true;
       return;
     }
     dds::start_chunk(trace_, node_.robot_id(), chunk.trial(), chunk.step());
@@ -94,7 +92,6 @@ class ForceSensorNode {
   }
 
   ForceSensorKernel<NoiseModel> kernel_;
-  bool failed_ = false;  // the integrity error was reported
   const int steps_;
   const SampleChecks checks_;
   dds::Node& node_;
