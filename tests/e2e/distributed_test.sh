@@ -186,7 +186,10 @@ stopped_by: self"
     in_process "$tmp/reference" --trials 6
     launch_background "$tmp/run" --trials 6
     kill_role_mid_run learner
-    done_trials=$(head -1 "$tmp/run/learner_state.csv" | cut -d, -f2)
+    # The next trial is the first the logger has not recorded: learner_state.csv says the trial before it when
+    # the learner was killed between the logger's record and its own commit (the launcher then commits
+    # learner_state.next.csv, run_files README).
+    done_trials=$(($(wc -l <"$tmp/run/summary.csv") - 1))
     check "mrlc_launch --resume continues from trial $done_trials"
     "$bin/mrlc_launch" --resume --deployment "$src/deploy/local.yaml" --config "$robot" --config "$ideal" \
       --domain "$domain" --out "$tmp/run" --trials 6 >"$tmp/resume.log" 2>&1 || fail "the resumed run failed"
