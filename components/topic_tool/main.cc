@@ -240,7 +240,7 @@ int run_echo(const Options& o) {
   });
   const std::vector<EndpointInfo> endpoints = require_topic(snapshot, o);
   if (!has_writer(snapshot, o.topic)) {
-    std::cerr << "mrlc_topic: '" << o.topic << "' has readers but no writer yet; waiting for samples" << std::endl;
+    say_waiting_for_writer(snapshot, endpoints, o);
   }
   const std::string type_name = type_name_of(endpoints);
   const std::optional<types::TypeObject> type_object = listener.type_object(type_name);
@@ -368,7 +368,7 @@ int run_hz(const Options& o) {
       discover(listener, o.discovery_s, [&](const DiscoverySnapshot& s) { return has_writer(s, o.topic); });
   const std::vector<EndpointInfo> endpoints = require_topic(snapshot, o);
   if (!has_writer(snapshot, o.topic)) {
-    std::cerr << "mrlc_topic: '" << o.topic << "' has readers but no writer yet; waiting for samples" << std::endl;
+    say_waiting_for_writer(snapshot, endpoints, o);
   }
 
   RateListener rates(o.window, o.count, o.source_time);

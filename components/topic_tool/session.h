@@ -259,6 +259,19 @@ inline std::vector<EndpointInfo> require_topic(const DiscoverySnapshot& snapshot
   fail(kExitNotFound, message.str());
 }
 
+/// Says, on stderr, that `topic` has readers but no writer yet, naming the readers' participants and every
+/// participant discovered: under DDS Security a participant appears only once its authentication handshake
+/// with ours is done, so the list tells which one is still missing.
+inline void say_waiting_for_writer(const DiscoverySnapshot& snapshot, const std::vector<EndpointInfo>& endpoints,
+                                   const Options& o) {
+  std::ostringstream message;
+  message << "mrlc_topic: '" << o.topic << "' has readers but no writer yet; waiting for samples\n  readers:";
+  for (const EndpointInfo& e : endpoints) message << " " << snapshot.describe(e) << ";";
+  message << "\n  participants discovered (" << snapshot.participants.size() << "):";
+  for (const auto& [prefix, p] : snapshot.participants) message << " " << (p.name.empty() ? prefix : p.name) << ";";
+  std::cerr << message.str() << std::endl;
+}
+
 inline std::string type_name_of(const std::vector<EndpointInfo>& endpoints) {
   return endpoints.front().type_name;  // writers first: the type the samples have
 }

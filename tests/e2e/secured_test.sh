@@ -64,6 +64,13 @@ finish() {
   for i in $(seq 50); do kill -0 "$1" 2>/dev/null || break; sleep 0.1; done
   wait "$1" 2>/dev/null || true
 }
+# "the run is running, at trial N" or "the run has ended: <its last line>", for a failure message.
+run_state() {
+  local last
+  last=$(grep -E '^ *[0-9]+ \|' "$tmp/$2" | tail -1 | awk '{ print $1 }')
+  if kill -0 "$1" 2>/dev/null; then echo "the run is running, at trial ${last:-none yet}"
+  else echo "the run has ended: $(tail -1 "$tmp/$2")"; fi
+}
 count_of() { awk -v k="$2" '$1 == k { print $NF }' "$tmp/$1.out"; }
 
 case "$case" in
@@ -117,16 +124,17 @@ case "$case" in
     as_observer=$last_pid
     sleep 1
     timeout -k 5 200 "$bin/mrlc_launch" --deployment "$src/deploy/local.yaml" --config "$robot" --config "$ideal" \
-      --domain "$domain" --trials 200 --keystore "$keys" --out "$tmp/long" >"$tmp/long-launch.log" 2>&1 &
+      --domain "$domain" --trials 10000 --keystore "$keys" --out "$tmp/long" >"$tmp/long-launch.log" 2>&1 &
     long=$!
     pids+=("$long")
     check "the observer (mrlc_topic --keystore) lists the run's topics and echoes servo_command"
     "$bin/mrlc_topic" --domain "$domain" --keystore "$keys" --discovery-s 4 list >"$tmp/list.out" 2>"$tmp/list.log" ||
       fail "mrlc_topic list failed"
     grep -q "^mrlc/robot0/servo_command  \[mrlc::msg::ServoCommand\]  1 writer" "$tmp/list.out" ||
-      fail "the observer does not list servo_command with its writer"
-    timeout 30 "$bin/mrlc_topic" --domain "$domain" --keystore "$keys" echo mrlc/robot0/servo_command --count 3 \
-      >"$tmp/echo.out" 2>"$tmp/echo.log" || fail "mrlc_topic echo servo_command failed"
+      fail "the observer does not list servo_command with its writer ($(run_state "$long" long-launch.log))"
+    timeout 40 "$bin/mrlc_topic" --domain "$domain" --keystore "$keys" --discovery-s 10 echo \
+      mrlc/robot0/servo_command --count 3 >"$tmp/echo.out" 2>"$tmp/echo.log" ||
+      fail "mrlc_topic echo servo_command failed ($(run_state "$long" long-launch.log)); it said: $(cat "$tmp/echo.log")"
     [ "$(grep -c '^command:' "$tmp/echo.out")" -ge 3 ] || fail "the observer echoed no servo commands"
     check "without the keystore, mrlc_topic sees no topic and says why"
     "$bin/mrlc_topic" --domain "$domain" list >"$tmp/nolist.out" 2>"$tmp/nolist.log" || true
