@@ -150,4 +150,105 @@ void Reader::for_each_message(const std::function<bool(const MessageView&)>& f) 
   }
 }
 
+StreamReader::StreamReader(const std::string& path) : path_(path) {
+  file_ = std::fopen(path.c_str(), "rb");
+  if (file_ == nullptr) throw std::runtime_error("cannot open " + path + ": " + std::strerror(errno));
+  if (fseeko(file_, 0, SEEK_END) != 0) throw std::runtime_error("cannot read " + path + ": " + std::strerror(errno));
+  file_size_ = static_cast<std::uint64_t>(ftello(file_));
+  std::uint8_t head[sizeof kMagic + 9];
+  if (std::fseek(file_, 0, SEEK_SET) != 0 || std::fread(head, 1, sizeof head, file_) != sizeof head ||
+      !std::equal(kMagic, kMagic + 8, head)) {
+    throw FormatError(path + ": not an MCAP file (no magic)");
+  }
+  std::uint64_t length = 0;
+  for (int i = 7; i >= 0; --i) length = (length << 8) | head[sizeof kMagic + 1 + static_cast<std::size_t>(i)];
+  if (static_cast<Op>(head[sizeof kMagic]) != Op::header || length > file_size_ - sizeof head)
+    throw FormatError(path + ": no Header record after the magic");
+  Bytes record(head + sizeof kMagic, head + sizeof head);
+  record.resize(record.size() + static_cast<std::size_t>(length));
+  if (std::fread(record.data() + 9, 1, static_cast<std::size_t>(length), file_) != length)
+    throw std::runtime_error("cannot read " + path + ": " + std::strerror(errno));
+  std::size_t at = 0;
+  header_ = parse_header(next_record(record.data(), record.size(), at));
+  at_ = sizeof head + length;
+}
+
+StreamReader::~StreamReader() {
+  if (file_ != nullptr) std::fclose(file_);
+}
+
+StreamEnd StreamReader::for_each_message(const std::function<bool(const MessageView&)>& f) {
+  StreamEnd end;
+  const auto cut = [&](const std::string& why) {
+    end.cut = why + " at offset " + std::to_string(at_);
+    end.read_bytes = at_;
+    return end;
+  };
+  Bytes record, records;
+  std::vector<MessageView> messages;
+  while (true) {
+    if (file_size_ - at_ < 9) return cut(at_ == file_size_ ? "the file ends" : "a record header cut short");
+    record.resize(9);
+    if (fseeko(file_, static_cast<off_t>(at_), SEEK_SET) != 0 || std::fread(record.data(), 1, 9, file_) != 9)
+      throw std::runtime_error("cannot read " + path_ + ": " + std::strerror(errno));
+    std::uint64_t length = 0;
+    for (int i = 8; i >= 1; --i) length = (length << 8) | record[static_cast<std::size_t>(i)];
+    if (length > file_size_ - at_ - 9) return cut("a record cut short");
+    record.resize(9 + static_cast<std::size_t>(length));
+    if (std::fread(record.data() + 9, 1, static_cast<std::size_t>(length), file_) != length)
+      throw std::runtime_error("cannot read " + path_ + ": " + std::strerror(errno));
+    try {
+      std::size_t at = 0;
+      const RecordView r = next_record(record.data(), record.size(), at);
+      // The messages of this record (a chunk's, or one outside chunks); handed out once all of them check.
+      messages.clear();
+      const auto take = [&](const RecordView& m) {
+        MessageView v;
+        v.fields = parse_message(m, v.data, v.size);
+        const auto channel = channels_.find(v.fields.channel_id);
+        if (channel == channels_.end())
+          throw FormatError("a message of channel " + std::to_string(v.fields.channel_id) + " before that channel");
+        v.channel = &channel->second;
+        messages.push_back(v);
+      };
+      const auto meet = [&](const RecordView& x) {
+        if (x.op == Op::schema) {
+          Schema s = parse_schema(x);
+          schemas_[s.id] = std::move(s);
+        } else if (x.op == Op::channel) {
+          Channel c = parse_channel(x);
+          channels_[c.id] = std::move(c);
+        } else if (x.op == Op::message) {
+          take(x);
+        }
+      };
+      if (r.op == Op::data_end || r.op == Op::footer) {
+        end.complete = true;
+        end.read_bytes = at_;
+        return end;
+      }
+      if (r.op == Op::chunk) {
+        const Chunk chunk = parse_chunk(r);
+        decompress(chunk.compression, chunk.records, chunk.uncompressed_size, records);
+        if (chunk.uncompressed_crc != 0 && crc32(records.data(), records.size()) != chunk.uncompressed_crc)
+          return cut("a chunk whose CRC does not check");
+        std::size_t in = 0;
+        while (in < records.size()) meet(next_record(records.data(), records.size(), in));
+      } else {
+        meet(r);
+      }
+    } catch (const FormatError& e) {
+      return cut(std::string("a record that does not parse (") + e.what() + ")");
+    }
+    at_ += record.size();
+    for (const MessageView& m : messages) {
+      ++end.messages;
+      if (!f(m)) {
+        end.read_bytes = at_;
+        return end;
+      }
+    }
+  }
+}
+
 }  // namespace mrlc::mcap

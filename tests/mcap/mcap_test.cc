@@ -535,6 +535,93 @@ TEST_P(WholeFile, ACorruptChunkOrSummaryIsRefused) {
   }
 }
 
+TEST_P(WholeFile, StreamReaderReadsAClosedFileToDataEnd) {
+  write();
+  mcap::StreamReader r(path_);
+  EXPECT_EQ(r.header().library, "mrlc mcap writer");
+  std::uint32_t next = 0;
+  const mcap::StreamEnd end = r.for_each_message([&](const mcap::MessageView& m) {
+    EXPECT_EQ(m.fields.sequence, next);
+    EXPECT_EQ(m.channel->topic, next % 3 == 0 ? "t/1" : "t/0");
+    EXPECT_EQ(m.data[99], static_cast<std::uint8_t>(next));
+    ++next;
+    return true;
+  });
+  EXPECT_TRUE(end.complete);
+  EXPECT_EQ(end.cut, "");
+  EXPECT_EQ(end.messages, 300u);
+  EXPECT_EQ(r.schemas().at(1).name, "a::B");
+  EXPECT_EQ(r.channels().size(), 2u);
+}
+
+// A recording killed mid-way: cut at every length, it hands out exactly the messages of the chunks that lie
+// whole before the cut, in order, and says where it stopped.
+TEST_P(WholeFile, StreamReaderReadsACutFileUpToTheCut) {
+  write();
+  const Bytes f = read_file(path_);
+  mcap::Reader indexed;
+  indexed.open(path_);
+  const std::vector<mcap::ChunkIndex> chunks = indexed.summary().chunk_indexes;
+  ASSERT_GE(chunks.size(), 3u);
+  const std::string cut_path = path_ + ".cut";
+  std::size_t checked = 0;
+  const std::uint64_t data_end = mcap::StreamReader(path_).for_each_message([](const auto&) { return true; }).read_bytes;
+  std::ofstream(cut_path, std::ios::binary).write(reinterpret_cast<const char*>(f.data()), 8 + 9);
+  EXPECT_THROW(mcap::StreamReader{cut_path}, mcap::FormatError);  // cut inside the Header: nothing to read
+  for (std::size_t size = chunks[0].chunk_start_offset; size < f.size(); size += 97) {
+    std::ofstream(cut_path, std::ios::binary | std::ios::trunc)
+        .write(reinterpret_cast<const char*>(f.data()), static_cast<std::streamsize>(size));
+    // The chunks that lie whole before the cut; message i has log time 1000 + i, so a chunk holds
+    // end - start + 1 of them.
+    std::uint64_t expected = 0, whole_until = 0;
+    for (const mcap::ChunkIndex& c : chunks) {
+      if (c.chunk_start_offset + c.chunk_length > size) break;
+      expected += c.message_end_time - c.message_start_time + 1;
+      whole_until = c.chunk_start_offset + c.chunk_length;
+    }
+    std::uint32_t next = 0;
+    mcap::StreamReader r(cut_path);
+    const mcap::StreamEnd end = r.for_each_message([&](const mcap::MessageView& m) {
+      EXPECT_EQ(m.fields.sequence, next);
+      EXPECT_EQ(m.data[0], static_cast<std::uint8_t>(next));
+      ++next;
+      return true;
+    });
+    const bool whole_data_section = size >= data_end + 1 + 8 + 4;  // the Data End record is there
+    EXPECT_EQ(end.complete, whole_data_section) << size;
+    EXPECT_EQ(end.cut.empty(), whole_data_section) << size;
+    EXPECT_LE(end.read_bytes, size);
+    EXPECT_GE(end.read_bytes, whole_until) << size;
+    EXPECT_EQ(end.messages, expected) << size;  // every message of a whole chunk, none of a cut one
+    EXPECT_EQ(next, expected);
+    ++checked;
+  }
+  EXPECT_GT(checked, 10u);
+  std::remove(cut_path.c_str());
+}
+
+TEST_P(WholeFile, StreamReaderStopsBeforeACorruptChunk) {
+  write();
+  Bytes f = read_file(path_);
+  mcap::Reader good;
+  good.open(path_);
+  const mcap::ChunkIndex second = good.summary().chunk_indexes.at(1);
+  std::uint64_t in_first = 0;
+  good.for_each_message([&](const mcap::MessageView& m) {
+    in_first += m.fields.log_time <= good.summary().chunk_indexes.at(0).message_end_time ? 1 : 0;
+    return true;
+  });
+  f[second.chunk_start_offset + second.chunk_length - 3] ^= 0x40;
+  std::ofstream(path_, std::ios::binary | std::ios::trunc)
+      .write(reinterpret_cast<const char*>(f.data()), static_cast<std::streamsize>(f.size()));
+  mcap::StreamReader r(path_);
+  const mcap::StreamEnd end = r.for_each_message([](const mcap::MessageView&) { return true; });
+  EXPECT_FALSE(end.complete);
+  EXPECT_EQ(end.messages, in_first);  // the first chunk's, none of the second's or later
+  EXPECT_EQ(end.read_bytes, second.chunk_start_offset);
+  EXPECT_NE(end.cut.find("offset " + std::to_string(second.chunk_start_offset)), std::string::npos) << end.cut;
+}
+
 INSTANTIATE_TEST_SUITE_P(Compressions, WholeFile,
                          ::testing::Values(mcap::Compression::none, mcap::Compression::zstd, mcap::Compression::lz4),
                          [](const auto& param_info) { return std::string(mcap::compression_name(param_info.param)); });

@@ -62,4 +62,42 @@ class Reader {
   Summary summary_;
 };
 
+/// Where a read from the start stopped.
+struct StreamEnd {
+  bool complete = false;         ///< it reached Data End: the file was closed
+  std::uint64_t messages = 0;    ///< messages handed out
+  std::uint64_t read_bytes = 0;  ///< the whole records read (a cut file: where the cut is)
+  std::string cut;               ///< why it stopped before Data End ("" if complete or `f` stopped it)
+};
+
+/// Reads an MCAP file from its start, record by record, as a recording cut short by a crash can only be read
+/// (it has no summary): schemas and channels as they come, in chunks or out of them, then the messages of
+/// each chunk whose CRC checks, in file order. It stops, without throwing, at the first record the end of the
+/// file cuts or that does not check: every message before it is handed out, none after.
+class StreamReader {
+ public:
+  /// Opens `path` and reads its magic and Header; throws std::runtime_error if it cannot be read, FormatError
+  /// if it is not MCAP.
+  explicit StreamReader(const std::string& path);
+  ~StreamReader();
+  StreamReader(const StreamReader&) = delete;
+  StreamReader& operator=(const StreamReader&) = delete;
+
+  const Header& header() const { return header_; }
+  /// Every message up to Data End or the cut; `f` returns false to stop. Call once.
+  StreamEnd for_each_message(const std::function<bool(const MessageView&)>& f);
+  /// The schemas and channels met so far.
+  const std::map<std::uint16_t, Schema>& schemas() const { return schemas_; }
+  const std::map<std::uint16_t, Channel>& channels() const { return channels_; }
+
+ private:
+  std::string path_;
+  std::FILE* file_ = nullptr;
+  std::uint64_t file_size_ = 0;
+  std::uint64_t at_ = 0;  // the start of the next record
+  Header header_;
+  std::map<std::uint16_t, Schema> schemas_;
+  std::map<std::uint16_t, Channel> channels_;
+};
+
 }  // namespace mrlc::mcap
