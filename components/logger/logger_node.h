@@ -176,7 +176,18 @@ class Metadata {
       out << YAML::Key << "lost" << YAML::Comment("samples missing from a writer's sequence numbers") << YAML::Value
           << YAML::BeginMap;
       for (const auto& topic : m.topics) out << YAML::Key << topic.leaf << YAML::Value << topic.lost;
-      out << YAML::EndMap << YAML::EndMap;
+      out << YAML::EndMap;
+      if (!m.carried_over.from.empty()) {
+        out << YAML::Key << "carried_over" << YAML::Comment("a resumed run: the earlier trials' messages, copied")
+            << YAML::Value << YAML::BeginMap;
+        out << YAML::Key << "from" << YAML::Value << YAML::DoubleQuoted << m.carried_over.from;
+        out << YAML::Key << "before_trial" << YAML::Value << m.carried_over.before_trial;
+        out << YAML::Key << "messages" << YAML::Value << m.carried_over.messages;
+        if (!m.carried_over.note.empty())
+          out << YAML::Key << "note" << YAML::Value << YAML::DoubleQuoted << m.carried_over.note;
+        out << YAML::EndMap;
+      }
+      out << YAML::EndMap;
     }
     out << YAML::EndMap;
     write(out);
@@ -245,11 +256,27 @@ class RunFiles {
 struct RunStart {
   bool resuming = false;
   int first_trial = 0;
+  /// A resumed run: the recording of its earlier part (run.until-trial-K.mcap), whose trials before K the
+  /// new run.mcap carries over; empty if there is none.
+  fs::path earlier_recording;
 };
+
+/// Renames dir/name to dir/<stem>.until-trial-K<ext>, or, if a resume at the same trial left one already
+/// (the attempt recorded no trial more), to <stem>.until-trial-K.2<ext>, .3, ...: never over a file.
+inline fs::path keep_until_trial(const fs::path& dir, const std::string& name, int trial) {
+  const fs::path from = dir / name;
+  const std::string stem = from.stem().string(), ext = from.extension().string();
+  const std::string until = stem + ".until-trial-" + std::to_string(trial);
+  fs::path to = dir / (until + ext);
+  for (int n = 2; fs::exists(to); ++n) to = dir / (until + "." + std::to_string(n) + ext);
+  fs::rename(from, to);
+  return to;
+}
 
 /// Readies the run directory. One that holds trials, or a learner state, is a run to resume (mrlc_launch --resume
 /// has made its files agree): the logger appends from the learner's next trial, under the same configuration
-/// only, and the first part's metadata.yaml and run.mcap stay, renamed *.until-trial-K.*. Any other directory
+/// only; the first part's metadata.yaml and run.mcap stay, renamed *.until-trial-K.* (keep_until_trial), and
+/// the new run.mcap starts with the earlier trials of the first one found under that name. Any other directory
 /// is a new run. Throws with the reason when the directory cannot be recorded into.
 inline RunStart prepare_run_directory(const fs::path& dir, const LoadedConfig& loaded) {
   RunStart start;
@@ -264,10 +291,12 @@ inline RunStart prepare_run_directory(const fs::path& dir, const LoadedConfig& l
   const std::string before((std::istreambuf_iterator<char>(previous)), std::istreambuf_iterator<char>());
   if (before != loaded.effective_yaml)
     throw std::runtime_error("cannot resume " + dir.string() + " with another configuration than its config.yaml");
-  const std::string until = "until-trial-" + std::to_string(start.first_trial);
-  if (fs::exists(dir / "metadata.yaml")) fs::rename(dir / "metadata.yaml", dir / ("metadata." + until + ".yaml"));
-  if (fs::exists(dir / RunRecording::kFileName))
-    fs::rename(dir / RunRecording::kFileName, dir / ("run." + until + ".mcap"));
+  if (fs::exists(dir / "metadata.yaml")) keep_until_trial(dir, "metadata.yaml", start.first_trial);
+  if (fs::exists(dir / RunRecording::kFileName)) keep_until_trial(dir, RunRecording::kFileName, start.first_trial);
+  // The first file kept at this trial holds every trial before it: an attempt that failed again before a
+  // new trial was written holds no more than that.
+  const fs::path earlier = dir / ("run.until-trial-" + std::to_string(start.first_trial) + ".mcap");
+  if (fs::exists(earlier)) start.earlier_recording = earlier;
   spdlog::info("resuming the run in {} at trial {}", dir.string(), start.first_trial);
   return start;
 }

@@ -43,10 +43,13 @@ int main(int argc, char** argv) {
       try {
         // Created once, on the first attempt's node (its channels need the writer profiles' QoS); a new
         // attempt (a stalled secure pairing, before any sample) records on into the same file.
-        if (loaded.config.recording.mcap && !recording)
+        if (loaded.config.recording.mcap && !recording) {
           recording = std::make_unique<mrlc::logger::RunRecording>(
               dir / mrlc::logger::RunRecording::kFileName, mrlc::logger::recording_channels(node),
               mrlc::logger::mcap_compression(loaded.config.recording.mcap_compression));
+          if (!start.earlier_recording.empty())
+            recording->carry_over(start.earlier_recording, static_cast<std::uint32_t>(start.first_trial));
+        }
         mrlc::logger::Recorder recorder(loaded.config, node, files, report, start.first_trial, recording.get());
         return recorder.run();
       } catch (const std::exception& e) {

@@ -4,7 +4,10 @@
 
 #include <algorithm>
 #include <chrono>
+#include <optional>
 #include <system_error>
+
+#include "mrlc/mcap/reader.h"
 
 namespace mrlc::logger {
 
@@ -70,6 +73,70 @@ void RunRecording::add_serialized(McapChannel channel, const void* data, std::si
   }
 }
 
+namespace {
+
+/// The trial of a sample as the MRLC types serialize it: every struct starts with uint32 robot_id, uint32
+/// trial (idl/mrlc.idl), after the 4-byte encapsulation header of plain CDR, big- or little-endian.
+std::optional<std::uint32_t> trial_of(const std::uint8_t* data, std::size_t size) {
+  if (size < 12 || data[0] != 0x00 || data[1] > 0x01) return std::nullopt;
+  const bool little = data[1] == 0x01;
+  std::uint32_t trial = 0;
+  for (int i = 0; i < 4; ++i) {
+    const std::uint8_t byte = data[8 + (little ? 3 - i : i)];
+    trial = (trial << 8) | byte;
+  }
+  return trial;
+}
+
+}  // namespace
+
+void RunRecording::carry_over(const std::filesystem::path& earlier, std::uint32_t first_trial) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!writing_) return;
+  carried_ = McapReport::CarriedOver{earlier.filename().string(), first_trial, 0, ""};
+  std::uint64_t left_out = 0;
+  std::array<std::uint32_t, kMcapChannels> last_sequence{};
+  std::array<int, kMcapChannels> part{};  // a new writer (an earlier resume) restarts its sequence numbers
+  try {
+    mcap::StreamReader reader(earlier.string());
+    const mcap::StreamEnd end = reader.for_each_message([&](const mcap::MessageView& m) {
+      std::size_t c = 0;
+      while (c < kMcapChannels && specs_[c].topic != m.channel->topic) ++c;
+      const auto schema = reader.schemas().find(m.channel->schema_id);
+      const auto trial = trial_of(m.data, m.size);
+      if (c == kMcapChannels || m.channel->message_encoding != "cdr" || schema == reader.schemas().end() ||
+          schema->second.name != specs_[c].type_name || !trial) {
+        ++left_out;
+        return true;
+      }
+      if (*trial >= first_trial) return true;  // run again after the resume
+      if (m.fields.sequence <= last_sequence[c]) ++part[c];
+      last_sequence[c] = m.fields.sequence;
+      gaps_[c].add("carried over, part " + std::to_string(part[c]), m.fields.sequence);
+      last_log_time_ = std::max(last_log_time_, m.fields.log_time);
+      writer_.add_message(ids_[c], m.fields.sequence, m.fields.log_time, m.fields.publish_time, m.data, m.size);
+      ++counts_[c];
+      ++carried_.messages;
+      return true;
+    });
+    writer_.flush();
+    if (!end.complete) carried_.note = "read up to the cut: " + end.cut;
+  } catch (const mcap::FormatError& e) {
+    carried_.note = std::string("not readable: ") + e.what();
+  } catch (const std::exception& e) {
+    // A write error (a full disk): the recording is given up, as for a sample.
+    give_up(e.what());
+    carried_.note = std::string("failed: ") + e.what();
+    return;
+  }
+  if (left_out != 0)
+    carried_.note += (carried_.note.empty() ? "" : "; ") + std::to_string(left_out) +
+                     " messages of other topics or types, or that do not decode, left out";
+  spdlog::info("{}: {} messages of trials 0-{} carried over from {}{}", path_.string(), carried_.messages,
+               first_trial == 0 ? 0 : first_trial - 1, carried_.from,
+               carried_.note.empty() ? "" : " (" + carried_.note + ")");
+}
+
 void RunRecording::failed_to_serialize(McapChannel channel) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (writing_) give_up("a sample of " + specs_[static_cast<std::size_t>(channel)].topic + " did not serialize");
@@ -97,6 +164,12 @@ void RunRecording::close(const mcap::StringMap& extra) {
       if (gaps_[c].lost() != 0)
         spdlog::warn("{}: {} samples of {} lost (gaps in its writers' sequence numbers)", path_.string(),
                      gaps_[c].lost(), specs_[c].topic);
+    }
+    if (!carried_.from.empty()) {
+      metadata["carried_over.from"] = carried_.from;
+      metadata["carried_over.before_trial"] = std::to_string(carried_.before_trial);
+      metadata["carried_over.messages"] = std::to_string(carried_.messages);
+      if (!carried_.note.empty()) metadata["carried_over.note"] = carried_.note;
     }
     writer_.add_metadata(kMetadataName, metadata);
     writer_.close();
@@ -129,6 +202,7 @@ McapReport RunRecording::report() const {
   r.bytes = error ? 0 : static_cast<std::uint64_t>(size);
   r.chunks = writer_.stats().chunks;
   for (std::size_t c = 0; c < kMcapChannels; ++c) r.topics.push_back({specs_[c].leaf, counts_[c], gaps_[c].lost()});
+  r.carried_over = carried_;
   return r;
 }
 

@@ -9,9 +9,11 @@
 //   one message per sample    its serialized CDR payload (encapsulation header first), as the logger's
 //                             callback received it; publish time the writer's source timestamp, log time
 //                             the reception time (non-decreasing), sequence the writer's sequence number
+//   a resumed run             first the messages of the trials before the resume, copied from the earlier
+//                             part's recording (carry_over), then those of the trials run again
 //   at the end                a Metadata record "mrlc_logger" (per topic the messages written and the
 //                             samples lost, gaps in the writers' sequence numbers; the logger's received
-//                             counts), the summary section (statistics, chunk indexes)
+//                             counts; what was carried over), the summary section (statistics, chunk indexes)
 //
 // The chunk in progress is written out (flush) before every trial the logger writes to steps.csv: a
 // SIGKILL leaves a file without summary section whose chunks hold every sample of the trials already in
@@ -68,6 +70,14 @@ struct McapReport {
     std::uint64_t lost = 0;
   };
   std::vector<Topic> topics;
+  /// A resumed run: the messages of its earlier trials, copied from the earlier part's recording.
+  struct CarriedOver {
+    std::string from;  ///< "run.until-trial-3.mcap"; "" if nothing was carried over
+    std::uint32_t before_trial = 0;
+    std::uint64_t messages = 0;
+    std::string note;  ///< "" if that file was read to its end; else where and why it stopped
+  };
+  CarriedOver carried_over;
 };
 
 /// The MCAP compression of the configuration's recording.mcap_compression.
@@ -89,6 +99,14 @@ class RunRecording {
   ~RunRecording();
   RunRecording(const RunRecording&) = delete;
   RunRecording& operator=(const RunRecording&) = delete;
+
+  /// A resumed run, before any sample is added: copies every message of `earlier` (the recording of the
+  /// run's earlier part, closed or cut short by a crash) whose trial comes before `first_trial`, on the
+  /// channel of its topic, with its times and sequence number; the trials from `first_trial` on are run
+  /// again and recorded anew. So run.mcap holds the whole run. A message of a topic or type not recorded
+  /// here, or that does not decode, is left out and counted in the note. Never throws: an earlier part that
+  /// cannot be read is said in the note (and logged), the recording goes on without it.
+  void carry_over(const std::filesystem::path& earlier, std::uint32_t first_trial);
 
   /// One received sample, serialized again by its type support (Fast DDS serializes a @final type in plain
   /// CDR the same way each time: the bytes that travelled).
@@ -131,6 +149,7 @@ class RunRecording {
   std::array<std::uint64_t, kMcapChannels> counts_{};
   std::array<mcap::SequenceGaps, kMcapChannels> gaps_;
   std::uint64_t last_log_time_ = 0;
+  McapReport::CarriedOver carried_;
   std::string status_ = "open";
   bool writing_ = true;  // false once closed or given up
 };

@@ -2,7 +2,7 @@
 # End to end: the logger's run.mcap (recording.mcap: true) read by Foxglove's own libraries
 # (check_recording.cjs: @mcap/core, @foxglove/omgidl-parser, @foxglove/omgidl-serialization, under Node).
 #
-#   logger_recording_test.sh BIN_DIR SOURCE_DIR DOMAIN [CASE...]     CASE: run compression kill cost (default: all)
+#   logger_recording_test.sh BIN_DIR SOURCE_DIR DOMAIN [CASE...]   CASE: run compression kill resume cost (default: all)
 #
 # run:  a 5-trial lockstep run with --set recording.mcap=true. run.mcap passes the stream and the indexed
 #       reader's validation, every schema parses, every message decodes; plant_trace (measured and true state,
@@ -15,6 +15,10 @@
 #       metadata.yaml says so, and Foxglove's readers read them and find steps.csv in them.
 # kill: the logger killed by SIGKILL mid-run: run.mcap has no summary, yet the stream reader reads it, and its
 #       chunks hold every step of every trial that steps.csv holds.
+# resume: the same killed run, then mrlc_launch --resume: the new run.mcap starts with the earlier part's
+#       messages of the trials before the resume (carried over from run.until-trial-K.mcap, which stays) and
+#       holds the whole run: Foxglove's readers find all of steps.csv in it, each trace chunk once;
+#       metadata.yaml says what was carried over, from the file cut short.
 # cost: a 20-trial run's run.mcap is under 2x its steps.csv (both printed), and the wall time of the run
 #       with and without recording, the median of 3 interleaved runs each (printed, not asserted).
 # Exit 77 only when npm cannot reach its registry (node_setup.sh says so). What it starts is stopped by pid,
@@ -24,7 +28,7 @@ set -euo pipefail
 bin=$1 src=$2 domain=$3
 shift 3
 cases=("$@")
-[ ${#cases[@]} -gt 0 ] || cases=(run compression kill cost)
+[ ${#cases[@]} -gt 0 ] || cases=(run compression kill resume cost)
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 tmp=$(mktemp -d)
 pids=()
@@ -138,6 +142,42 @@ EOF
         fail "the cut run.mcap does not read ($(grep FAIL "$tmp/kill-check.log"))"
       echo "  killed after $written trials in steps.csv: $(grep -o '[0-9]* messages in the complete chunks' "$tmp/kill-check.log")," \
            "$(stat -c %s "$tmp/kill/run.mcap") bytes"
+      ;;
+
+    resume)
+      check "the logger killed by SIGKILL mid-run, then mrlc_launch --resume: run.mcap holds the whole run"
+      (exec "$bin/mrlc_launch" --deployment "$src/deploy/local.yaml" --config "$src/config/seiko_tt3000.yaml" \
+        --trials 8 --domain "$domain" --out "$tmp/resume" --set recording.mcap=true) >"$tmp/resume-launch.log" 2>&1 &
+      launcher=$!
+      pids+=("$launcher")
+      for _ in $(seq 600); do
+        [ -f "$tmp/resume/steps.csv" ] && [ "$(wc -l <"$tmp/resume/steps.csv")" -gt $((3 * steps)) ] && break
+        sleep 0.1
+      done
+      logger=$(pgrep -P "$launcher" -x mrlc_logger) || fail "no mrlc_logger child of the launcher"
+      kill -KILL "$logger"
+      wait "$launcher" || true
+      "$bin/mrlc_launch" --resume --deployment "$src/deploy/local.yaml" --config "$src/config/seiko_tt3000.yaml" \
+        --trials 8 --domain "$domain" --out "$tmp/resume" --set recording.mcap=true \
+        >"$tmp/resume-again.log" 2>&1 || fail "mrlc_launch --resume failed"
+      [ "$(($(wc -l <"$tmp/resume/steps.csv") - 1))" -eq $((8 * steps)) ] || fail "steps.csv has not 8 x $steps rows"
+      earlier=$(cd "$tmp/resume" && ls run.until-trial-*.mcap) || fail "the earlier part's run.mcap was not kept"
+      resumed_at=${earlier#run.until-trial-}
+      resumed_at=${resumed_at%.mcap}
+      echo "  resumed at trial $resumed_at; the earlier part $earlier kept"
+      node "$here/check_recording.cjs" "$tmp/resume/run.mcap" --steps "$tmp/resume/steps.csv" --trials 8 \
+        --steps-topics plant_trace,force_trace --true-state-measured \
+        --expect-topic $t/plant_trace=$((8 * chunks)) --expect-topic $t/force_trace=$((8 * chunks)) \
+        --expect-topic $t/feedforward=8 --expect-topic $t/trial_summary=8 \
+        --metadata-counts mrlc_logger >"$tmp/resume-check.log" 2>&1 ||
+        fail "Foxglove's readers refuse the resumed run.mcap, or it is not the whole run ($(grep FAIL "$tmp/resume-check.log"))"
+      python3 - "$tmp/resume/metadata.yaml" "$earlier" "$resumed_at" <<'EOF' || fail "metadata.yaml does not say what was carried over"
+import sys, yaml
+c = yaml.safe_load(open(sys.argv[1]))["mcap"]["carried_over"]
+assert c["from"] == sys.argv[2] and c["before_trial"] == int(sys.argv[3]) and c["messages"] > 0, c
+assert c.get("note", "").startswith("read up to the cut"), c  # the killed logger's file has no summary
+print(f"  {c['messages']} messages of trials 0-{c['before_trial'] - 1} carried over from {c['from']}")
+EOF
       ;;
 
     cost)
