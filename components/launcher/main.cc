@@ -304,8 +304,7 @@ int main(int argc, char** argv) {
           return 0;
         }
         if (fs::exists(run_directory / "launch.yaml"))
-          fs::rename(run_directory / "launch.yaml",
-                     run_directory / ("launch.until-trial-" + std::to_string(point.next_trial) + ".yaml"));
+          mrlc::keep_until_trial(run_directory, "launch.yaml", point.next_trial);
         spdlog::info("resuming {} at trial {} ({} trials recorded)", run_directory.string(), point.next_trial,
                      point.recorded_trials);
       }

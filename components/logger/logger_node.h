@@ -261,18 +261,6 @@ struct RunStart {
   fs::path earlier_recording;
 };
 
-/// Renames dir/name to dir/<stem>.until-trial-K<ext>, or, if a resume at the same trial left one already
-/// (the attempt recorded no trial more), to <stem>.until-trial-K.2<ext>, .3, ...: never over a file.
-inline fs::path keep_until_trial(const fs::path& dir, const std::string& name, int trial) {
-  const fs::path from = dir / name;
-  const std::string stem = from.stem().string(), ext = from.extension().string();
-  const std::string until = stem + ".until-trial-" + std::to_string(trial);
-  fs::path to = dir / (until + ext);
-  for (int n = 2; fs::exists(to); ++n) to = dir / (until + "." + std::to_string(n) + ext);
-  fs::rename(from, to);
-  return to;
-}
-
 /// Readies the run directory. One that holds trials, or a learner state, is a run to resume (mrlc_launch --resume
 /// has made its files agree): the logger appends from the learner's next trial, under the same configuration
 /// only; the first part's metadata.yaml and run.mcap stay, renamed *.until-trial-K.* (keep_until_trial), and

@@ -514,6 +514,31 @@ TEST_F(RunRecovery, WriteTextFileKeepsTheOldTextWhenTheNewCannotBeWritten) {
   EXPECT_FALSE(fs::exists(dir_ / "metadata.yaml.tmp"));
 }
 
+// A resume keeps the earlier part's file under the trial it resumes at; a second resume at the same trial
+// (the first attempt recorded no trial) must not replace it: the first holds every trial before.
+TEST_F(RunFiles, KeepUntilTrialNeverRenamesOverAKeptFile) {
+  const auto put = [&](const std::string& text) { mrlc::write_text_file(dir_ / "run.mcap", text); };
+  const auto text_of = [](const fs::path& p) {
+    std::ifstream in(p);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  put("part 1");
+  EXPECT_EQ(mrlc::keep_until_trial(dir_, "run.mcap", 3), dir_ / "run.until-trial-3.mcap");
+  put("attempt 2");
+  EXPECT_EQ(mrlc::keep_until_trial(dir_, "run.mcap", 3), dir_ / "run.until-trial-3.2.mcap");
+  put("attempt 3");
+  EXPECT_EQ(mrlc::keep_until_trial(dir_, "run.mcap", 3), dir_ / "run.until-trial-3.3.mcap");
+  put("part 2");
+  EXPECT_EQ(mrlc::keep_until_trial(dir_, "run.mcap", 7), dir_ / "run.until-trial-7.mcap");
+  EXPECT_EQ(text_of(dir_ / "run.until-trial-3.mcap"), "part 1");
+  EXPECT_EQ(text_of(dir_ / "run.until-trial-3.2.mcap"), "attempt 2");
+  EXPECT_EQ(text_of(dir_ / "run.until-trial-3.3.mcap"), "attempt 3");
+  EXPECT_EQ(text_of(dir_ / "run.until-trial-7.mcap"), "part 2");
+  EXPECT_FALSE(fs::exists(dir_ / "run.mcap"));
+  mrlc::write_text_file(dir_ / "launch.yaml", "x");
+  EXPECT_EQ(mrlc::keep_until_trial(dir_, "launch.yaml", 0), dir_ / "launch.until-trial-0.yaml");
+}
+
 TEST_F(RunRecovery, AnEmptyDirectoryStartsAtTrialZeroUnchanged) {
   const mrlc::ResumePoint point = mrlc::prepare_resume(dir_, kSteps);
   EXPECT_EQ(point.next_trial, 0);

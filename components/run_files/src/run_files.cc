@@ -305,6 +305,16 @@ bool LearnerState::commit_pending(const fs::path& run_dir) {
   throw std::runtime_error("cannot commit " + pending_path_in(run_dir).string() + ": " + system_error_text(errno));
 }
 
+fs::path keep_until_trial(const fs::path& dir, const std::string& name, int trial) {
+  const fs::path from = dir / name;
+  const std::string until = from.stem().string() + ".until-trial-" + std::to_string(trial);
+  const std::string ext = from.extension().string();
+  fs::path to = dir / (until + ext);
+  for (int n = 2; fs::exists(to); ++n) to = dir / (until + "." + std::to_string(n) + ext);
+  fs::rename(from, to);
+  return to;
+}
+
 int count_csv_rows(const fs::path& path) {
   std::ifstream in(path);
   if (!in) return 0;

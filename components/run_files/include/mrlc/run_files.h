@@ -160,6 +160,11 @@ struct ResumePoint {
 /// steps.csv.
 ResumePoint prepare_resume(const std::filesystem::path& dir, int steps, bool with_steps = true, bool repair = true);
 
+/// A resumed run keeps the file of its part before trial K (launch.yaml, metadata.yaml, run.mcap): renames
+/// dir/name to dir/<stem>.until-trial-K<ext>, or, if a resume at the same trial left one already (that attempt
+/// recorded no trial), to <stem>.until-trial-K.2<ext>, .3, ...: never over a file. Returns the new path.
+std::filesystem::path keep_until_trial(const std::filesystem::path& dir, const std::string& name, int trial);
+
 /// Number of data rows of a CSV file (0 when it does not exist).
 int count_csv_rows(const std::filesystem::path& path);
 
