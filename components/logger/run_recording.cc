@@ -95,6 +95,7 @@ void RunRecording::carry_over(const std::filesystem::path& earlier, std::uint32_
   if (!writing_) return;
   carried_ = McapReport::CarriedOver{earlier.filename().string(), first_trial, 0, ""};
   std::uint64_t left_out = 0;
+  std::string write_error;
   std::array<std::uint32_t, kMcapChannels> last_sequence{};
   std::array<int, kMcapChannels> part{};  // a new writer (an earlier resume) restarts its sequence numbers
   try {
@@ -114,27 +115,40 @@ void RunRecording::carry_over(const std::filesystem::path& earlier, std::uint32_
       last_sequence[c] = m.fields.sequence;
       gaps_[c].add("carried over, part " + std::to_string(part[c]), m.fields.sequence);
       last_log_time_ = std::max(last_log_time_, m.fields.log_time);
-      writer_.add_message(ids_[c], m.fields.sequence, m.fields.log_time, m.fields.publish_time, m.data, m.size);
+      try {
+        writer_.add_message(ids_[c], m.fields.sequence, m.fields.log_time, m.fields.publish_time, m.data, m.size);
+      } catch (const std::exception& e) {
+        write_error = e.what();
+        return false;
+      }
       ++counts_[c];
       ++carried_.messages;
       return true;
     });
-    writer_.flush();
-    if (!end.complete) carried_.note = "read up to the cut: " + end.cut;
-  } catch (const mcap::FormatError& e) {
+    if (!end.complete && write_error.empty()) carried_.note = "read up to the cut: " + end.cut;
+  } catch (const std::exception& e) {  // the earlier file: not MCAP, or a read error
     carried_.note = std::string("not readable: ") + e.what();
-  } catch (const std::exception& e) {
-    // A write error (a full disk): the recording is given up, as for a sample.
-    give_up(e.what());
-    carried_.note = std::string("failed: ") + e.what();
+  }
+  if (write_error.empty()) {
+    try {
+      writer_.flush();
+    } catch (const std::exception& e) {
+      write_error = e.what();
+    }
+  }
+  if (!write_error.empty()) {  // a full disk: the recording is given up, as for a sample
+    give_up(write_error);
+    carried_.note = "failed: " + write_error;
     return;
   }
   if (left_out != 0)
     carried_.note += (carried_.note.empty() ? "" : "; ") + std::to_string(left_out) +
                      " messages of other topics or types, or that do not decode, left out";
-  spdlog::info("{}: {} messages of trials 0-{} carried over from {}{}", path_.string(), carried_.messages,
-               first_trial == 0 ? 0 : first_trial - 1, carried_.from,
-               carried_.note.empty() ? "" : " (" + carried_.note + ")");
+  // A file read whole is the normal case; anything else (the cut a crash leaves included) is worth a look.
+  spdlog::log(carried_.note.empty() ? spdlog::level::info : spdlog::level::warn,
+              "{}: {} messages of trials 0-{} carried over from {}{}", path_.string(), carried_.messages,
+              first_trial == 0 ? 0 : first_trial - 1, carried_.from,
+              carried_.note.empty() ? "" : " (" + carried_.note + ")");
 }
 
 void RunRecording::failed_to_serialize(McapChannel channel) {
