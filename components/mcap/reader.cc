@@ -251,4 +251,48 @@ StreamEnd StreamReader::for_each_message(const std::function<bool(const MessageV
   }
 }
 
+void RecordingReader::open(const std::string& path) {
+  path_ = path;
+  std::string why;
+  try {
+    indexed_.open(path);
+    summary_ = indexed_.summary();
+    whole_ = true;
+    return;
+  } catch (const FormatError& e) {
+    why = e.what();  // no summary: read it from the start
+  }
+  StreamReader stream(path);
+  summary_ = Summary{};
+  summary_.header = stream.header();
+  Statistics& st = summary_.statistics;
+  const StreamEnd end = stream.for_each_message([&](const MessageView& m) {
+    st.message_start_time = st.message_count == 0 ? m.fields.log_time : std::min(st.message_start_time, m.fields.log_time);
+    st.message_end_time = std::max(st.message_end_time, m.fields.log_time);
+    ++st.message_count;
+    ++st.channel_message_counts[m.fields.channel_id];
+    return true;
+  });
+  summary_.schemas = stream.schemas();
+  summary_.channels = stream.channels();
+  st.schema_count = static_cast<std::uint16_t>(summary_.schemas.size());
+  st.channel_count = static_cast<std::uint32_t>(summary_.channels.size());
+  summary_.has_statistics = true;
+  cut_ = why + "; read from the start: " + (end.complete ? "whole" : end.cut);
+}
+
+void RecordingReader::for_each_message(const std::function<bool(const MessageView&)>& f) {
+  if (whole_) return indexed_.for_each_message(f);
+  StreamReader stream(path_);
+  stream.for_each_message(f);
+}
+
+std::vector<Metadata> RecordingReader::metadata(const std::string& name) {
+  return whole_ ? indexed_.metadata(name) : std::vector<Metadata>{};
+}
+
+std::vector<Attachment> RecordingReader::attachments(const std::string& name) {
+  return whole_ ? indexed_.attachments(name) : std::vector<Attachment>{};
+}
+
 }  // namespace mrlc::mcap

@@ -471,12 +471,13 @@ struct PlayedChannel {
 }  // namespace
 
 int run_play(const Options& o, const PlayOptions& p) {
-  mcap::Reader reader;
+  mcap::RecordingReader reader;
   try {
     reader.open(p.file);
   } catch (const std::exception& e) {
     fail(1, e.what());
   }
+  if (!reader.cut().empty()) std::cerr << "mrlc_topic: " << p.file << " was cut short (" << reader.cut() << ")\n";
   const mcap::Summary& summary = reader.summary();
 
   // The largest message per channel, for the writers' preallocation: from the message indexes' spacing
@@ -571,7 +572,7 @@ int run_play(const Options& o, const PlayOptions& p) {
 // info FILE.mcap
 
 int run_file_info(const std::string& file, bool json) {
-  mcap::Reader reader;
+  mcap::RecordingReader reader;
   try {
     reader.open(file);
   } catch (const std::exception& e) {
@@ -604,6 +605,7 @@ int run_file_info(const std::string& file, bool json) {
     out.fields.emplace_back("chunks", Value::of_uint(s.statistics.chunk_count));
     out.fields.emplace_back("duration_s", Value::of_real(duration_s));
     out.fields.emplace_back("start_time_ns", Value::of_uint(s.statistics.message_start_time));
+    out.fields.emplace_back("cut", Value::of_text(reader.cut()));
     Value topics = Value::list();
     for (const auto& [id, c] : s.channels) {
       Value t = Value::map();
@@ -622,10 +624,14 @@ int run_file_info(const std::string& file, bool json) {
     return 0;
   }
   std::cout << "file: " << file << "\nlibrary: " << s.header.library << "\nmessages: " << s.statistics.message_count
-            << "\nduration: " << std::fixed << std::setprecision(3) << duration_s
-            << " s\nchunks: " << s.statistics.chunk_count << " (";
-  for (const std::string& c : compressions) std::cout << (c == *compressions.begin() ? "" : ", ") << c;
-  std::cout << "; " << bytes_text(compressed) << " of " << bytes_text(uncompressed) << ")\n";
+            << "\nduration: " << std::fixed << std::setprecision(3) << duration_s << " s\n";
+  if (reader.cut().empty()) {
+    std::cout << "chunks: " << s.statistics.chunk_count << " (";
+    for (const std::string& c : compressions) std::cout << (c == *compressions.begin() ? "" : ", ") << c;
+    std::cout << "; " << bytes_text(compressed) << " of " << bytes_text(uncompressed) << ")\n";
+  } else {
+    std::cout << "cut short: " << reader.cut() << " (the counts are of the messages before the cut)\n";
+  }
   if (!recorded.empty()) std::cout << "recorded from domain " << value_of(recorded, "domain", "?") << '\n';
   std::cout << "topics: " << s.channels.size() << '\n';
   for (const auto& [id, c] : s.channels) {

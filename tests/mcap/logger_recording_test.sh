@@ -14,7 +14,8 @@
 # compression: 2-trial runs with recording.mcap_compression lz4 and none: the chunks are so compressed,
 #       metadata.yaml says so, and Foxglove's readers read them and find steps.csv in them.
 # kill: the logger killed by SIGKILL mid-run: run.mcap has no summary, yet the stream reader reads it, and its
-#       chunks hold every step of every trial that steps.csv holds.
+#       chunks hold every step of every trial that steps.csv holds; mrlc_topic info reads it from its start
+#       (it says so) and counts the same messages as @mcap/core's stream reader.
 # resume: the same killed run, then mrlc_launch --resume: the new run.mcap starts with the earlier part's
 #       messages of the trials before the resume (carried over from run.until-trial-K.mcap, which stays) and
 #       holds the whole run: Foxglove's readers find all of steps.csv in it, each trace chunk once;
@@ -142,6 +143,13 @@ EOF
         fail "the cut run.mcap does not read ($(grep FAIL "$tmp/kill-check.log"))"
       echo "  killed after $written trials in steps.csv: $(grep -o '[0-9]* messages in the complete chunks' "$tmp/kill-check.log")," \
            "$(stat -c %s "$tmp/kill/run.mcap") bytes"
+      check "mrlc_topic info reads the cut file from its start and counts what the stream reader read"
+      "$bin/mrlc_topic" info "$tmp/kill/run.mcap" >"$tmp/kill-info.out" 2>"$tmp/kill-info.log" ||
+        fail "mrlc_topic info refuses the cut run.mcap"
+      grep -q "^cut short: .*read from the start" "$tmp/kill-info.out" || fail "mrlc_topic info does not say the file is cut short"
+      read_by_node=$(grep -o '[0-9]* messages in the complete chunks' "$tmp/kill-check.log" | cut -d' ' -f1)
+      [ "$(awk '$1 == "messages:" { print $2 }' "$tmp/kill-info.out")" = "$read_by_node" ] ||
+        fail "mrlc_topic info counts $(awk '$1 == "messages:" { print $2 }' "$tmp/kill-info.out") messages, @mcap/core $read_by_node"
       ;;
 
     resume)

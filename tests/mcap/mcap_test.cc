@@ -622,6 +622,43 @@ TEST_P(WholeFile, StreamReaderStopsBeforeACorruptChunk) {
   EXPECT_NE(end.cut.find("offset " + std::to_string(second.chunk_start_offset)), std::string::npos) << end.cut;
 }
 
+TEST_P(WholeFile, RecordingReaderReadsAClosedFileThroughItsSummaryAndACutOneFromTheStart) {
+  write();
+  mcap::RecordingReader whole;
+  whole.open(path_);
+  EXPECT_EQ(whole.cut(), "");
+  EXPECT_EQ(whole.summary().statistics.message_count, 300u);
+  EXPECT_EQ(whole.attachments("note.txt").size(), 1u);
+
+  const Bytes f = read_file(path_);
+  mcap::Reader indexed;
+  indexed.open(path_);
+  const mcap::ChunkIndex third = indexed.summary().chunk_indexes.at(2);
+  std::ofstream(path_, std::ios::binary | std::ios::trunc)
+      .write(reinterpret_cast<const char*>(f.data()), static_cast<std::streamsize>(third.chunk_start_offset + 10));
+  mcap::RecordingReader cut;
+  cut.open(path_);
+  EXPECT_NE(cut.cut().find("read from the start: a record cut short"), std::string::npos) << cut.cut();
+  const mcap::Summary& s = cut.summary();
+  const std::uint64_t before_third = third.message_start_time - 1000;  // message i has log time 1000 + i
+  EXPECT_EQ(s.statistics.message_count, before_third);
+  EXPECT_EQ(s.statistics.message_start_time, 1000u);
+  EXPECT_EQ(s.statistics.message_end_time, 1000 + before_third - 1);
+  EXPECT_EQ(s.statistics.channel_message_counts.at(0) + s.statistics.channel_message_counts.at(1), before_third);
+  EXPECT_EQ(s.channels.at(0).topic, "t/0");
+  EXPECT_EQ(s.schemas.at(1).name, "a::B");
+  EXPECT_TRUE(cut.attachments("note.txt").empty());
+  for (int pass = 0; pass < 2; ++pass) {  // play --loop reads it again
+    std::uint64_t n = 0;
+    cut.for_each_message([&](const mcap::MessageView& m) {
+      EXPECT_EQ(m.fields.sequence, n);
+      ++n;
+      return true;
+    });
+    EXPECT_EQ(n, before_third);
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Compressions, WholeFile,
                          ::testing::Values(mcap::Compression::none, mcap::Compression::zstd, mcap::Compression::lz4),
                          [](const auto& param_info) { return std::string(mcap::compression_name(param_info.param)); });

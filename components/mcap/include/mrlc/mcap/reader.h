@@ -100,4 +100,28 @@ class StreamReader {
   std::map<std::uint16_t, Channel> channels_;
 };
 
+/// A recording, closed or cut short: through its summary section when it has one (Reader), else from its
+/// start up to the cut (StreamReader), with the summary rebuilt from that read: header, schemas, channels and
+/// statistics (messages, per channel, start and end times); no chunk indexes, metadata or attachments.
+class RecordingReader {
+ public:
+  /// Throws std::runtime_error if `path` cannot be read, FormatError if it is not MCAP at all.
+  void open(const std::string& path);
+  const Summary& summary() const { return summary_; }
+  /// Why the file has no summary ("" if it has one): "no trailing magic ...; read up to the cut: ...".
+  const std::string& cut() const { return cut_; }
+  /// Every message (as Reader's, or StreamReader's up to the cut); may be called again.
+  void for_each_message(const std::function<bool(const MessageView&)>& f);
+  /// None in a file cut short.
+  std::vector<Metadata> metadata(const std::string& name);
+  std::vector<Attachment> attachments(const std::string& name);
+
+ private:
+  std::string path_;
+  Reader indexed_;
+  bool whole_ = false;
+  std::string cut_;
+  Summary summary_;
+};
+
 }  // namespace mrlc::mcap
