@@ -30,6 +30,11 @@ void decompress(const std::string& compression, const Bytes& in, std::uint64_t u
     out = in;
     return;
   }
+  // A chunk's uncompressed_size is the file's word: bound it before allocating it (a hostile or damaged file
+  // must not take the memory). Writers chunk at 1 MiB or so (ours, the mcap CLI, rosbag2's 768 KiB).
+  if (uncompressed_size > kMaxChunkBytes)
+    throw FormatError("a chunk that says it holds " + std::to_string(uncompressed_size) + " bytes uncompressed, over " +
+                      std::to_string(kMaxChunkBytes));
   out.resize(static_cast<std::size_t>(uncompressed_size));
   if (compression == "zstd") {
     const std::size_t n = ZSTD_decompress(out.data(), out.size(), in.data(), in.size());

@@ -284,6 +284,8 @@ TEST(Compression, RoundTrips) {
     mcap::decompress(c, packed, data.size(), back);
     EXPECT_EQ(back, data) << c;
     EXPECT_THROW(mcap::decompress(c, packed, data.size() + 1, back), mcap::FormatError) << c;
+    // A size the file claims, far beyond any chunk, is refused before anything is allocated.
+    EXPECT_THROW(mcap::decompress(c, packed, std::uint64_t{1} << 40, back), mcap::FormatError) << c;
   }
 }
 
