@@ -94,35 +94,58 @@ void RunRecording::carry_over(const std::filesystem::path& earlier, std::uint32_
   std::lock_guard<std::mutex> lock(mutex_);
   if (!writing_) return;
   carried_ = McapReport::CarriedOver{earlier.filename().string(), first_trial, 0, ""};
-  std::uint64_t left_out = 0;
+  const auto start = std::chrono::steady_clock::now();
+  std::uint64_t left_out = 0, chunks_copied = 0;
   std::string write_error;
   std::array<std::uint32_t, kMcapChannels> last_sequence{};
   std::array<int, kMcapChannels> part{};  // a new writer (an earlier resume) restarts its sequence numbers
+  const std::string our_compression = compression_ == "none" ? "" : compression_;
   try {
     mcap::StreamReader reader(earlier.string());
-    const mcap::StreamEnd end = reader.for_each_message([&](const mcap::MessageView& m) {
-      std::size_t c = 0;
-      while (c < kMcapChannels && specs_[c].topic != m.channel->topic) ++c;
-      const auto schema = reader.schemas().find(m.channel->schema_id);
-      const auto trial = trial_of(m.data, m.size);
-      if (c == kMcapChannels || m.channel->message_encoding != "cdr" || schema == reader.schemas().end() ||
-          schema->second.name != specs_[c].type_name || !trial) {
-        ++left_out;
-        return true;
+    // What becomes of each message: its channel here, or kMcapChannels if it is left out or run again.
+    std::vector<std::size_t> target;
+    const mcap::StreamEnd end = reader.for_each_chunk([&](const mcap::StreamReader::ChunkView& view) {
+      target.clear();
+      bool as_it_is = view.chunk != nullptr && !view.defines && view.chunk->compression == our_compression;
+      for (const mcap::MessageView& m : view.messages) {
+        std::size_t c = 0;
+        while (c < kMcapChannels && specs_[c].topic != m.channel->topic) ++c;
+        const auto schema = reader.schemas().find(m.channel->schema_id);
+        const auto trial = trial_of(m.data, m.size);
+        if (c == kMcapChannels || m.channel->message_encoding != "cdr" || schema == reader.schemas().end() ||
+            schema->second.name != specs_[c].type_name || !trial) {
+          ++left_out;
+          c = kMcapChannels;
+        } else if (*trial >= first_trial) {
+          c = kMcapChannels;  // run again after the resume
+        }
+        as_it_is = as_it_is && c != kMcapChannels && ids_[c] == m.fields.channel_id;
+        target.push_back(c);
       }
-      if (*trial >= first_trial) return true;  // run again after the resume
-      if (m.fields.sequence <= last_sequence[c]) ++part[c];
-      last_sequence[c] = m.fields.sequence;
-      gaps_[c].add("carried over, part " + std::to_string(part[c]), m.fields.sequence);
-      last_log_time_ = std::max(last_log_time_, m.fields.log_time);
       try {
-        writer_.add_message(ids_[c], m.fields.sequence, m.fields.log_time, m.fields.publish_time, m.data, m.size);
+        // A chunk whose every message is carried, on the same channel ids and compression, is copied as it
+        // is: no recompression (a long run's earlier part is hundreds of MB, and the roles wait for READY).
+        if (as_it_is && !view.messages.empty()) {
+          writer_.copy_chunk(*view.chunk, *view.records);
+          ++chunks_copied;
+        }
+        for (std::size_t i = 0; i < view.messages.size(); ++i) {
+          const std::size_t c = target[i];
+          if (c == kMcapChannels) continue;
+          const mcap::MessageView& m = view.messages[i];
+          if (m.fields.sequence <= last_sequence[c]) ++part[c];
+          last_sequence[c] = m.fields.sequence;
+          gaps_[c].add("carried over, part " + std::to_string(part[c]), m.fields.sequence);
+          last_log_time_ = std::max(last_log_time_, m.fields.log_time);
+          if (!as_it_is)
+            writer_.add_message(ids_[c], m.fields.sequence, m.fields.log_time, m.fields.publish_time, m.data, m.size);
+          ++counts_[c];
+          ++carried_.messages;
+        }
       } catch (const std::exception& e) {
         write_error = e.what();
         return false;
       }
-      ++counts_[c];
-      ++carried_.messages;
       return true;
     });
     if (!end.complete && write_error.empty()) carried_.note = "read up to the cut: " + end.cut;
@@ -146,8 +169,9 @@ void RunRecording::carry_over(const std::filesystem::path& earlier, std::uint32_
                      " messages of other topics or types, or that do not decode, left out";
   // A file read whole is the normal case; anything else (the cut a crash leaves included) is worth a look.
   spdlog::log(carried_.note.empty() ? spdlog::level::info : spdlog::level::warn,
-              "{}: {} messages of trials 0-{} carried over from {}{}", path_.string(), carried_.messages,
-              first_trial == 0 ? 0 : first_trial - 1, carried_.from,
+              "{}: {} messages of trials 0-{} carried over from {} in {:.3f} s ({} chunks copied as they were){}",
+              path_.string(), carried_.messages, first_trial == 0 ? 0 : first_trial - 1, carried_.from,
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), chunks_copied,
               carried_.note.empty() ? "" : " (" + carried_.note + ")");
 }
 

@@ -178,6 +178,14 @@ StreamReader::~StreamReader() {
 }
 
 StreamEnd StreamReader::for_each_message(const std::function<bool(const MessageView&)>& f) {
+  return for_each_chunk([&](const ChunkView& c) {
+    for (const MessageView& m : c.messages)
+      if (!f(m)) return false;
+    return true;
+  });
+}
+
+StreamEnd StreamReader::for_each_chunk(const std::function<bool(const ChunkView&)>& g) {
   StreamEnd end;
   const auto cut = [&](const std::string& why) {
     end.cut = why + " at offset " + std::to_string(at_);
@@ -185,7 +193,8 @@ StreamEnd StreamReader::for_each_message(const std::function<bool(const MessageV
     return end;
   };
   Bytes record, records;
-  std::vector<MessageView> messages;
+  Chunk chunk;
+  ChunkView view;
   while (true) {
     if (file_size_ - at_ < 9) return cut(at_ == file_size_ ? "the file ends" : "a record header cut short");
     record.resize(9);
@@ -197,29 +206,28 @@ StreamEnd StreamReader::for_each_message(const std::function<bool(const MessageV
     record.resize(9 + static_cast<std::size_t>(length));
     if (std::fread(record.data() + 9, 1, static_cast<std::size_t>(length), file_) != length)
       throw std::runtime_error("cannot read " + path_ + ": " + std::strerror(errno));
+    // The messages of this record (a chunk's, or one outside chunks): handed out once all of them check.
+    view = ChunkView{};
     try {
       std::size_t at = 0;
       const RecordView r = next_record(record.data(), record.size(), at);
-      // The messages of this record (a chunk's, or one outside chunks); handed out once all of them check.
-      messages.clear();
-      const auto take = [&](const RecordView& m) {
-        MessageView v;
-        v.fields = parse_message(m, v.data, v.size);
-        const auto channel = channels_.find(v.fields.channel_id);
-        if (channel == channels_.end())
-          throw FormatError("a message of channel " + std::to_string(v.fields.channel_id) + " before that channel");
-        v.channel = &channel->second;
-        messages.push_back(v);
-      };
       const auto meet = [&](const RecordView& x) {
         if (x.op == Op::schema) {
           Schema s = parse_schema(x);
           schemas_[s.id] = std::move(s);
+          view.defines = true;
         } else if (x.op == Op::channel) {
           Channel c = parse_channel(x);
           channels_[c.id] = std::move(c);
+          view.defines = true;
         } else if (x.op == Op::message) {
-          take(x);
+          MessageView v;
+          v.fields = parse_message(x, v.data, v.size);
+          const auto channel = channels_.find(v.fields.channel_id);
+          if (channel == channels_.end())
+            throw FormatError("a message of channel " + std::to_string(v.fields.channel_id) + " before that channel");
+          v.channel = &channel->second;
+          view.messages.push_back(v);
         }
       };
       if (r.op == Op::data_end || r.op == Op::footer) {
@@ -228,12 +236,14 @@ StreamEnd StreamReader::for_each_message(const std::function<bool(const MessageV
         return end;
       }
       if (r.op == Op::chunk) {
-        const Chunk chunk = parse_chunk(r);
+        chunk = parse_chunk(r);
         decompress(chunk.compression, chunk.records, chunk.uncompressed_size, records);
         if (chunk.uncompressed_crc != 0 && crc32(records.data(), records.size()) != chunk.uncompressed_crc)
           return cut("a chunk whose CRC does not check");
         std::size_t in = 0;
         while (in < records.size()) meet(next_record(records.data(), records.size(), in));
+        view.chunk = &chunk;
+        view.records = &records;
       } else {
         meet(r);
       }
@@ -241,12 +251,10 @@ StreamEnd StreamReader::for_each_message(const std::function<bool(const MessageV
       return cut(std::string("a record that does not parse (") + e.what() + ")");
     }
     at_ += record.size();
-    for (const MessageView& m : messages) {
-      ++end.messages;
-      if (!f(m)) {
-        end.read_bytes = at_;
-        return end;
-      }
+    end.messages += view.messages.size();
+    if ((view.chunk != nullptr || !view.messages.empty()) && !g(view)) {
+      end.read_bytes = at_;
+      return end;
     }
   }
 }

@@ -149,6 +149,13 @@ void Writer::close_chunk() {
     chunk.compression = compression_name(options_.compression);
     compress(chunk.compression, options_.zstd_level, chunk_.data(), chunk_.size(), chunk.records);
   }
+  write_chunk(chunk, chunk_index_);
+  chunk_.clear();
+  chunk_index_.clear();
+  chunk_has_messages_ = false;
+}
+
+void Writer::write_chunk(const Chunk& chunk, const std::map<std::uint16_t, MessageIndex>& indexes) {
   ChunkIndex index;
   index.message_start_time = chunk.message_start_time;
   index.message_end_time = chunk.message_end_time;
@@ -161,7 +168,7 @@ void Writer::close_chunk() {
   index.chunk_length = scratch_.size();
   write(scratch_);
   const std::uint64_t indexes_start = position_;
-  for (const auto& [channel, message_index] : chunk_index_) {
+  for (const auto& [channel, message_index] : indexes) {
     index.message_index_offsets[channel] = position_;
     scratch_.clear();
     append_record(scratch_, message_index);
@@ -171,9 +178,44 @@ void Writer::close_chunk() {
   chunk_indexes_.push_back(std::move(index));
   ++statistics_.chunk_count;
   ++stats_.chunks;
-  chunk_.clear();
-  chunk_index_.clear();
-  chunk_has_messages_ = false;
+}
+
+void Writer::copy_chunk(const Chunk& chunk, const Bytes& records) {
+  if (file_ == nullptr) throw std::logic_error("mrlc::mcap::Writer::copy_chunk: not open");
+  // Check every record first: a chunk refused leaves the file as it was.
+  std::map<std::uint16_t, MessageIndex> indexes;
+  std::vector<MessageFields> fields;
+  std::uint64_t message_bytes = 0;
+  std::size_t at = 0;
+  while (at < records.size()) {
+    const std::size_t offset = at;
+    const RecordView r = next_record(records.data(), records.size(), at);
+    if (r.op == Op::schema || r.op == Op::channel)
+      throw std::invalid_argument("mrlc::mcap::Writer::copy_chunk: a chunk that defines schemas or channels");
+    if (r.op != Op::message) continue;
+    const std::uint8_t* data = nullptr;
+    std::size_t size = 0;
+    const MessageFields m = parse_message(r, data, size);
+    if (m.channel_id >= channels_.size())
+      throw std::invalid_argument("mrlc::mcap::Writer::copy_chunk: a message of channel " +
+                                  std::to_string(m.channel_id) + ", not one of this file's");
+    MessageIndex& index = indexes[m.channel_id];
+    index.channel_id = m.channel_id;
+    index.records.emplace_back(m.log_time, offset);
+    fields.push_back(m);
+    message_bytes += size;
+  }
+  close_chunk();
+  write_chunk(chunk, indexes);
+  for (const MessageFields& m : fields) {
+    if (statistics_.message_count == 0) statistics_.message_start_time = statistics_.message_end_time = m.log_time;
+    statistics_.message_start_time = std::min(statistics_.message_start_time, m.log_time);
+    statistics_.message_end_time = std::max(statistics_.message_end_time, m.log_time);
+    ++statistics_.message_count;
+    ++statistics_.channel_message_counts[m.channel_id];
+  }
+  stats_.messages += fields.size();
+  stats_.message_bytes += message_bytes;
 }
 
 void Writer::add_metadata(const std::string& name, const StringMap& metadata) {

@@ -661,6 +661,78 @@ TEST_P(WholeFile, RecordingReaderReadsAClosedFileThroughItsSummaryAndACutOneFrom
   }
 }
 
+// A recording that carries over part of an earlier one: the chunks copied as they are (no recompression),
+// the one that defines the schemas and channels message by message. The copy reads back the same messages,
+// its summary counts them, and Foxglove's layout holds (indexes point at the chunks).
+TEST_P(WholeFile, CopiedChunksReadBackAsTheOriginal) {
+  write();
+  const std::string copy_path = path_ + ".copy";
+  mcap::Writer w;
+  mcap::WriterOptions options;
+  options.compression = GetParam();
+  w.open(copy_path, options);
+  const std::uint16_t schema = w.add_schema("a::B", "omgidl", "module a { struct B { uint32 x; }; };");
+  ASSERT_EQ(w.add_channel(schema, "t/0", "cdr", {{"reliability", "RELIABLE"}}), 0);
+  ASSERT_EQ(w.add_channel(schema, "t/1", "cdr"), 1);
+  w.flush();
+  std::size_t copied = 0, by_message = 0;
+  mcap::StreamReader r(path_);
+  r.for_each_chunk([&](const mcap::StreamReader::ChunkView& c) {
+    if (c.chunk == nullptr || c.defines) {
+      if (c.chunk != nullptr) {
+        EXPECT_THROW(w.copy_chunk(*c.chunk, *c.records), std::invalid_argument);
+      }
+      for (const mcap::MessageView& m : c.messages) {
+        w.add_message(m.fields.channel_id, m.fields.sequence, m.fields.log_time, m.fields.publish_time, m.data, m.size);
+        ++by_message;
+      }
+    } else {
+      w.copy_chunk(*c.chunk, *c.records);
+      ++copied;
+    }
+    return true;
+  });
+  w.close();
+  EXPECT_GE(copied, 2u);
+  EXPECT_GT(by_message, 0u);
+
+  mcap::Reader back;
+  back.open(copy_path);
+  EXPECT_EQ(back.summary().statistics.message_count, 300u);
+  EXPECT_EQ(back.summary().statistics.channel_message_counts.at(1), 100u);  // every third message
+  EXPECT_EQ(back.summary().statistics.message_start_time, 1000u);
+  EXPECT_EQ(back.summary().statistics.message_end_time, 1299u);
+  std::uint32_t next = 0;
+  back.for_each_message([&](const mcap::MessageView& m) {
+    EXPECT_EQ(m.fields.sequence, next);
+    EXPECT_EQ(m.channel->topic, next % 3 == 0 ? "t/1" : "t/0");
+    EXPECT_EQ(m.data[99], static_cast<std::uint8_t>(next));
+    ++next;
+    return true;
+  });
+  EXPECT_EQ(next, 300u);
+  // The copied chunks' message indexes: each points at a message record of its channel in the chunk.
+  const Bytes f = read_file(copy_path);
+  for (const mcap::ChunkIndex& ci : back.summary().chunk_indexes) {
+    for (const auto& [channel, offset] : ci.message_index_offsets) {
+      EXPECT_EQ(f[offset], 0x07);  // a Message Index record
+      EXPECT_EQ(f[offset + 9] | f[offset + 10] << 8, channel);
+    }
+  }
+  mcap::Writer other;  // a file without those channels refuses the chunk
+  other.open(copy_path + ".other", options);
+  mcap::StreamReader again(path_);
+  again.for_each_chunk([&](const mcap::StreamReader::ChunkView& c) {
+    if (c.chunk != nullptr && !c.defines) {
+      EXPECT_THROW(other.copy_chunk(*c.chunk, *c.records), std::invalid_argument);
+    }
+    return true;
+  });
+  other.close();
+  std::remove(copy_path.c_str());
+  std::remove((copy_path + ".other").c_str());
+}
+
 INSTANTIATE_TEST_SUITE_P(Compressions, WholeFile,
                          ::testing::Values(mcap::Compression::none, mcap::Compression::zstd, mcap::Compression::lz4),
                          [](const auto& param_info) { return std::string(mcap::compression_name(param_info.param)); });

@@ -65,7 +65,7 @@ class Reader {
 /// Where a read from the start stopped.
 struct StreamEnd {
   bool complete = false;         ///< it reached Data End: the file was closed
-  std::uint64_t messages = 0;    ///< messages handed out
+  std::uint64_t messages = 0;    ///< messages of the records handed out
   std::uint64_t read_bytes = 0;  ///< the whole records read (a cut file: where the cut is)
   std::string cut;               ///< why it stopped before Data End ("" if complete or `f` stopped it)
 };
@@ -84,8 +84,20 @@ class StreamReader {
   StreamReader& operator=(const StreamReader&) = delete;
 
   const Header& header() const { return header_; }
-  /// Every message up to Data End or the cut; `f` returns false to stop. Call once.
+  /// Every message up to Data End or the cut; `f` returns false to stop. Call once (or for_each_chunk).
   StreamEnd for_each_message(const std::function<bool(const MessageView&)>& f);
+
+  /// One chunk as read: its record as in the file (records compressed), its records uncompressed (CRC
+  /// checked), whether it holds Schema or Channel records, and its messages. chunk is null for a message
+  /// outside chunks (some writers write them so).
+  struct ChunkView {
+    const Chunk* chunk = nullptr;
+    const Bytes* records = nullptr;
+    bool defines = false;  ///< holds Schema or Channel records
+    std::vector<MessageView> messages;
+  };
+  /// Every chunk up to Data End or the cut; `g` returns false to stop. Call once (or for_each_message).
+  StreamEnd for_each_chunk(const std::function<bool(const ChunkView&)>& g);
   /// The schemas and channels met so far.
   const std::map<std::uint16_t, Schema>& schemas() const { return schemas_; }
   const std::map<std::uint16_t, Channel>& channels() const { return channels_; }

@@ -77,6 +77,12 @@ class Writer {
   /// One message: times in ns (Unix epoch here); `sequence` the publisher's counter (or ours).
   void add_message(std::uint16_t channel_id, std::uint32_t sequence, std::uint64_t log_time_ns,
                    std::uint64_t publish_time_ns, const void* data, std::size_t size);
+  /// Copies a chunk of another file as it is, its compressed bytes untouched (no recompression: what a
+  /// recording that carries over part of an earlier one wants, fast): `chunk` as parsed, `records` its
+  /// records uncompressed (for the message indexes and statistics). Its messages must be of this file's
+  /// channels, and it may hold no Schema or Channel record (std::invalid_argument otherwise, nothing
+  /// written). The open chunk is closed first.
+  void copy_chunk(const Chunk& chunk, const Bytes& records);
   /// A named Metadata record (indexed in the summary).
   void add_metadata(const std::string& name, const StringMap& metadata);
   /// An Attachment record (indexed in the summary).
@@ -97,6 +103,8 @@ class Writer {
   void write(const void* data, std::size_t size);
   void write(const Bytes& bytes) { write(bytes.data(), bytes.size()); }
   void close_chunk();
+  /// The Chunk record, its Message Indexes, its Chunk Index.
+  void write_chunk(const Chunk& chunk, const std::map<std::uint16_t, MessageIndex>& indexes);
   void fail(const std::string& what);
 
   WriterOptions options_;
