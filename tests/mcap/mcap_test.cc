@@ -11,6 +11,7 @@
 #include <initializer_list>
 #include <iterator>
 #include <string>
+#include <type_traits>
 
 #include "mrlc/mcap/compression.h"
 #include "mrlc/mcap/reader.h"
@@ -331,6 +332,26 @@ class WholeFile : public ::testing::TestWithParam<mcap::Compression> {
     w.add_attachment("note.txt", "text/plain", 5, 0, "hello");
     w.close();
   }
+  // Reads back the 300 messages of write(), in order, whatever the reader; a StreamReader's end is returned.
+  template <class R>
+  mcap::StreamEnd expect_what_was_written(R& reader) {
+    std::uint32_t next = 0;
+    const auto check = [&](const mcap::MessageView& m) {
+      EXPECT_EQ(m.fields.sequence, next);
+      EXPECT_EQ(m.channel->topic, next % 3 == 0 ? "t/1" : "t/0");
+      EXPECT_EQ(m.data[99], static_cast<std::uint8_t>(next));
+      ++next;
+      return true;
+    };
+    mcap::StreamEnd end;
+    if constexpr (std::is_same_v<R, mcap::StreamReader>) {
+      end = reader.for_each_message(check);
+    } else {
+      reader.for_each_message(check);
+    }
+    EXPECT_EQ(next, 300u);
+    return end;
+  }
   std::string path_;
 };
 
@@ -495,15 +516,7 @@ TEST_P(WholeFile, ReaderGivesBackWhatWasWritten) {
   EXPECT_TRUE(s.has_statistics);
   EXPECT_EQ(r.metadata("recording").at(0).metadata.at("lost.t/0"), "0");
   EXPECT_EQ(r.attachments("note.txt").at(0).data, "hello");
-  std::uint32_t next = 0;
-  r.for_each_message([&](const mcap::MessageView& m) {
-    EXPECT_EQ(m.fields.sequence, next);
-    EXPECT_EQ(m.channel->topic, next % 3 == 0 ? "t/1" : "t/0");
-    EXPECT_EQ(m.data[99], static_cast<std::uint8_t>(next));
-    ++next;
-    return true;
-  });
-  EXPECT_EQ(next, 300u);
+  expect_what_was_written(r);
 }
 
 TEST_P(WholeFile, ACorruptChunkOrSummaryIsRefused) {
@@ -541,14 +554,7 @@ TEST_P(WholeFile, StreamReaderReadsAClosedFileToDataEnd) {
   write();
   mcap::StreamReader r(path_);
   EXPECT_EQ(r.header().library, "mrlc mcap writer");
-  std::uint32_t next = 0;
-  const mcap::StreamEnd end = r.for_each_message([&](const mcap::MessageView& m) {
-    EXPECT_EQ(m.fields.sequence, next);
-    EXPECT_EQ(m.channel->topic, next % 3 == 0 ? "t/1" : "t/0");
-    EXPECT_EQ(m.data[99], static_cast<std::uint8_t>(next));
-    ++next;
-    return true;
-  });
+  const mcap::StreamEnd end = expect_what_was_written(r);
   EXPECT_TRUE(end.complete);
   EXPECT_EQ(end.cut, "");
   EXPECT_EQ(end.messages, 300u);
@@ -702,15 +708,7 @@ TEST_P(WholeFile, CopiedChunksReadBackAsTheOriginal) {
   EXPECT_EQ(back.summary().statistics.channel_message_counts.at(1), 100u);  // every third message
   EXPECT_EQ(back.summary().statistics.message_start_time, 1000u);
   EXPECT_EQ(back.summary().statistics.message_end_time, 1299u);
-  std::uint32_t next = 0;
-  back.for_each_message([&](const mcap::MessageView& m) {
-    EXPECT_EQ(m.fields.sequence, next);
-    EXPECT_EQ(m.channel->topic, next % 3 == 0 ? "t/1" : "t/0");
-    EXPECT_EQ(m.data[99], static_cast<std::uint8_t>(next));
-    ++next;
-    return true;
-  });
-  EXPECT_EQ(next, 300u);
+  expect_what_was_written(back);
   // The copied chunks' message indexes: each points at a message record of its channel in the chunk.
   const Bytes f = read_file(copy_path);
   for (const mcap::ChunkIndex& ci : back.summary().chunk_indexes) {
