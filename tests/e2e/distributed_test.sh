@@ -227,7 +227,12 @@ stopped_by: self"
     check "a servo stalled for 200 ms at 1 kHz: its commands are held and the DDS deadline QoS reports the gap"
     # 20 kHz is no use here: Fast DDS times reader deadlines in whole milliseconds (dds::command_deadline),
     # and at 20 kHz late commands still arrive every 50 us. A stall leaves a real gap.
-    launch_background "$tmp/stall" --trials 3 --set timing.mode=realtime --set timing.realtime_rate_Hz=1000
+    # Over UDP only: Fast DDS's shared-memory port has a lock in the shared segment, and a servo stopped while
+    # its listener holds it stops every writer to it, the plant too (once in CI: the plant woke 206 ms late,
+    # at the servo's SIGCONT, 44 commands held). That is Fast DDS's transport, not the plant under test.
+    { echo "transport: udp"; grep -v '^ *#' "$src/deploy/local.yaml"; } >"$tmp/udp.yaml"
+    deployment="$tmp/udp.yaml" launch_background "$tmp/stall" --trials 3 --set timing.mode=realtime \
+      --set timing.realtime_rate_Hz=1000
     wait_lines "$tmp/stall/summary.csv" 2 60 || fail "trial 0 did not complete"
     servo_pid=$(pgrep -P "$launcher_pid" -x mrlc_servo | head -1)
     [ -n "$servo_pid" ] || fail "no servo process found"
