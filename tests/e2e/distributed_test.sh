@@ -227,9 +227,9 @@ stopped_by: self"
     check "a servo stalled for 200 ms at 1 kHz: its commands are held and the DDS deadline QoS reports the gap"
     # 20 kHz is no use here: Fast DDS times reader deadlines in whole milliseconds (dds::command_deadline),
     # and at 20 kHz late commands still arrive every 50 us. A stall leaves a real gap.
-    # Over UDP only: Fast DDS's shared-memory port has a lock in the shared segment, and a servo stopped while
-    # its listener holds it stops every writer to it, the plant too (once in CI: the plant woke 206 ms late,
-    # at the servo's SIGCONT, 44 commands held). That is Fast DDS's transport, not the plant under test.
+    # Over UDP only: once in CI over shared memory the plant itself woke 206 ms late, at the servo's SIGCONT
+    # (44 commands held); likely Fast DDS's shared-memory port lock, in the shared segment, held by the
+    # stopped servo's listener (components/dds/README.md). That is the transport, not the plant under test.
     { echo "transport: udp"; grep -v '^ *#' "$src/deploy/local.yaml"; } >"$tmp/udp.yaml"
     deployment="$tmp/udp.yaml" launch_background "$tmp/stall" --trials 3 --set timing.mode=realtime \
       --set timing.realtime_rate_Hz=1000
