@@ -154,8 +154,9 @@ EOF
 
     resume)
       check "the logger killed by SIGKILL mid-run, then mrlc_launch --resume: run.mcap holds the whole run"
+      n=12  # trials: enough that the run is still going when the poll sees trial 3 written
       (exec "$bin/mrlc_launch" --deployment "$src/deploy/local.yaml" --config "$src/config/seiko_tt3000.yaml" \
-        --trials 8 --domain "$domain" --out "$tmp/resume" --set recording.mcap=true) >"$tmp/resume-launch.log" 2>&1 &
+        --trials "$n" --domain "$domain" --out "$tmp/resume" --set recording.mcap=true) >"$tmp/resume-launch.log" 2>&1 &
       launcher=$!
       pids+=("$launcher")
       for _ in $(seq 600); do
@@ -166,17 +167,17 @@ EOF
       kill -KILL "$logger"
       wait "$launcher" || true
       "$bin/mrlc_launch" --resume --deployment "$src/deploy/local.yaml" --config "$src/config/seiko_tt3000.yaml" \
-        --trials 8 --domain "$domain" --out "$tmp/resume" --set recording.mcap=true \
+        --trials "$n" --domain "$domain" --out "$tmp/resume" --set recording.mcap=true \
         >"$tmp/resume-again.log" 2>&1 || fail "mrlc_launch --resume failed"
-      [ "$(($(wc -l <"$tmp/resume/steps.csv") - 1))" -eq $((8 * steps)) ] || fail "steps.csv has not 8 x $steps rows"
+      [ "$(($(wc -l <"$tmp/resume/steps.csv") - 1))" -eq $((n * steps)) ] || fail "steps.csv has not $n x $steps rows"
       earlier=$(cd "$tmp/resume" && ls run.until-trial-*.mcap) || fail "the earlier part's run.mcap was not kept"
       resumed_at=${earlier#run.until-trial-}
       resumed_at=${resumed_at%.mcap}
       echo "  resumed at trial $resumed_at; the earlier part $earlier kept"
-      node "$here/check_recording.cjs" "$tmp/resume/run.mcap" --steps "$tmp/resume/steps.csv" --trials 8 \
+      node "$here/check_recording.cjs" "$tmp/resume/run.mcap" --steps "$tmp/resume/steps.csv" --trials "$n" \
         --steps-topics plant_trace,force_trace --true-state-measured \
-        --expect-topic $t/plant_trace=$((8 * chunks)) --expect-topic $t/force_trace=$((8 * chunks)) \
-        --expect-topic $t/feedforward=8 --expect-topic $t/trial_summary=8 \
+        --expect-topic $t/plant_trace=$((n * chunks)) --expect-topic $t/force_trace=$((n * chunks)) \
+        --expect-topic $t/feedforward=$n --expect-topic $t/trial_summary=$n \
         --metadata-counts mrlc_logger >"$tmp/resume-check.log" 2>&1 ||
         fail "Foxglove's readers refuse the resumed run.mcap, or it is not the whole run ($(grep FAIL "$tmp/resume-check.log"))"
       python3 - "$tmp/resume/metadata.yaml" "$earlier" "$resumed_at" <<'EOF' || fail "metadata.yaml does not say what was carried over"
