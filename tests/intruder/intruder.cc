@@ -24,6 +24,7 @@
 #include <mrlc_idl/mrlcPubSubTypes.h>
 #include <mrlc_idl/mrlcTypeObject.h>
 #include <CLI/CLI.hpp>
+#include <fastdds/dds/log/Log.hpp>
 
 #include <atomic>
 #include <chrono>
@@ -238,6 +239,8 @@ int main(int argc, char** argv) {
     next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
     std::this_thread::sleep_until(next);
   }
+  // Fast DDS logs from its own thread to the same stdout: flushed first, its lines cannot cut into ours.
+  eprosima::fastdds::dds::Log::Flush();
   for (const auto& f : forgers) {
     if (f->refused)
       std::cout << "refused " << f->topic << '\n';

@@ -87,6 +87,9 @@ std::string leaf_of(const std::string& topic) {
 }
 
 void say(const std::string& line) {
+  // Fast DDS logs from its own thread to the same stdout: flushed first, its errors cannot cut into our line
+  // (they once did: "2026-12-21 05:55:51.866 writer refused[" and the test's grep for "^writer refused" failed).
+  fdds::Log::Flush();
   std::cout << line << std::endl;  // line by line: the test reads it while we run
 }
 
