@@ -128,13 +128,27 @@ case "$case" in
     long=$!
     pids+=("$long")
     check "the observer (mrlc_topic --keystore) lists the run's topics and echoes servo_command"
-    "$bin/mrlc_topic" --domain "$domain" --keystore "$keys" --discovery-s 4 list >"$tmp/list.out" 2>"$tmp/list.log" ||
-      fail "mrlc_topic list failed"
-    grep -q "^mrlc/robot0/servo_command  \[mrlc::msg::ServoCommand\]  1 writer" "$tmp/list.out" ||
-      fail "the observer does not list servo_command with its writer ($(run_state "$long" long-launch.log))"
-    timeout 40 "$bin/mrlc_topic" --domain "$domain" --keystore "$keys" --discovery-s 10 echo \
-      mrlc/robot0/servo_command --count 3 >"$tmp/echo.out" 2>"$tmp/echo.log" ||
-      fail "mrlc_topic echo servo_command failed ($(run_state "$long" long-launch.log)); it said: $(cat "$tmp/echo.log")"
+    # Fast DDS 2.9.1 now and then never announces the writer of a busy secured participant to a newly joined
+    # one: the observer discovers mrlc_servo but not its servo_command writer (2 of 5 CI runs of this stop saw
+    # this or its kin in security.keystore, and once a run here): list and echo once more, with new
+    # participants, the first failure said in the output.
+    observed="" why=""
+    for attempt in 1 2; do
+      status=0
+      "$bin/mrlc_topic" --domain "$domain" --keystore "$keys" --discovery-s 4 list >"$tmp/list.out" \
+        2>"$tmp/list.log" || status=$?
+      if [ "$status" -eq 0 ] &&
+        grep -q "^mrlc/robot0/servo_command  \[mrlc::msg::ServoCommand\]  1 writer" "$tmp/list.out"; then
+        timeout 30 "$bin/mrlc_topic" --domain "$domain" --keystore "$keys" --discovery-s 10 echo \
+          mrlc/robot0/servo_command --count 3 >"$tmp/echo.out" 2>"$tmp/echo.log" || status=$?
+        [ "$status" -eq 0 ] && { observed=1; break; }
+        why="the echo got no sample in 30 s: $(tr '\n' ' ' <"$tmp/echo.log")"
+      else
+        why="the list (exit $status) shows no servo_command writer: $(grep servo_command "$tmp/list.out" | tr '\n' ' ' || true)"
+      fi
+      echo "  attempt $attempt: $why ($(run_state "$long" long-launch.log))"
+    done
+    [ -n "$observed" ] || fail "the observer failed twice to list and echo servo_command; the last time $why"
     [ "$(grep -c '^command:' "$tmp/echo.out")" -ge 3 ] || fail "the observer echoed no servo commands"
     check "without the keystore, mrlc_topic sees no topic and says why"
     "$bin/mrlc_topic" --domain "$domain" list >"$tmp/nolist.out" 2>"$tmp/nolist.log" || true

@@ -145,6 +145,18 @@ echo "  plant received $n"
 
 check "d. the observer reads: samples arrive"
 n=$(received observer)
+# Fast DDS 2.9.1 now and then never completes a reader's key exchange among this many participants: its
+# reader then logs "No key material yet" for every sample and receives none (2 of 5 CI runs of this stop
+# saw it here or in e2e.secured.roles; never alone). Once more, servo and observer only, says so if needed.
+if [ "${n:-0}" = 0 ] && grep -q "No key material yet" "$tmp/observer.log"; then
+  echo "  the observer received 0 in 8 s, Fast DDS warning 'No key material yet' (its key exchange did not complete): once more"
+  probe observer_again $(secured "$ks" observer) --domain "$domain" --read $topic --duration 6
+  sleep 0.5
+  probe servo_again $(secured "$ks" robot0/servo) --domain "$domain" --write $topic --duration 6
+  finish observer_again
+  finish servo_again
+  n=$(received observer_again)
+fi
 [ -n "$n" ] && [ "$n" -gt 0 ] || fail "the observer received ${n:-nothing}"
 echo "  observer received $n"
 
