@@ -155,22 +155,32 @@ StreamReader::StreamReader(const std::string& path) : path_(path) {
   if (file_ == nullptr) throw std::runtime_error("cannot open " + path + ": " + std::strerror(errno));
   if (fseeko(file_, 0, SEEK_END) != 0) throw std::runtime_error("cannot read " + path + ": " + std::strerror(errno));
   file_size_ = static_cast<std::uint64_t>(ftello(file_));
-  std::uint8_t head[sizeof kMagic + 9];
-  if (std::fseek(file_, 0, SEEK_SET) != 0 || std::fread(head, 1, sizeof head, file_) != sizeof head ||
-      !std::equal(kMagic, kMagic + 8, head)) {
+  std::uint8_t magic[sizeof kMagic];
+  if (std::fseek(file_, 0, SEEK_SET) != 0 || std::fread(magic, 1, sizeof magic, file_) != sizeof magic ||
+      !std::equal(kMagic, kMagic + 8, magic)) {
     throw FormatError(path + ": not an MCAP file (no magic)");
   }
-  std::uint64_t length = 0;
-  for (int i = 7; i >= 0; --i) length = (length << 8) | head[sizeof kMagic + 1 + static_cast<std::size_t>(i)];
-  if (static_cast<Op>(head[sizeof kMagic]) != Op::header || length > file_size_ - sizeof head)
+  at_ = sizeof kMagic;
+  Bytes record;
+  if (read_record(record) != nullptr || static_cast<Op>(record[0]) != Op::header)
     throw FormatError(path + ": no Header record after the magic");
-  Bytes record(head + sizeof kMagic, head + sizeof head);
-  record.resize(record.size() + static_cast<std::size_t>(length));
-  if (std::fread(record.data() + 9, 1, static_cast<std::size_t>(length), file_) != length)
-    throw std::runtime_error("cannot read " + path + ": " + std::strerror(errno));
   std::size_t at = 0;
   header_ = parse_header(next_record(record.data(), record.size(), at));
-  at_ = sizeof head + length;
+  at_ += record.size();
+}
+
+const char* StreamReader::read_record(Bytes& record) {
+  if (file_size_ - at_ < 9) return at_ == file_size_ ? "the file ends" : "a record header cut short";
+  record.resize(9);
+  if (fseeko(file_, static_cast<off_t>(at_), SEEK_SET) != 0 || std::fread(record.data(), 1, 9, file_) != 9)
+    throw std::runtime_error("cannot read " + path_ + ": " + std::strerror(errno));
+  std::uint64_t length = 0;
+  for (int i = 8; i >= 1; --i) length = (length << 8) | record[static_cast<std::size_t>(i)];
+  if (length > file_size_ - at_ - 9) return "a record cut short";
+  record.resize(9 + static_cast<std::size_t>(length));
+  if (std::fread(record.data() + 9, 1, static_cast<std::size_t>(length), file_) != length)
+    throw std::runtime_error("cannot read " + path_ + ": " + std::strerror(errno));
+  return nullptr;
 }
 
 StreamReader::~StreamReader() {
@@ -196,16 +206,7 @@ StreamEnd StreamReader::for_each_chunk(const std::function<bool(const ChunkView&
   Chunk chunk;
   ChunkView view;
   while (true) {
-    if (file_size_ - at_ < 9) return cut(at_ == file_size_ ? "the file ends" : "a record header cut short");
-    record.resize(9);
-    if (fseeko(file_, static_cast<off_t>(at_), SEEK_SET) != 0 || std::fread(record.data(), 1, 9, file_) != 9)
-      throw std::runtime_error("cannot read " + path_ + ": " + std::strerror(errno));
-    std::uint64_t length = 0;
-    for (int i = 8; i >= 1; --i) length = (length << 8) | record[static_cast<std::size_t>(i)];
-    if (length > file_size_ - at_ - 9) return cut("a record cut short");
-    record.resize(9 + static_cast<std::size_t>(length));
-    if (std::fread(record.data() + 9, 1, static_cast<std::size_t>(length), file_) != length)
-      throw std::runtime_error("cannot read " + path_ + ": " + std::strerror(errno));
+    if (const char* why = read_record(record)) return cut(why);
     // The messages of this record (a chunk's, or one outside chunks): handed out once all of them check.
     view = ChunkView{};
     try {

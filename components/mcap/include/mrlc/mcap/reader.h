@@ -103,6 +103,9 @@ class StreamReader {
   const std::map<std::uint16_t, Channel>& channels() const { return channels_; }
 
  private:
+  /// The whole record at at_ (opcode, length, content) into `record`; else why not ("a record cut short").
+  const char* read_record(Bytes& record);
+
   std::string path_;
   std::FILE* file_ = nullptr;
   std::uint64_t file_size_ = 0;
