@@ -23,6 +23,7 @@ add_executable(core_tests
   core/recorder_kernel_test.cc
   core/reference_trajectory_test.cc
   core/run_files_test.cc
+  core/sample_checks_test.cc
   core/trial_assembly_test.cc
 )
 target_link_libraries(core_tests PRIVATE mrlc_core mrlc_config mrlc_run_files GTest::gtest_main mrlc_warnings)

@@ -276,6 +276,23 @@ TEST(LearnerKernel, ANonFiniteUpdateIsRefusedNotPassedOn) {
   EXPECT_NE(outcome.refused.find("m_1"), std::string::npos);
 }
 
+TEST(LearnerKernel, ANonFiniteSummaryFromFiniteSamplesIsRefusedNotPublished) {
+  // True velocities at the edge of double (finite, so every sample check passes): the true impedance error
+  // w_true of (52) overflows, the learning update (measured signals only) stays finite.
+  const Config config = short_paper();
+  Experiment experiment(config);
+  LearnerKernel kernel(config);
+  TrialRecord record;
+  experiment.run_trial(0, kernel.start_trial(), record);
+  record.true_state[5][3] = 1.7e308;
+  record.true_state[6][3] = -1.7e308;
+  const LearnerOutcome outcome = kernel.finish_trial(record);
+  EXPECT_FALSE(std::isfinite(outcome.summary.w_true_inf[0])) << "the case this test is about";
+  EXPECT_TRUE(outcome.summary.w_inf.allFinite());
+  EXPECT_NE(outcome.refused.find("trial 0: its summary holds a non-finite value"), std::string::npos)
+      << "refused: '" << outcome.refused << "'";
+}
+
 // ---- The force-sensor kernel.
 
 TEST(ForceSensorKernel, ChunksOfAnySizeGiveTheInProcessMeasuredForces) {

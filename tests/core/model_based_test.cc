@@ -211,6 +211,32 @@ TEST(ModelBasedLaw, UpdateIsAPureFunctionOfTheRecord) {
   EXPECT_LT(report.error_cost_after, 1e-3 * report.cost_before);  // the model's prediction of the next trial
 }
 
+TEST(ModelBasedLaw, TheStepBetaMovesThatFractionOfTheWayToTheOptimum) {
+  // m_{k+1} = m_k + beta (m_opt - m_k): with beta = 1 the update is m_opt itself.
+  const Config full = testing::load_scenario("ideal", {"learning.law=model_based", "learning.model_based.step=1"});
+  Experiment experiment(full);
+  TrialRecord record;
+  const FeedforwardProfile m0 = experiment.learning_law().initial_profile();
+  experiment.run_trial(0, m0, record);
+  FeedforwardProfile optimum;
+  ASSERT_TRUE(ModelBasedLaw(full).update(record, m0, optimum));
+  ASSERT_NE(optimum, m0);
+  for (const double beta : {0.25, 0.5, 1.5}) {
+    SCOPED_TRACE("beta " + std::to_string(beta));
+    const Config config = testing::load_scenario(
+        "ideal", {"learning.law=model_based", "learning.model_based.step=" + std::to_string(beta)});
+    FeedforwardProfile next;
+    ASSERT_TRUE(ModelBasedLaw(config).update(record, m0, next));
+    ASSERT_EQ(next.size(), optimum.size());
+    double largest = 0.0;
+    for (std::size_t j = 0; j < next.size(); ++j) {
+      const Vec3 expected = m0[j] + beta * (optimum[j] - m0[j]);
+      largest = std::max(largest, (next[j] - expected).cwiseAbs().maxCoeff());
+    }
+    EXPECT_EQ(largest, 0.0) << "m_k + beta (m_opt - m_k), to the bit";
+  }
+}
+
 TEST(ModelBasedLaw, ConvergesOnTheStiffSurfaceWhereThePapersLawDiverges) {
   // stiff-surface: the paper's law grows (analysis_test: StiffSurfaceReallyDiverges). The model-based law
   // brings every joint's w_inf down trial after trial, joint 1 (contact) by more than 100x.

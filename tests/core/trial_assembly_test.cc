@@ -72,5 +72,30 @@ TEST(TrialAssembler, ChecksAChunkWholeWithoutAddingIt) {
   EXPECT_EQ(assembler.rejected(), 4u);
 }
 
+TEST(TrialAssembler, AChunkIsADuplicateWhenAnyOfItsStepsIsThereTheFirstAndTheLastIncluded) {
+  // The last chunk of a trial can hold one row: its first step is its only step.
+  TrialAssembler assembler = make();
+  ASSERT_EQ(assembler.add_joint_state(2, kSteps, Vec6::Zero()), Verdict::kAccepted);
+  EXPECT_EQ(assembler.check_chunk(Stream::kJointState, 2, kSteps, 1), Verdict::kDuplicate) << "the one-row last chunk";
+  ASSERT_EQ(assembler.add_joint_state(2, 1, Vec6::Zero()), Verdict::kAccepted);
+  EXPECT_EQ(assembler.check_chunk(Stream::kJointState, 2, 1, 3), Verdict::kDuplicate) << "its first step";
+  EXPECT_EQ(assembler.check_chunk(Stream::kJointState, 2, 0, 2), Verdict::kDuplicate) << "its last step";
+  EXPECT_EQ(assembler.check_chunk(Stream::kJointState, 2, 2, 2), Verdict::kAccepted) << "steps 2, 3 are free";
+  EXPECT_EQ(assembler.check_chunk(Stream::kJointState, 2, 0, 1), Verdict::kAccepted) << "step 0 is free";
+  EXPECT_EQ(assembler.rejected(), 3u);
+  EXPECT_EQ(assembler.check_chunk(Stream::kForce, 2, kSteps, 1), Verdict::kAccepted) << "streams are apart";
+}
+
+TEST(TrialAssembler, AChunkEndingExactlyAtTheLastStepIsInRangeOnePastIsNot) {
+  TrialAssembler assembler = make();
+  EXPECT_EQ(assembler.check_chunk(Stream::kJointState, 2, kSteps, 1), Verdict::kAccepted);
+  EXPECT_EQ(assembler.check_chunk(Stream::kJointState, 2, kSteps, 2), Verdict::kStepOutOfRange);
+  EXPECT_EQ(assembler.check_chunk(Stream::kJointState, 2, 0xffffffffu, 2), Verdict::kStepOutOfRange)
+      << "first + count must not wrap around";
+  EXPECT_EQ(assembler.add_joint_state(2, kSteps, Vec6::Zero()), Verdict::kAccepted);
+  EXPECT_EQ(assembler.add_joint_state(2, kSteps + 1, Vec6::Zero()), Verdict::kStepOutOfRange);
+  EXPECT_EQ(assembler.add_command(2, kSteps - 1, Vec3::Zero(), Vec3::Zero()), Verdict::kAccepted);
+}
+
 }  // namespace
 }  // namespace mrlc

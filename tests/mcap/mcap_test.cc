@@ -87,6 +87,19 @@ TEST(SequenceGaps, CountsWhatIsMissingBetweenEachWritersSamplesOnly) {
   EXPECT_EQ(gaps.lost(), 3u);
 }
 
+TEST(SequenceGaps, ALateSampleLowersNothingTheHighestSoFarStaysTheMark) {
+  // 5, then 3 out of order, then 6: no sample after the first is missing, nothing is lost.
+  mrlc::mcap::SequenceGaps gaps;
+  gaps.add("a", 5);
+  gaps.add("a", 3);
+  gaps.add("a", 6);
+  EXPECT_EQ(gaps.lost(), 0u);
+  EXPECT_EQ(gaps.before_first(), 4u);
+  gaps.add("a", 2);
+  gaps.add("a", 9);  // 7 and 8 never came
+  EXPECT_EQ(gaps.lost(), 2u);
+}
+
 TEST(Crc32, CheckValueOfTheIsoHdlcCrc) {
   EXPECT_EQ(mcap::crc32("123456789", 9), 0xCBF43926u);
   EXPECT_EQ(mcap::crc32("", 0), 0u);

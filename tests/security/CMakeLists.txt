@@ -3,6 +3,7 @@
 add_executable(security_documents_tests documents_test.cc)
 target_include_directories(security_documents_tests PRIVATE "${PROJECT_SOURCE_DIR}/components/dds/include")
 target_link_libraries(security_documents_tests PRIVATE mrlc_security_documents GTest::gtest_main mrlc_warnings)
+target_compile_definitions(security_documents_tests PRIVATE MRLC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 mrlc_unit_test(security_documents_tests TEST_PREFIX security.)
 
 # One participant, secured by the given files or not, that writes or reads one MRLC topic.

@@ -5,6 +5,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -64,6 +66,40 @@ std::size_t count(const std::string& text, const std::string& what) {
   std::size_t n = 0;
   for (auto at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
   return n;
+}
+
+TEST(RoleTable, IsTheReviewedOneLiterally) {
+  std::ifstream in(std::string(MRLC_SOURCE_DIR) + "/tests/security/role_grants.expected");
+  ASSERT_TRUE(in) << "tests/security/role_grants.expected";
+  std::vector<std::string> expected_lines;
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty() && line[0] != '#') expected_lines.push_back(line);
+  std::vector<std::string> table;
+  for (const auto& grants : mrlc::dds::role_grants()) {
+    for (std::string_view leaf : grants.publish)
+      table.push_back(std::string(grants.role) + " publish " + std::string(leaf));
+    for (std::string_view leaf : grants.subscribe)
+      table.push_back(std::string(grants.role) + " subscribe " + std::string(leaf));
+  }
+  EXPECT_EQ(table, expected_lines) << "the role table is the security policy: review a change, then pin it";
+}
+
+TEST(RoleTable, EveryTopicHasExactlyOnePublisherAndEveryReadTopicOne) {
+  std::map<std::string, std::vector<std::string>> publishers;
+  for (const auto& grants : mrlc::dds::role_grants())
+    for (std::string_view leaf : grants.publish) publishers[std::string(leaf)].emplace_back(grants.role);
+  for (const auto& [leaf, roles] : publishers) {
+    EXPECT_EQ(roles.size(), 1u) << leaf << " has " << roles.size() << " publishers";
+    EXPECT_EQ(mrlc::dds::writer_role(leaf), std::optional<std::string_view>(roles.front())) << leaf;
+  }
+  for (const auto& grants : mrlc::dds::role_grants()) {
+    EXPECT_EQ(publishers.count("status/" + std::string(grants.role)), 1u) << "the heartbeat of " << grants.role;
+    for (std::string_view leaf : grants.subscribe) {
+      EXPECT_EQ(publishers.count(std::string(leaf)), 1u) << grants.role << " reads " << leaf << ", which nobody writes";
+      EXPECT_NE(mrlc::dds::writer_role(leaf), std::optional<std::string_view>(grants.role))
+          << grants.role << " reads its own " << leaf;
+    }
+  }
 }
 
 TEST(SecurityDocuments, EachRoleGrantsExactlyItsTopicsOfItsRobot) {
@@ -139,6 +175,14 @@ TEST(SecurityDocuments, RefusesRolesOutsideTheTable) {
   EXPECT_THROW(mrlc::security::deployment_enclaves(1, {"observer"}), DocumentError);
   EXPECT_THROW(mrlc::security::deployment_enclaves(1, {"plant", "plant"}), DocumentError);
   EXPECT_THROW(mrlc::security::deployment_enclaves(0, {"plant"}), DocumentError);
+  for (const auto& grants : mrlc::dds::role_grants()) {
+    try {
+      (void)mrlc::security::permissions_xml(Enclave{std::string(grants.role), std::nullopt}, options());
+      ADD_FAILURE() << "role " << grants.role << " without a robot id was granted";
+    } catch (const DocumentError& e) {
+      EXPECT_NE(std::string(e.what()).find("needs a robot id"), std::string::npos) << e.what();
+    }
+  }
   const auto enclaves = mrlc::security::deployment_enclaves(2, {"servo", "plant"});
   std::vector<std::string> paths;
   for (const auto& e : enclaves) paths.push_back(e.path());
@@ -157,6 +201,14 @@ TEST(SecurityDocuments, RefusesBadDatesAndSubjects) {
   o.not_after = o.not_before;
   EXPECT_THROW(mrlc::security::permissions_xml(Enclave{"plant", 0}, o), DocumentError);
   EXPECT_EQ(mrlc::security::normalise_utc_time("2028-02-29T23:59:59"), "2028-02-29T23:59:59Z");
+  // The Gregorian rule: a century is a leap year only when divisible by 400.
+  EXPECT_EQ(mrlc::security::normalise_utc_time("2000-02-29T00:00:00"), "2000-02-29T00:00:00Z");
+  for (const char* bad : {"2100-02-29T00:00:00", "2200-02-29T00:00:00", "2027-02-29T00:00:00", "2028-02-30T00:00:00",
+                          "2026-04-31T00:00:00", "2026-01-32T00:00:00", "2026-01-00T00:00:00", "2026-00-10T00:00:00",
+                          "1969-12-31T23:59:59", "2026-01-01T23:60:00", "2026-01-01T23:59:60"})
+    EXPECT_THROW(mrlc::security::normalise_utc_time(bad), DocumentError) << bad;
+  for (const char* good : {"2026-12-31T23:59:59", "2026-04-30T00:00:00", "1970-01-01T00:00:00Z", "2400-02-29T12:00:00"})
+    EXPECT_NO_THROW(mrlc::security::normalise_utc_time(good)) << good;
   for (const char* bad : {"", "CN=x", "O=a,b", "O=M,RLC", "O=a+b", "O=\"x\"", "O=a/b", "X=1", "O="})
     EXPECT_THROW(mrlc::security::parse_subject_base(bad), DocumentError) << bad;
 }
