@@ -16,6 +16,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "mrlc/config.h"
@@ -426,6 +427,89 @@ TEST_F(RunFiles, WriteTextFileWritesTheTextWhole) {
 
 TEST_F(RunFiles, WriteTextFileThrowsWhenItCannotWrite) {
   EXPECT_THROW(mrlc::write_text_file(dir_ / "missing_dir" / "x.txt", "x"), std::runtime_error);
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Durability: what a power cut needs, in its order. A crash test cannot see a missing fsync (the page cache
+// survives a SIGKILL), so the disk steps are observed instead.
+
+std::vector<std::string> disk_steps;  // "<step> <file name>", in order
+
+void record_disk_step(mrlc::DiskStep step, const fs::path& path) {
+  disk_steps.push_back(std::string(mrlc::to_string(step)) + " " + path.filename().string());
+}
+
+class Durability : public RunFiles {
+ protected:
+  void SetUp() override {
+    RunFiles::SetUp();
+    disk_steps.clear();
+    mrlc::set_disk_step_observer(record_disk_step);
+  }
+  void TearDown() override {
+    mrlc::set_disk_step_observer(nullptr);
+    RunFiles::TearDown();
+  }
+  /// The steps so far, then forgets them.
+  std::vector<std::string> take() { return std::exchange(disk_steps, {}); }
+};
+
+using Steps = std::vector<std::string>;
+
+TEST_F(Durability, AReplacedFileIsWrittenAndSyncedBeforeTheRenameAndItsDirectorySyncedAfter) {
+  const fs::path run = dir_ / "run";
+  fs::create_directories(run);
+  mrlc::write_text_file(run / "config.yaml", "a: 1\n");
+  EXPECT_EQ(take(), (Steps{"write config.yaml", "fsync config.yaml", "rename config.yaml", "fsync directory run"}));
+}
+
+TEST_F(Durability, ACsvRowIsSyncedAtEachCommitAndANewFilesNameOnce) {
+  const fs::path path = dir_ / "table.csv";
+  mrlc::CsvWriter csv(path, {"a", "b"});
+  EXPECT_EQ(take(), (Steps{"write table.csv", "fsync table.csv", "fsync directory " + dir_.filename().string()}))
+      << "the header, then the new name";
+  csv.add(1).add(2.5);
+  csv.end_row();
+  EXPECT_EQ(take(), Steps{}) << "nothing reaches the disk before commit()";
+  csv.commit();
+  EXPECT_EQ(take(), (Steps{"write table.csv", "fsync table.csv"}));
+  csv.commit();
+  EXPECT_EQ(take(), Steps{}) << "nothing pending, nothing written";
+  mrlc::CsvWriter again(path, {"a", "b"}, /*append=*/true);
+  EXPECT_EQ(take(), Steps{}) << "a file continued is already on disk, name and header";
+}
+
+TEST_F(Durability, ATrialsStepsAreOnDiskBeforeItsSummaryRow) {
+  mrlc::TrialFiles files(dir_, {}, /*steps=*/true, /*append=*/false);
+  take();
+  mrlc::TrialRecord record;
+  record.resize(3);
+  record.trial = 0;
+  mrlc::TrialSummary summary;
+  files.write(record, summary);
+  EXPECT_EQ(take(), (Steps{"write steps.csv", "fsync steps.csv", "write summary.csv", "fsync summary.csv"}));
+}
+
+TEST_F(Durability, TheLearnersCommitIsARenameWhoseDirectoryIsSynced) {
+  mrlc::LearnerState state;
+  state.next_trial = 4;
+  state.feedforward.assign(2, Vec3(1, 2, 3));
+  state.save_pending(dir_);
+  take();
+  ASSERT_TRUE(mrlc::LearnerState::commit_pending(dir_));
+  EXPECT_EQ(take(), (Steps{"rename learner_state.csv", "fsync directory " + dir_.filename().string()}));
+}
+
+TEST_F(Durability, AKeptFileIsRenamedAndItsDirectorySynced) {
+  mrlc::write_text_file(dir_ / "launch.yaml", "x\n");
+  take();
+  mrlc::keep_until_trial(dir_, "launch.yaml", 3);
+  EXPECT_EQ(take(), (Steps{"rename launch.until-trial-3.yaml", "fsync directory " + dir_.filename().string()}));
+}
+
+TEST_F(Durability, ANewRunDirectorysNameIsSynced) {
+  mrlc::create_run_directory(dir_ / "runs" / "r1");
+  EXPECT_EQ(take(), Steps{"fsync directory runs"});
 }
 
 // ---------------------------------------------------------------------------------------------------------

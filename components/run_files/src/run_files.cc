@@ -1,5 +1,6 @@
 #include "mrlc/run_files.h"
 
+#include <atomic>
 #include <charconv>
 #include <chrono>
 #include <ctime>
@@ -18,22 +19,25 @@ namespace mrlc {
 
 namespace fs = std::filesystem;
 
-void create_run_directory(const fs::path& dir) {
-  if (fs::exists(dir / "summary.csv") || fs::exists(dir / "steps.csv"))
-    throw std::runtime_error("run directory " + dir.string() + " already holds a run; choose another --out");
-  std::error_code error;
-  fs::create_directories(dir, error);
-  if (error) throw std::runtime_error("cannot create run directory " + dir.string() + ": " + error.message());
-  // Writable? Checked now, before anything runs, by writing (a read-only mount refuses even root).
-  const fs::path probe = dir / ".mrlc-write-probe";
-  {
-    std::ofstream out(probe);
-    out << "x";
-    out.flush();
-    if (!out) throw std::runtime_error("cannot write into run directory " + dir.string() + "; choose another --out");
+namespace {
+std::atomic<DiskStepObserver> disk_step_observer{nullptr};
+}  // namespace
+
+const char* to_string(DiskStep step) {
+  switch (step) {
+    case DiskStep::kWrite:
+      return "write";
+    case DiskStep::kSyncFile:
+      return "fsync";
+    case DiskStep::kRename:
+      return "rename";
+    case DiskStep::kSyncDirectory:
+      return "fsync directory";
   }
-  fs::remove(probe, error);
+  return "?";
 }
+
+void set_disk_step_observer(DiskStepObserver observer) { disk_step_observer.store(observer); }
 
 fs::path default_run_directory(const fs::path& parent) {
   const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
@@ -50,6 +54,10 @@ namespace {
 
 std::string system_error_text(int error) { return std::error_code(error, std::generic_category()).message(); }
 
+void observed(DiskStep step, const fs::path& path) {
+  if (const DiskStepObserver observer = disk_step_observer.load()) observer(step, path);
+}
+
 /// Writes all of data at offset, retrying short writes; throws naming the file.
 void write_all(int fd, const std::string& data, long long offset, const fs::path& path) {
   std::size_t done = 0;
@@ -60,13 +68,53 @@ void write_all(int fd, const std::string& data, long long offset, const fs::path
     if (n == 0) throw std::runtime_error("cannot write " + path.string() + ": no progress");
     done += static_cast<std::size_t>(n);
   }
+  observed(DiskStep::kWrite, path);
 }
 
 void sync(int fd, const fs::path& path) {
   if (::fsync(fd) != 0) throw std::runtime_error("cannot write " + path.string() + ": " + system_error_text(errno));
+  observed(DiskStep::kSyncFile, path);
+}
+
+/// A name created or renamed in `dir` is on disk only once the directory itself is fsynced.
+void sync_directory(const fs::path& dir) {
+  const fs::path name = dir.empty() ? fs::path(".") : dir;
+  const int fd = ::open(name.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0 || ::fsync(fd) != 0) {
+    const int error = errno;
+    if (fd >= 0) ::close(fd);
+    throw std::runtime_error("cannot sync directory " + name.string() + ": " + system_error_text(error));
+  }
+  ::close(fd);
+  observed(DiskStep::kSyncDirectory, name);
+}
+
+void rename_durably(const fs::path& from, const fs::path& to) {
+  if (::rename(from.c_str(), to.c_str()) != 0)
+    throw std::runtime_error("cannot rename " + from.string() + " to " + to.string() + ": " + system_error_text(errno));
+  observed(DiskStep::kRename, to);
+  sync_directory(to.parent_path());
 }
 
 }  // namespace
+
+void create_run_directory(const fs::path& dir) {
+  if (fs::exists(dir / "summary.csv") || fs::exists(dir / "steps.csv"))
+    throw std::runtime_error("run directory " + dir.string() + " already holds a run; choose another --out");
+  std::error_code error;
+  fs::create_directories(dir, error);
+  if (error) throw std::runtime_error("cannot create run directory " + dir.string() + ": " + error.message());
+  // Writable? Checked now, before anything runs, by writing (a read-only mount refuses even root).
+  const fs::path probe = dir / ".mrlc-write-probe";
+  {
+    std::ofstream out(probe);
+    out << "x";
+    out.flush();
+    if (!out) throw std::runtime_error("cannot write into run directory " + dir.string() + "; choose another --out");
+  }
+  fs::remove(probe, error);
+  sync_directory(dir.parent_path());  // the run directory's own name
+}
 
 CsvWriter::CsvWriter(const fs::path& path, const std::vector<std::string>& header, bool append) : path_(path) {
   row_.reserve(4096);
@@ -90,6 +138,7 @@ CsvWriter::CsvWriter(const fs::path& path, const std::vector<std::string>& heade
   } else {
     end_row();
     commit();
+    sync_directory(path.parent_path());  // the new file's name
   }
 }
 
@@ -260,6 +309,8 @@ void write_text_file(const fs::path& path, const std::string& text) {
     ::unlink(temporary.c_str());
     throw std::runtime_error("cannot write " + path.string() + ": " + system_error_text(error));
   }
+  observed(DiskStep::kRename, path);
+  sync_directory(path.parent_path());
 }
 
 bool LearnerState::load_file(const fs::path& path) {
@@ -300,9 +351,13 @@ void LearnerState::save_file(const fs::path& path) const {
 }
 
 bool LearnerState::commit_pending(const fs::path& run_dir) {
-  if (::rename(pending_path_in(run_dir).c_str(), path_in(run_dir).c_str()) == 0) return true;
-  if (errno == ENOENT) return false;
-  throw std::runtime_error("cannot commit " + pending_path_in(run_dir).string() + ": " + system_error_text(errno));
+  if (::rename(pending_path_in(run_dir).c_str(), path_in(run_dir).c_str()) != 0) {
+    if (errno == ENOENT) return false;
+    throw std::runtime_error("cannot commit " + pending_path_in(run_dir).string() + ": " + system_error_text(errno));
+  }
+  observed(DiskStep::kRename, path_in(run_dir));
+  sync_directory(run_dir);
+  return true;
 }
 
 fs::path keep_until_trial(const fs::path& dir, const std::string& name, int trial) {
@@ -311,7 +366,7 @@ fs::path keep_until_trial(const fs::path& dir, const std::string& name, int tria
   const std::string ext = from.extension().string();
   fs::path to = dir / (until + ext);
   for (int n = 2; fs::exists(to); ++n) to = dir / (until + "." + std::to_string(n) + ext);
-  fs::rename(from, to);
+  rename_durably(from, to);
   return to;
 }
 

@@ -23,14 +23,25 @@
 
 namespace mrlc {
 
+/// The steps by which a file reaches the disk, in the order a power cut needs them: the bytes written, the
+/// file fsynced, then (a new name) the rename or creation, then its directory fsynced so that the name itself
+/// is on disk. Every writer of this library goes through them; a test observes them (set_disk_step_observer).
+enum class DiskStep { kWrite, kSyncFile, kRename, kSyncDirectory };
+/// "write", "fsync", "rename", "fsync directory": for test messages.
+const char* to_string(DiskStep step);
+/// Called after each disk step succeeded, with the file (or directory) it concerns; nullptr: none (the default).
+/// For tests: a durability bug (a missing fsync) is invisible to a crash test, whose page cache survives.
+using DiskStepObserver = void (*)(DiskStep step, const std::filesystem::path& path);
+void set_disk_step_observer(DiskStepObserver observer);
+
 /// Creates a fresh run directory. Refuses (std::runtime_error) a directory that already holds a run, so no
 /// recorded data is ever overwritten.
 void create_run_directory(const std::filesystem::path& dir);
 /// runs/<UTC timestamp>, unique.
 std::filesystem::path default_run_directory(const std::filesystem::path& parent = "runs");
 
-/// A CSV file written row by row into a buffer that commit() puts on disk (write, then fsync); rollback()
-/// cuts the file back to its size at the last commit. Rows are never left half written by a write error.
+/// A CSV file written row by row into a buffer that commit() puts on disk (write, then fsync; a new file's
+/// directory is fsynced once, after its header); rollback() cuts the file back to its size at the last commit. Rows are never left half written by a write error.
 class CsvWriter {
  public:
   /// append: continue an existing file (resuming a run), whose header must be this one; a missing or empty
@@ -112,7 +123,8 @@ class TrialFiles {
 };
 
 /// Writes text to a file whole (configuration copies, analysis reports, metadata): into a temporary file,
-/// fsync, then renamed over the path, so the file is the old text or the new one, never a part. Throws
+/// fsync, then renamed over the path and the directory fsynced, so the file is the old text or the new one,
+/// never a part, and after it returns the new one survives a power cut. Throws
 /// std::runtime_error naming the file and the error (the temporary file is removed).
 void write_text_file(const std::filesystem::path& path, const std::string& text);
 
@@ -136,7 +148,8 @@ struct LearnerState {
   void save(const std::filesystem::path& run_dir) const { save_file(path_in(run_dir)); }
   void save_pending(const std::filesystem::path& run_dir) const { save_file(pending_path_in(run_dir)); }
   void save_file(const std::filesystem::path& path) const;
-  /// The pending state becomes the committed one (rename); false when there is no pending state.
+  /// The pending state becomes the committed one (rename, then the directory fsynced); false when there is no
+  /// pending state.
   static bool commit_pending(const std::filesystem::path& run_dir);
 };
 
