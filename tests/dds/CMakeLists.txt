@@ -37,3 +37,9 @@ mrlc_dds_test(dds.exchange.late_joiner_max_shm 4
 add_executable(dds_trace_tests trace_test.cc)
 target_link_libraries(dds_trace_tests PRIVATE mrlc_dds_trace GTest::gtest_main mrlc_warnings)
 mrlc_unit_test(dds_trace_tests TEST_PREFIX dds.)
+
+# The peer check (no DDS traffic): discovery callbacks made by hand; a sample is a peer's only for this run's
+# token, robot and the role that owns the topic.
+add_executable(dds_peers_tests peers_test.cc)
+target_link_libraries(dds_peers_tests PRIVATE mrlc_dds_peers GTest::gtest_main mrlc_warnings)
+mrlc_unit_test(dds_peers_tests TEST_PREFIX dds.)
