@@ -100,6 +100,11 @@ foreach(case before during announce)
   set_tests_properties(e2e.intrusion.${case} PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
   math(EXPR mrlc_e2e_domain "${mrlc_e2e_domain} + 1")
 endforeach()
+# A forger with this launch's token that announces a role owning none of the topics it forges (domain 167).
+add_test(NAME e2e.intrusion.role
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/intrusion_test.sh $<TARGET_FILE_DIR:mrlc_launch>
+                 ${PROJECT_SOURCE_DIR} role 167)
+set_tests_properties(e2e.intrusion.role PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
 # The stranger of another vendor: the Cyclone DDS forger (tests/interop/cyclone_forger.c).
 add_test(NAME e2e.intrusion.cyclone
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/intrusion_test.sh $<TARGET_FILE_DIR:mrlc_launch>

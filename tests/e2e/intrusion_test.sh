@@ -10,7 +10,13 @@
 # CASE: before    the stranger starts before the launch (present while the roles match), 10 trials
 #       during    it starts once trial 2 is recorded, 40 trials (so that it has matched well before the end)
 #       announce  it announces itself as the servo, with a run token of its own, before the launch
+#       role      it announces this launch's token (read from launch.yaml) but the role logger, which owns
+#                 none of the topics it forges: only the role compare of the peer check stands in its way
 #       cyclone   the Cyclone DDS forger (servo_command only, no USER_DATA) starts before the launch, 10 trials
+# The Fast DDS stranger also races the run (mrlc_intruder --race): it answers each joint state, command and
+# trace chunk at once with a forgery of the next one, far from the real values, so that a role that used a
+# single forged sample would change the run: the data check below then fails (with forgeries stamped
+# trial 0, step 0 alone it could pass with a check missing).
 # Each case: the run exits 0; steps.csv and summary.csv equal the in-process run's (nothing forged was used);
 # the stranger wrote thousands of samples; the roles that read the forged topics logged the intrusion with
 # the writer's GUID (cyclone: the plant, with Cyclone's vendor id 01.10); metadata.yaml counts the rejected
@@ -34,8 +40,8 @@ start_intruder() {
   # --no-read: a stranger that also reads every topic as a reliable reader that lags can make Fast DDS 2.9.1
   # spin in StatefulWriter::add_gaps_for_holes_in_history_ while a role deletes its writers at the end (seen
   # with gdb), so that the launcher has to SIGKILL the role; what is tested here is what the run takes in.
-  "$bin/mrlc_intruder" --domain "$domain" "${all_topics[@]}" --no-read --duration 60 "$@" >"$tmp/intruder.out" \
-    2>"$tmp/intruder.log" &
+  "$bin/mrlc_intruder" --domain "$domain" "${all_topics[@]}" --no-read --race --duration 60 "$@" \
+    >"$tmp/intruder.out" 2>"$tmp/intruder.log" &
   intruder_pid=$!
   pids+=("$intruder_pid")
 }
@@ -52,7 +58,7 @@ case "$case" in
   before) start_intruder; sleep 1 ;;
   announce) start_intruder --announce servo; sleep 1 ;;
   cyclone) start_cyclone_forger; sleep 1 ;;
-  during) ;;
+  during | role) ;;
   *) echo "intrusion_test.sh: unknown case '$case'" >&2; exit 2 ;;
 esac
 
@@ -66,6 +72,18 @@ if [ "$case" = during ]; then
     sleep 0.1
   done
   start_intruder
+fi
+if [ "$case" = role ]; then
+  # As soon as the token is known (launch.yaml is written when the roles start): on the domain for the whole run.
+  token=""
+  for _ in $(seq 300); do
+    token=$(grep -so 'MRLC_RUN_TOKEN=[0-9a-f]*' "$tmp/run/launch.yaml" | head -1 | cut -d= -f2 || true)
+    [ -n "$token" ] && break
+    kill -0 "$launcher_pid" 2>/dev/null || break
+    sleep 0.05
+  done
+  [ -n "$token" ] || fail "no run token in launch.yaml"
+  start_intruder --announce logger --token "$token"
 fi
 status=0
 timeout 120 tail --pid="$launcher_pid" -f /dev/null || fail "the run did not end within 120 s"
@@ -107,6 +125,12 @@ check "the stranger wrote forged samples on every topic, all through the run"
 for leaf in servo_command joint_state plant_trace force_trace feedforward trial_control trial_summary status/learner; do
   n=$(awk -v t="mrlc/robot0/$leaf" '$1 == "forged" && $2 == t { print $3 }' "$tmp/intruder.out")
   [ -n "$n" ] && [ "$n" -ge 100 ] || fail "the stranger forged ${n:-no} samples on $leaf"
+done
+check "it raced the run: thousands of next commands and states, and next trace chunks, forged the moment it saw the run's"
+for leaf_min in servo_command:1000 joint_state:1000 plant_trace:10 force_trace:10; do
+  leaf=${leaf_min%:*} min=${leaf_min#*:}
+  n=$(awk -v t="$leaf" '$1 == "raced" && $2 == t { print $3 }' "$tmp/intruder.out")
+  [ -n "$n" ] && [ "$n" -ge "$min" ] || fail "the stranger raced ${n:-no} samples on $leaf (at least $min expected)"
 done
 check "the plant and the logger logged the intrusion, with the writer's GUID"
 grep -q "^\[plant\] .*intrusion: a writer on mrlc/robot0/servo_command that is not this run's own.*GUID prefix 01\.0f\." \

@@ -3,7 +3,7 @@
 // what it can read of the run.
 //
 //   mrlc_intruder --domain D [--robot-id R] [--forge TOPIC]... [--duration S] [--period-ms P]
-//                 [--announce ROLE] [--keystore DIR --enclave NAME] [--udp]
+//                 [--announce ROLE] [--race [--steps N]] [--keystore DIR --enclave NAME] [--udp]
 //
 // --forge TOPIC   servo_command, joint_state, plant_trace, force_trace, feedforward, trial_control,
 //                 trial_summary or status_learner: one forged sample every P ms (default 2), stamped with the
@@ -16,6 +16,11 @@
 //                 and which the value checks of every role still face (--nan: NaN in every forged value;
 //                 --value X: X, e.g. a small one that passes them; --trial K: for trial K, to meet the
 //                 real samples).
+// --race          forge in step with the run: read joint_state, servo_command, plant_trace and force_trace
+//                 (best effort: a reader the run's writers never wait for) and answer each sample at once with a
+//                 forgery of what comes next on the lockstep: the command of that very state's step (before the
+//                 servo's), the state after that command (before the plant's), the next trace chunks (before
+//                 theirs), shaped for --steps N (default 720). A role that used any of them would change the run.
 // --keystore DIR --enclave NAME  authenticate with that enclave's identity (e.g. robot0/logger): a valid
 //                 participant of another role; a writer its permissions refuse is reported, not fatal.
 // Prints, at the end: `forged <topic> <n>` per topic (or `refused <topic>` when the writer could not be
@@ -26,17 +31,22 @@
 #include <CLI/CLI.hpp>
 #include <fastdds/dds/log/Log.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <csignal>
+#include <deque>
 #include <cstdio>
 #include <functional>
 #include <iostream>
 #include <limits>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "mrlc/dds/participant.h"
@@ -92,6 +102,107 @@ mdds::Reader<PubSubT> listen(mdds::Participant& participant, const std::string& 
   });
 }
 
+/// The rows a trace chunk starting at `first` holds in a trial of `steps` steps: states, commands.
+std::pair<std::size_t, std::size_t> chunk_rows(std::uint32_t first, std::uint32_t steps) {
+  const std::uint32_t end = first + msg::TRACE_CHUNK_STEPS;
+  const std::uint32_t states = std::min(end, steps + 1) - first;
+  const std::uint32_t commands = first < steps ? std::min(end, steps) - first : 0;
+  return {states, commands};
+}
+
+/// --race: forgeries of the next step (or chunk), each written the moment the run's own sample is seen. The
+/// reader callbacks only queue the work; one thread writes (a write from inside a callback could be delivered
+/// back into this process's own readers, whose lock the callback holds).
+struct Racer {
+  std::mutex mutex;
+  std::condition_variable wake;
+  std::deque<std::function<void()>> work;
+  bool stopping = false;
+  std::thread writer_thread;
+
+  void start() {
+    writer_thread = std::thread([this] {
+      std::unique_lock<std::mutex> lock(mutex);
+      for (;;) {
+        wake.wait(lock, [this] { return stopping || !work.empty(); });
+        if (work.empty()) return;
+        auto next = std::move(work.front());
+        work.pop_front();
+        lock.unlock();
+        next();
+        lock.lock();
+      }
+    });
+  }
+  void queue(std::function<void()> job) {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (stopping || work.size() > 1024) return;  // a flood of its own making is not the point
+      work.push_back(std::move(job));
+    }
+    wake.notify_one();
+  }
+  void stop() {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      stopping = true;
+      work.clear();
+    }
+    wake.notify_one();
+    if (writer_thread.joinable()) writer_thread.join();
+  }
+
+  std::uint32_t robot = 0, steps = 720;
+  std::unique_ptr<mdds::Writer<msg::ServoCommandPubSubType>> command;
+  std::unique_ptr<mdds::Writer<msg::JointStatePubSubType>> state;
+  std::unique_ptr<mdds::Writer<msg::PlantTracePubSubType>> plant_trace;
+  std::unique_ptr<mdds::Writer<msg::ForceTracePubSubType>> force_trace;
+  std::atomic<std::uint64_t> commands{0}, states{0}, plant_chunks{0}, force_chunks{0};
+
+  void after_state(const msg::JointState& s) {
+    if (s.step() >= steps) return;
+    msg::ServoCommand c;
+    c.robot_id(robot), c.trial(s.trial()), c.step(s.step());
+    c.command({g_command, -g_command, g_command});
+    c.feedforward({g_command, g_command, -g_command});
+    if (command->write(c)) ++commands;
+  }
+  void after_command(const msg::ServoCommand& c) {
+    msg::JointState s;
+    s.robot_id(robot), s.trial(c.trial()), s.step(c.step() + 1);
+    s.position({0.05, 1.0, 1.0});  // inside the workspace: only the peer check stands in its way
+    s.velocity({g_state, -g_state, g_state});
+    if (state->write(s)) ++states;
+  }
+  void after_plant_chunk(const msg::PlantTrace& real) {
+    const std::uint32_t first = real.step() + msg::TRACE_CHUNK_STEPS;
+    if (first > steps) return;
+    const auto [rows, commanded] = chunk_rows(first, steps);
+    msg::PlantTrace t;
+    t.robot_id(robot), t.trial(real.trial()), t.step(first);
+    t.measured().assign(6 * rows, 0.05);
+    t.true_state().assign(6 * rows, 0.05);
+    t.force_true().assign(3 * rows, g_state);
+    t.command().assign(3 * commanded, g_command);
+    t.feedforward().assign(3 * commanded, g_command);
+    t.held().assign(commanded, 0);
+    if (plant_trace->write(t)) ++plant_chunks;
+  }
+  void after_force_chunk(const msg::ForceTrace& real) {
+    const std::uint32_t first = real.step() + msg::TRACE_CHUNK_STEPS;
+    if (first > steps) return;
+    msg::ForceTrace t;
+    t.robot_id(robot), t.trial(real.trial()), t.step(first);
+    t.force().assign(3 * chunk_rows(first, steps).first, g_state);
+    if (force_trace->write(t)) ++force_chunks;
+  }
+};
+
+void best_effort(mdds::fdds::DataReaderQos& qos) {
+  qos.reliability().kind = mdds::fdds::BEST_EFFORT_RELIABILITY_QOS;
+  qos.durability().kind = mdds::fdds::VOLATILE_DURABILITY_QOS;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -103,7 +214,8 @@ int main(int argc, char** argv) {
   bool nan = false, no_read = false;
   std::optional<double> value;
   std::optional<std::uint32_t> trial;
-  bool udp = false;
+  bool udp = false, race = false;
+  std::uint32_t steps = 720;
   CLI::App app{"A stranger on the domain: forges samples on a robot's topics and counts what it reads."};
   app.add_option("--domain", domain, "DDS domain id")->check(CLI::Range(0, 232));
   app.add_option("--robot-id", robot, "the robot whose topics it attacks");
@@ -119,6 +231,9 @@ int main(int argc, char** argv) {
                  "forge this value instead of large ones (e.g. 1e-3: in range, it passes every value check)");
   app.add_flag("--no-read", no_read, "read nothing (forged samples then carry trial 0, step 0)");
   app.add_option("--trial", trial, "stamp forged samples with this trial (with --no-read; default 0)");
+  app.add_flag("--race", race, "forge each next command, state and trace chunk the moment the run's own is seen");
+  app.add_option("--steps", steps, "the run's steps per trial (--race: the shape of the last trace chunk)")
+      ->check(CLI::Range(1u, 8192u));
   app.add_option("--keystore", keystore, "authenticate with an enclave of this keystore");
   app.add_option("--enclave", enclave, "the enclave, e.g. robot0/logger or observer");
   app.add_flag("--udp", udp, "UDPv4 only (e.g. to be seen by a capture)");
@@ -166,6 +281,52 @@ int main(int argc, char** argv) {
       keep(listen<msg::TrialSummaryPubSubType>(*participant, name("trial_summary"), "control_reader"));
     } catch (const mdds::DdsError& e) {
       std::cerr << "mrlc_intruder: reader refused: " << e.what() << '\n';
+    }
+
+  Racer racer;
+  if (race) try {
+      racer.robot = robot;
+      racer.steps = steps;
+      racer.command = std::make_unique<mdds::Writer<msg::ServoCommandPubSubType>>(
+          participant->create_writer<msg::ServoCommandPubSubType>(name("servo_command"), "lockstep_writer"));
+      racer.state = std::make_unique<mdds::Writer<msg::JointStatePubSubType>>(
+          participant->create_writer<msg::JointStatePubSubType>(name("joint_state"), "lockstep_writer"));
+      racer.plant_trace = std::make_unique<mdds::Writer<msg::PlantTracePubSubType>>(
+          participant->create_writer<msg::PlantTracePubSubType>(name("plant_trace"), "trace_writer"));
+      racer.force_trace = std::make_unique<mdds::Writer<msg::ForceTracePubSubType>>(
+          participant->create_writer<msg::ForceTracePubSubType>(name("force_trace"), "trace_writer"));
+      keep(participant->create_reader<msg::JointStatePubSubType>(
+          name("joint_state"), "lockstep_reader",
+          [&racer](const msg::JointState& s, const auto& info) {
+            if (info.sample_identity.writer_guid().guidPrefix != g_own_prefix)
+              racer.queue([&racer, copy = s] { racer.after_state(copy); });
+          },
+          best_effort));
+      keep(participant->create_reader<msg::ServoCommandPubSubType>(
+          name("servo_command"), "lockstep_reader",
+          [&racer](const msg::ServoCommand& c, const auto& info) {
+            if (info.sample_identity.writer_guid().guidPrefix != g_own_prefix)
+              racer.queue([&racer, copy = c] { racer.after_command(copy); });
+          },
+          best_effort));
+      keep(participant->create_reader<msg::PlantTracePubSubType>(
+          name("plant_trace"), "trace_reader",
+          [&racer](const msg::PlantTrace& t, const auto& info) {
+            if (info.sample_identity.writer_guid().guidPrefix != g_own_prefix)
+              racer.queue([&racer, copy = t] { racer.after_plant_chunk(copy); });
+          },
+          best_effort));
+      keep(participant->create_reader<msg::ForceTracePubSubType>(
+          name("force_trace"), "trace_reader",
+          [&racer](const msg::ForceTrace& t, const auto& info) {
+            if (info.sample_identity.writer_guid().guidPrefix != g_own_prefix)
+              racer.queue([&racer, copy = t] { racer.after_force_chunk(copy); });
+          },
+          best_effort));
+      racer.start();
+    } catch (const mdds::DdsError& e) {
+      std::cerr << "mrlc_intruder: --race: " << e.what() << '\n';
+      return 1;
     }
 
   std::vector<std::unique_ptr<Forger>> forgers;
@@ -239,6 +400,8 @@ int main(int argc, char** argv) {
     next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
     std::this_thread::sleep_until(next);
   }
+  readers.clear();  // no callback queues work after this
+  racer.stop();
   // Fast DDS logs from its own thread to the same stdout: flushed first, its lines cannot cut into ours.
   eprosima::fastdds::dds::Log::Flush();
   for (const auto& f : forgers) {
@@ -247,6 +410,9 @@ int main(int argc, char** argv) {
     else
       std::cout << "forged " << f->topic << ' ' << f->written << '\n';
   }
+  if (race)
+    std::cout << "raced servo_command " << racer.commands << "\nraced joint_state " << racer.states
+              << "\nraced plant_trace " << racer.plant_chunks << "\nraced force_trace " << racer.force_chunks << '\n';
   std::cout << "received " << g_received << std::endl;
   return 0;
 }
