@@ -60,11 +60,14 @@ int run_check(const mrlc::LoadedConfig& loaded) {
   return analysis.converges ? 0 : 1;
 }
 
-/// Creates the run directory and writes config.yaml into it, before anything runs: a directory that cannot
-/// be created or written, or already holds a run, is refused like a configuration (exit 2).
-std::filesystem::path prepare_run_directory(const mrlc::LoadedConfig& loaded, const Options& options) {
+/// Creates the run directory, takes its lock (held in `lock` until the run ends) and writes config.yaml into
+/// it, before anything runs: a directory that cannot be created or written, that another process is writing,
+/// or that already holds a run, is refused like a configuration (exit 2).
+std::filesystem::path prepare_run_directory(const mrlc::LoadedConfig& loaded, const Options& options,
+                                            std::optional<mrlc::RunDirectoryLock>& lock) {
   namespace fs = std::filesystem;
   const fs::path dir = options.out.empty() ? mrlc::default_run_directory() : fs::path(options.out);
+  lock.emplace(dir, "mrlc_inprocess");  // before anything in it is looked at or changed
   mrlc::create_run_directory(dir);
   mrlc::write_text_file(dir / "config.yaml", loaded.effective_yaml);
   return dir;
@@ -102,7 +105,13 @@ int run_trials(const mrlc::LoadedConfig& loaded, const Options& options, const s
       const auto after = mrlc::analyse_convergence(experiment, record, config.analysis);
       extra_values = {after.peak_growth, after.horizon_ratio};
     }
-    files.write(record, outcome.summary, extra_values);  // steps.csv rows on disk before the summary row
+    try {
+      files.write(record, outcome.summary, extra_values);  // steps.csv rows on disk before the summary row
+    } catch (const std::runtime_error& e) {
+      throw std::runtime_error(std::string(e.what()) +
+                               ": mrlc_inprocess does not resume; remove the cause and run it again into a new "
+                               "--out (a distributed run resumes: deploy/launch --resume --out DIR)");
+    }
     if (!options.quiet) mrlc::print_table_row(stdout, outcome.summary);
   }
   if (refused > 1) spdlog::warn("{} trials held non-finite figures or produced a non-finite m", refused);
@@ -159,9 +168,10 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::filesystem::path dir;
+  std::optional<mrlc::RunDirectoryLock> lock;  // held until the run ends
   if (!options.check) {
     try {
-      dir = prepare_run_directory(loaded, options);
+      dir = prepare_run_directory(loaded, options, lock);
     } catch (const std::exception& e) {
       spdlog::error("run directory refused: {}", e.what());
       return 2;

@@ -277,7 +277,9 @@ int main(int argc, char** argv) {
     spdlog::error("deployment refused: {}", e.what());
     return 2;
   }
+  std::optional<mrlc::RunDirectoryLock> lock;  // this launch writes the run directory, its roles with it
   try {
+    lock.emplace(run_directory, "mrlc_launch");  // before anything in it is looked at or changed
     if (options.resume) {
       // Make the interrupted run's files agree (a kill or a full disk may have left a half trial), then the
       // roles find the saved state in the directory; keep the record of the earlier launch.

@@ -232,7 +232,12 @@ class RunFiles {
 
   /// The trial's steps.csv rows, then its summary row, on disk; throws (files cut back) on a write error.
   void write(const RecorderKernel::Written& trial) {
-    files_.write(*trial.record, trial.summary, {static_cast<double>(trial.deadline_misses)});
+    try {
+      files_.write(*trial.record, trial.summary, {static_cast<double>(trial.deadline_misses)});
+    } catch (const std::runtime_error& e) {
+      throw std::runtime_error(std::string(e.what()) +
+                               ": remove the cause, then resume the run (deploy/launch --resume --out DIR)");
+    }
     if (!header_printed_) {
       const std::string header = format_table_header();
       const auto newline = header.find('\n');

@@ -66,7 +66,8 @@ expect_no_default_run_directory() {  # what
   [[ ! -e $work/runs ]] || fail "$1: a default run directory was created: $(ls -A "$work/runs")"
 }
 line_count() { wc -l <"$1" | tr -d ' '; }
-checksums() { (cd "$1" && sha256sum -- *); }
+# The recorded files (run.lock names whoever took the directory last: a refused second run too).
+checksums() { (cd "$1" && sha256sum -- $(ls | grep -vx run.lock)); }
 
 # ---------------------------------------------------------------------------------------------------------
 check "--help exits 0 and documents --config, --set, --trials, --out, --check"
@@ -186,5 +187,21 @@ expect_status 0 "--no-steps"
   fail "--no-steps: summary.csv has $(line_count "$out/summary.csv") lines, expected a header and 1 row"
 for file in config.yaml analysis.txt; do [[ -s $out/$file ]] || fail "--no-steps: $out/$file is missing or empty"; done
 ok "--no-steps"
+
+check "a run directory another process holds (flock on its run.lock) is refused, exit 2, nothing written"
+out="$tmp/run-held"
+mkdir "$out"
+(exec 9>"$out/run.lock" && flock -x 9 && exec sleep 30) &  # the sleep holds the lock: one pid to end
+holder=$!
+for _ in $(seq 100); do [[ $(readlink "/proc/$holder/exe" 2>/dev/null) == */sleep ]] && break; sleep 0.05; done
+run --robot "$robot" --trials 1 --out "$out"
+kill "$holder" 2>/dev/null
+wait "$holder" 2>/dev/null
+expect_status 2 "a held run directory"
+expect_output "run directory $out is in use by another process" "a held run directory"
+[[ $(ls "$out") == run.lock ]] || fail "a held run directory: files were written: $(ls "$out")"
+run --robot "$robot" --trials 1 --out "$out"
+expect_status 0 "the same directory once its holder is gone"
+ok "a held run directory refused; taken once its holder is gone"
 
 echo "PASS: all command-line checks of mrlc_inprocess"

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 #include <cmath>
 #include <csignal>
 #include <cstdint>
@@ -13,6 +15,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -427,6 +430,47 @@ TEST_F(RunFiles, WriteTextFileWritesTheTextWhole) {
 
 TEST_F(RunFiles, WriteTextFileThrowsWhenItCannotWrite) {
   EXPECT_THROW(mrlc::write_text_file(dir_ / "missing_dir" / "x.txt", "x"), std::runtime_error);
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// The run directory's lock: one writer at a time.
+
+TEST_F(RunFiles, ASecondWriterOfARunDirectoryIsRefusedNamingTheHolderUntilItLetsGo) {
+  const fs::path run = dir_ / "run";
+  std::optional<mrlc::RunDirectoryLock> first;
+  first.emplace(run, "mrlc_first");
+  ASSERT_TRUE(fs::is_directory(run)) << "the lock creates its directory";
+  try {
+    mrlc::RunDirectoryLock second(run, "mrlc_second");
+    ADD_FAILURE() << "a second writer took the lock";
+  } catch (const mrlc::RunDirectoryBusy& e) {
+    const std::string text = e.what();
+    EXPECT_NE(text.find("is in use by mrlc_first (pid " + std::to_string(::getpid()) + " on host "),
+              std::string::npos)
+        << text;
+    EXPECT_NE(text.find("choose another --out"), std::string::npos) << text;
+  }
+  first.reset();
+  EXPECT_NO_THROW(mrlc::RunDirectoryLock again(run, "mrlc_second")) << "released with its holder";
+}
+
+TEST_F(RunFiles, ALockLeftByAKilledWriterIsTakenOverAndRenamed) {
+  const fs::path run = dir_ / "run";
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    mrlc::RunDirectoryLock held(run, "mrlc_killed");
+    ::raise(SIGKILL);  // dies holding it, as a kill -9 leaves it
+    std::_Exit(0);
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFSIGNALED(status));
+  ASSERT_NE(read_file(run / mrlc::RunDirectoryLock::kFileName).find("program: mrlc_killed"), std::string::npos);
+  mrlc::RunDirectoryLock taken(run, "mrlc_next");
+  const std::string text = read_file(run / mrlc::RunDirectoryLock::kFileName);
+  EXPECT_NE(text.find("program: mrlc_next\npid: " + std::to_string(::getpid()) + "\n"), std::string::npos) << text;
+  EXPECT_EQ(text.find("mrlc_killed"), std::string::npos) << text;
 }
 
 // ---------------------------------------------------------------------------------------------------------

@@ -6,7 +6,7 @@ target_compile_definitions(launcher_tests PRIVATE MRLC_SOURCE_DIR="${PROJECT_SOU
 mrlc_unit_test(launcher_tests PROPERTIES TIMEOUT 20)
 
 foreach(case output terminal complete role_fails killed sigint ctrl_c launcher_killed sigint_twice ignore_term bad_deployment no_config
-             arguments resolution out_refused shm_crash hosts discovery)
+             arguments resolution out_refused busy shm_crash hosts discovery)
   add_test(NAME launcher.cli.${case}
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/launch_test.sh $<TARGET_FILE:mrlc_launch>
                    ${CMAKE_CURRENT_SOURCE_DIR}/fake/role.sh ${PROJECT_SOURCE_DIR}/config/seiko_tt3000.yaml ${case})

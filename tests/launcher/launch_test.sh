@@ -572,6 +572,34 @@ EOF
     expect_status 0
     ;;
 
+  busy)
+    # A run directory another launch is writing: a second launch, fresh or --resume, exits 2 naming the holder
+    # before it changes anything; once the first has been killed (kill -9), its lock is taken over.
+    deployment <<EOF
+logger: {command: FAKE, args: [$sleeper], finishes_run: true}
+EOF
+    start --deployment run.yaml --out run
+    first=$launcher_pid
+    wait_pids logger
+    for ((n = 0; n < 100; n++)); do [ -s run/launch.yaml ] && break; sleep 0.05; done
+    cp run/launch.yaml launch.before
+    for resume in "" --resume; do
+      rm -f logger.pid
+      run --deployment run.yaml --out run $resume
+      expect_status 2
+      expect_in err "run directory run is in use by mrlc_launch (pid $first on host $(hostname)"
+      [ -e logger.pid ] && fail "a second logger was started ${resume:-(fresh)}"
+      cmp -s launch.before run/launch.yaml || fail "the second launch ${resume:-(fresh)} changed launch.yaml"
+      ls run | grep -q until-trial && fail "the second launch ${resume:-(fresh)} kept files aside: $(ls run)"
+    done
+    kill -0 "$first" || fail "the first launch ended"
+    kill -KILL "$first"
+    wait_launcher
+    start --deployment run.yaml --out run --resume
+    wait_pids logger
+    grep -qx "pid: $launcher_pid" run/run.lock || fail "the lock of a killed launch was not taken over: $(cat run/run.lock)"
+    ;;
+
   shm_crash)
     # A real role (mrlc_servo, a Fast DDS participant with shared memory) killed with SIGKILL: the launcher
     # removes the segment it owned, and nothing else: not the segment of a live participant of another

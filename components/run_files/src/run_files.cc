@@ -10,6 +10,7 @@
 #include <system_error>
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 #include <cerrno>
 
@@ -114,6 +115,65 @@ void create_run_directory(const fs::path& dir) {
   }
   fs::remove(probe, error);
   sync_directory(dir.parent_path());  // the run directory's own name
+}
+
+namespace {
+
+std::string utc_now_iso8601() {
+  const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm utc{};
+  gmtime_r(&now, &utc);
+  char stamp[32];
+  std::strftime(stamp, sizeof stamp, "%Y-%m-%dT%H:%M:%SZ", &utc);
+  return stamp;
+}
+
+/// "mrlc_launch (pid 4711 on host lab1, since ...)" from a lock file's `key: value` lines.
+std::string describe_holder(int fd) {
+  std::string text(512, '\0');
+  const ssize_t n = ::pread(fd, text.data(), text.size(), 0);
+  text.resize(n > 0 ? static_cast<std::size_t>(n) : 0);
+  auto value = [&text](const std::string& key) {
+    const auto at = text.find(key + ": ");
+    if (at == std::string::npos) return std::string("?");
+    const auto start = at + key.size() + 2;
+    return text.substr(start, text.find('\n', start) - start);
+  };
+  if (text.empty()) return "another process (it has not written its name yet)";
+  return value("program") + " (pid " + value("pid") + " on host " + value("host") + ", since " + value("since") + ")";
+}
+
+}  // namespace
+
+RunDirectoryLock::RunDirectoryLock(const fs::path& dir, const std::string& program) {
+  std::error_code created;
+  fs::create_directories(dir, created);
+  if (created) throw std::runtime_error("cannot create run directory " + dir.string() + ": " + created.message());
+  const fs::path path = dir / kFileName;
+  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0)
+    throw std::runtime_error("cannot write into run directory " + dir.string() + " (its lock file " + kFileName +
+                             ": " + system_error_text(errno) + "); choose another --out");
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    const int error = errno;
+    const std::string holder = error == EWOULDBLOCK ? describe_holder(fd_) : std::string();
+    ::close(fd_);
+    fd_ = -1;
+    if (error != EWOULDBLOCK) throw std::runtime_error("cannot lock " + path.string() + ": " + system_error_text(error));
+    throw RunDirectoryBusy("run directory " + dir.string() + " is in use by " + holder +
+                           ": one run writes a directory at a time; wait for it to end, or choose another --out");
+  }
+  char host[256] = "?";
+  ::gethostname(host, sizeof host - 1);
+  const std::string text = "program: " + program + "\npid: " + std::to_string(::getpid()) + "\nhost: " + host +
+                           "\nsince: " + utc_now_iso8601() + "\n";
+  if (::ftruncate(fd_, 0) != 0 || ::pwrite(fd_, text.data(), text.size(), 0) < 0) {
+    // Who holds it is only for the next one's message: the lock itself is the flock, held all the same.
+  }
+}
+
+RunDirectoryLock::~RunDirectoryLock() {
+  if (fd_ >= 0) ::close(fd_);  // releases the flock
 }
 
 CsvWriter::CsvWriter(const fs::path& path, const std::vector<std::string>& header, bool append) : path_(path) {
@@ -288,7 +348,7 @@ void TrialFiles::write(const TrialRecord& record, const TrialSummary& summary, c
     }
     throw std::runtime_error("trial " + std::to_string(record.trial) + " not recorded: " + e.what() + cut + "; " +
                              failed->path().parent_path().string() +
-                             " holds the trials before it, whole: remove the cause, then resume the run");
+                             " holds the trials before it, whole");
   }
 }
 

@@ -16,6 +16,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,32 @@ void set_disk_step_observer(DiskStepObserver observer);
 /// Creates a fresh run directory. Refuses (std::runtime_error) a directory that already holds a run, so no
 /// recorded data is ever overwritten.
 void create_run_directory(const std::filesystem::path& dir);
+/// The exclusive hold of a run directory by the one process that writes it (mrlc_launch, with the roles it
+/// starts, or mrlc_inprocess), for as long as the object lives: flock(2) on DIR/run.lock, which also names the
+/// holder (pid, host, program, since). A second writer is refused before it changes anything. The kernel drops
+/// the lock when the holder exits, however it ends (kill -9 included), so a stale run.lock is taken over
+/// without harm and --resume after a crash works. Not inherited by the processes the holder starts.
+class RunDirectoryLock {
+ public:
+  /// Takes the lock of `dir` (created if need be: the lock lives in it) for `program`. Throws RunDirectoryBusy naming the holder when
+  /// another process holds it, std::runtime_error when the lock file cannot be made.
+  RunDirectoryLock(const std::filesystem::path& dir, const std::string& program);
+  ~RunDirectoryLock();
+  RunDirectoryLock(const RunDirectoryLock&) = delete;
+  RunDirectoryLock& operator=(const RunDirectoryLock&) = delete;
+  static constexpr const char* kFileName = "run.lock";
+
+ private:
+  int fd_ = -1;
+};
+
+/// Another process writes the run directory: "run directory D is in use by mrlc_launch (pid 4711 on host h,
+/// since 2026-12-22T11:40:03Z); ...".
+class RunDirectoryBusy : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 /// runs/<UTC timestamp>, unique.
 std::filesystem::path default_run_directory(const std::filesystem::path& parent = "runs");
 
@@ -113,8 +140,8 @@ class TrialFiles {
   TrialFiles(const std::filesystem::path& dir, const std::vector<std::string>& extra_summary_columns, bool steps,
              bool append);
   /// Trial record.trial: its steps.csv rows on disk, then its summary row. On a write error both files are
-  /// cut back to the trials before and a std::runtime_error says which file failed, why, and that the run
-  /// can be resumed once the cause is removed.
+  /// cut back to the trials before and a std::runtime_error says which file failed, why, and that the files
+  /// hold the trials before it whole (the caller says what can be done: its program's way to go on).
   void write(const TrialRecord& record, const TrialSummary& summary, const std::vector<double>& extra = {});
 
  private:
