@@ -41,6 +41,12 @@ add_test(NAME config.fuzz
          COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/config/fuzz_test.py $<TARGET_FILE:mrlc_inprocess> ${PROJECT_SOURCE_DIR})
 set_tests_properties(config.fuzz PROPERTIES TIMEOUT 400)
 
+# Every C++ file of the project (git's list) formatted as .clang-format says: a diff fails (clang-format's
+# report names the file and line; `clang-format -i FILE` fixes it).
+find_program(MRLC_CLANG_FORMAT clang-format REQUIRED)
+add_test(NAME format.clang
+         COMMAND bash -c "git -C '${PROJECT_SOURCE_DIR}' ls-files -z '*.cc' '*.h' | (cd '${PROJECT_SOURCE_DIR}' && xargs -0 '${MRLC_CLANG_FORMAT}' --dry-run --Werror)")
+
 # The components' shared lifecycle: realtime helpers.
 add_executable(component_tests common/keep_cpus_awake_test.cc)
 target_link_libraries(component_tests PRIVATE mrlc_component GTest::gtest_main mrlc_warnings)

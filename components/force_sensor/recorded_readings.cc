@@ -183,7 +183,7 @@ RecordedRun RecordedRun::load(const std::string& path, const Needs& needs) {
   run.needs_ = needs;
 
   mcap::RecordingReader reader;  // closed, or cut short by a crash (read up to the cut)
-  reader.open(path);  // throws, naming the file, if it is not MCAP
+  reader.open(path);             // throws, naming the file, if it is not MCAP
   const std::string force_topic = topic_of(needs.robot_id, dds::topics::kForceTrace.leaf);
   const std::string plant_topic = topic_of(needs.robot_id, dds::topics::kPlantTrace.leaf);
   msg::ForceTracePubSubType force_type;

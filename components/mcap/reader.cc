@@ -276,7 +276,8 @@ void RecordingReader::open(const std::string& path) {
   summary_.header = stream.header();
   Statistics& st = summary_.statistics;
   const StreamEnd end = stream.for_each_message([&](const MessageView& m) {
-    st.message_start_time = st.message_count == 0 ? m.fields.log_time : std::min(st.message_start_time, m.fields.log_time);
+    st.message_start_time =
+        st.message_count == 0 ? m.fields.log_time : std::min(st.message_start_time, m.fields.log_time);
     st.message_end_time = std::max(st.message_end_time, m.fields.log_time);
     ++st.message_count;
     ++st.channel_message_counts[m.fields.channel_id];

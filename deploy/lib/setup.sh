@@ -9,6 +9,7 @@ MRLC_SANITIZE_BUILD="${MRLC_SANITIZE_BUILD:-$MRLC_BUILD-sanitize}"
 # Debian 12 packages the project needs to build, test and run.
 MRLC_PACKAGES=(
   cmake ninja-build g++ pkgconf procps   # procps: pgrep -P (a launcher's children) and ps in the end-to-end tests
+  clang-format   # the format check (ctest format.clang): every C++ file as .clang-format says
   libeigen3-dev libyaml-cpp-dev libspdlog-dev libgtest-dev libcli11-dev
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   python3 python3-matplotlib python3-numpy python3-yaml   # deploy/report and its test (python3-yaml: config.yaml)

@@ -445,8 +445,7 @@ TEST_F(RunFiles, ASecondWriterOfARunDirectoryIsRefusedNamingTheHolderUntilItLets
     ADD_FAILURE() << "a second writer took the lock";
   } catch (const mrlc::RunDirectoryBusy& e) {
     const std::string text = e.what();
-    EXPECT_NE(text.find("is in use by mrlc_first (pid " + std::to_string(::getpid()) + " on host "),
-              std::string::npos)
+    EXPECT_NE(text.find("is in use by mrlc_first (pid " + std::to_string(::getpid()) + " on host "), std::string::npos)
         << text;
     EXPECT_NE(text.find("choose another --out"), std::string::npos) << text;
   }

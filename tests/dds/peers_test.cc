@@ -27,9 +27,9 @@ rtps::GuidPrefix_t prefix(unsigned char id) {
 }
 
 /// Feeds the table one discovery callback of a participant with this USER_DATA.
-void discover(PeerTable& table, const rtps::GuidPrefix_t& who, const std::string& user_data,
-              rtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS status =
-                  rtps::ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT) {
+void discover(
+    PeerTable& table, const rtps::GuidPrefix_t& who, const std::string& user_data,
+    rtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS status = rtps::ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT) {
   rtps::ParticipantProxyData data{rtps::RTPSParticipantAllocationAttributes()};
   data.m_guid.guidPrefix = who;
   data.m_participantName = "mrlc_test";

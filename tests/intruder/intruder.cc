@@ -36,8 +36,8 @@
 #include <chrono>
 #include <condition_variable>
 #include <csignal>
-#include <deque>
 #include <cstdio>
+#include <deque>
 #include <functional>
 #include <iostream>
 #include <limits>

@@ -586,7 +586,8 @@ TEST_P(WholeFile, StreamReaderReadsACutFileUpToTheCut) {
   ASSERT_GE(chunks.size(), 3u);
   const std::string cut_path = path_ + ".cut";
   std::size_t checked = 0;
-  const std::uint64_t data_end = mcap::StreamReader(path_).for_each_message([](const auto&) { return true; }).read_bytes;
+  const std::uint64_t data_end =
+      mcap::StreamReader(path_).for_each_message([](const auto&) { return true; }).read_bytes;
   std::ofstream(cut_path, std::ios::binary).write(reinterpret_cast<const char*>(f.data()), 8 + 9);
   EXPECT_THROW(mcap::StreamReader{cut_path}, mcap::FormatError);  // cut inside the Header: nothing to read
   for (std::size_t size = chunks[0].chunk_start_offset; size < f.size(); size += 97) {

@@ -152,14 +152,15 @@ RunDirectoryLock::RunDirectoryLock(const fs::path& dir, const std::string& progr
   const fs::path path = dir / kFileName;
   fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
   if (fd_ < 0)
-    throw std::runtime_error("cannot write into run directory " + dir.string() + " (its lock file " + kFileName +
-                             ": " + system_error_text(errno) + "); choose another --out");
+    throw std::runtime_error("cannot write into run directory " + dir.string() + " (its lock file " + kFileName + ": " +
+                             system_error_text(errno) + "); choose another --out");
   if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
     const int error = errno;
     const std::string holder = error == EWOULDBLOCK ? describe_holder(fd_) : std::string();
     ::close(fd_);
     fd_ = -1;
-    if (error != EWOULDBLOCK) throw std::runtime_error("cannot lock " + path.string() + ": " + system_error_text(error));
+    if (error != EWOULDBLOCK)
+      throw std::runtime_error("cannot lock " + path.string() + ": " + system_error_text(error));
     throw RunDirectoryBusy("run directory " + dir.string() + " is in use by " + holder +
                            ": one run writes a directory at a time; wait for it to end, or choose another --out");
   }
@@ -347,8 +348,7 @@ void TrialFiles::write(const TrialRecord& record, const TrialSummary& summary, c
       cut = std::string("; ") + again.what() + " (a resume cuts it)";
     }
     throw std::runtime_error("trial " + std::to_string(record.trial) + " not recorded: " + e.what() + cut + "; " +
-                             failed->path().parent_path().string() +
-                             " holds the trials before it, whole");
+                             failed->path().parent_path().string() + " holds the trials before it, whole");
   }
 }
 

@@ -45,8 +45,8 @@ void create_run_directory(const std::filesystem::path& dir);
 /// without harm and --resume after a crash works. Not inherited by the processes the holder starts.
 class RunDirectoryLock {
  public:
-  /// Takes the lock of `dir` (created if need be: the lock lives in it) for `program`. Throws RunDirectoryBusy naming the holder when
-  /// another process holds it, std::runtime_error when the lock file cannot be made.
+  /// Takes the lock of `dir` (created if need be: the lock lives in it) for `program`. Throws RunDirectoryBusy naming
+  /// the holder when another process holds it, std::runtime_error when the lock file cannot be made.
   RunDirectoryLock(const std::filesystem::path& dir, const std::string& program);
   ~RunDirectoryLock();
   RunDirectoryLock(const RunDirectoryLock&) = delete;
@@ -68,7 +68,8 @@ class RunDirectoryBusy : public std::runtime_error {
 std::filesystem::path default_run_directory(const std::filesystem::path& parent = "runs");
 
 /// A CSV file written row by row into a buffer that commit() puts on disk (write, then fsync; a new file's
-/// directory is fsynced once, after its header); rollback() cuts the file back to its size at the last commit. Rows are never left half written by a write error.
+/// directory is fsynced once, after its header); rollback() cuts the file back to its size at the last commit. Rows are
+/// never left half written by a write error.
 class CsvWriter {
  public:
   /// append: continue an existing file (resuming a run), whose header must be this one; a missing or empty
