@@ -2,6 +2,8 @@
 // shape is refused, and an accepted chunk gives the assembler the same record as the per-step samples.
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "mrlc/dds/trace.h"
 
 namespace mrlc::dds {
@@ -98,6 +100,53 @@ TEST(TraceChunks, RefusesTheWrongShape) {
   start_chunk(force, 1, 0, 0);
   append_force(force, Vec3::Zero());
   EXPECT_NE(shape_error(force, kSteps), nullptr) << "one force where 128 belong";
+}
+
+TEST(TraceChunks, AChunkThatStartsBetweenChunkStartsIsRefusedEvenWithTheLengthsOfItsPlace) {
+  constexpr int kSteps = 300;
+  for (const int first : {5, 127, 129}) {
+    msg::PlantTrace chunk;
+    start_chunk(chunk, 1, 0, static_cast<std::uint32_t>(first));
+    for (int j = 0; j < chunk_states(first, kSteps); ++j) append_state(chunk, Vec6::Zero(), Vec6::Zero(), Vec3::Zero());
+    for (int j = 0; j < chunk_commands(first, kSteps); ++j) append_command(chunk, Vec3::Zero(), Vec3::Zero(), false);
+    const char* why = shape_error(chunk, kSteps);
+    ASSERT_NE(why, nullptr) << "a plant chunk at step " << first;
+    EXPECT_STREQ(why, "chunk does not start at a multiple of TRACE_CHUNK_STEPS");
+    msg::ForceTrace force;
+    start_chunk(force, 1, 0, static_cast<std::uint32_t>(first));
+    for (int j = 0; j < chunk_states(first, kSteps); ++j) append_force(force, Vec3::Zero());
+    EXPECT_NE(shape_error(force, kSteps), nullptr) << "a force chunk at step " << first;
+  }
+}
+
+TEST(TraceChunks, AChunksValuesAreCheckedRowByRowMeasuredPositionsAgainstTheWorkspace) {
+  PlantConfig plant;  // joint limits (-0.2, 0, 0.3) .. (0.1, 2.9, 2.6): the workspace ends at 0.4 m for joint 1
+  const SampleChecks checks(plant);
+  constexpr int kSteps = 300;
+  msg::PlantTrace inside;
+  start_chunk(inside, 1, 0, 0);
+  for (int j = 0; j < chunk_states(0, kSteps); ++j)
+    append_state(inside, (Vec6() << 0.0, 1.0, 1.0, 1e3, -1e3, 5.0).finished(), Vec6::Constant(1e3), Vec3::Zero());
+  for (int j = 0; j < chunk_commands(0, kSteps); ++j)
+    append_command(inside, Vec3::Constant(1e6), Vec3::Constant(-1e6), false);
+  ASSERT_EQ(shape_error(inside, kSteps), nullptr);
+  EXPECT_EQ(content_error(inside, checks), nullptr) << "true states, velocities and commands are only finite";
+  for (const int row : {0, 64, 127}) {
+    msg::PlantTrace outside = inside;
+    outside.measured()[static_cast<std::size_t>(6 * row)] = 0.41;  // joint 1 past 0.1 + 0.3
+    EXPECT_STREQ(content_error(outside, checks),
+                 "a joint position outside the workspace (the joint limits widened by their span)")
+        << "row " << row;
+  }
+  msg::PlantTrace nan = inside;
+  nan.feedforward().back() = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_NE(content_error(nan, checks), nullptr) << "the last feedforward value";
+  msg::ForceTrace force;
+  start_chunk(force, 1, 0, 0);
+  for (int j = 0; j < chunk_states(0, kSteps); ++j) append_force(force, Vec3(1e4, 0.0, -1e4));
+  EXPECT_EQ(content_error(force, checks), nullptr);
+  force.force()[5] = std::numeric_limits<double>::infinity();
+  EXPECT_NE(content_error(force, checks), nullptr);
 }
 
 TEST(TraceChunks, AChunkIsUsedWholeOrNotAtAll) {
