@@ -76,7 +76,11 @@ int main(int argc, char** argv) {
     mrlc::TrialRecord record;
     std::vector<double> trial_ms, update_ms, gradient_ms, linearise_ms, riccati_ms;
     for (int k = 0; k < trials; ++k) {
-      trial_ms.push_back(time_ms(repeats, [&] { experiment.run_trial(k, m, record); }));
+      // Each repeat on a fresh copy: the plant's lockstep protocol runs a trial once (START k after k - 1).
+      std::vector<mrlc::Experiment> copies(static_cast<std::size_t>(repeats), experiment);
+      std::size_t copy = 0;
+      trial_ms.push_back(time_ms(repeats, [&] { copies[copy++].run_trial(k, m, record); }));
+      experiment.run_trial(k, m, record);
       update_ms.push_back(time_ms(repeats, [&] { law.update(record, m, scratch); }));
       gradient_ms.push_back(time_ms(repeats, [&] { gradient_law.update(record, m, scratch); }));
       mrlc::LiftedSystem system;

@@ -51,8 +51,7 @@ namespace mrlc {
 class PlantNode {
  public:
   PlantNode(const Config& config, dds::Node& node)
-      : config_(config),
-        checks_(config.plant),
+      : checks_(config.plant),
         node_(node),
         kernel_(config),
         realtime_(config.timing.mode == TimingConfig::Mode::kRealtime),
@@ -89,29 +88,19 @@ class PlantNode {
     if (control.robot_id() != node_.robot_id()) return node_.reject("trial control for another robot");
     if (control.command() != msg::TRIAL_START) return;
     std::lock_guard<std::mutex> lock(mutex_);
-    // Only the START the plant can follow: the next trial, between trials, of the configured length.
-    if (control.trial() >= static_cast<std::uint32_t>(config_.experiment.trials))
-      return node_.reject("START of a trial beyond the configured trials");
-    if (static_cast<int>(control.num_steps()) != config_.task.steps)
-      return node_.reject("START with another number of steps");
-    if (trial_ >= 0 && next_command_ < config_.task.steps) {
-      spdlog::warn("START of trial {} refused: trial {} is at step {} of {}", control.trial(), trial_, next_command_,
-                   config_.task.steps);
-      return node_.reject("START while a trial is in progress");
+    const PlantOutput& at = kernel_.output();
+    if (const PlantRefusal why = kernel_.start(control.trial(), control.num_steps()); why != PlantRefusal::kNone) {
+      if (why == PlantRefusal::kStartDuringTrial)
+        spdlog::warn("START of trial {} refused: trial {} is at step {} of {}", control.trial(), at.trial, at.step,
+                     kernel_.steps());
+      return node_.reject(to_string(why));  // the reset sequence of trial k, as in the in-process run
     }
-    if (trial_ >= 0 && static_cast<int>(control.trial()) <= trial_)
-      return node_.reject("START of a trial not after the last one");
-    trial_ = static_cast<int>(control.trial());
-    kernel_.start_trial(trial_);  // the reset sequence of trial k, as in the in-process run
-    next_command_ = 0;
-    last_command_.setZero();
-    last_feedforward_.setZero();
     command_ready_ = false;
     deadline_misses_ = 0;
     new_trial_ = true;
     node_.counters().trial = control.trial();
     node_.set_state(msg::COMPONENT_RUNNING);
-    spdlog::info("trial {}: reset (surface at {:.4f} m)", trial_, kernel_.surface_height());
+    spdlog::info("trial {}: reset (surface at {:.4f} m)", at.trial, kernel_.surface_height());
     dds::start_chunk(trace_, node_.robot_id(), control.trial(), 0);
     publish(0);
   }
@@ -119,15 +108,14 @@ class PlantNode {
   void on_command(const msg::ServoCommand& command) {
     std::lock_guard<std::mutex> lock(mutex_);
     node_.counters().received++;
-    if (const char* why = checks_.command(dds::to_vec3(command.command()), dds::to_vec3(command.feedforward())))
-      return node_.reject(why);
-    if (command.robot_id() != node_.robot_id() || static_cast<int>(command.trial()) != trial_ ||
-        static_cast<int>(command.step()) != next_command_ || next_command_ >= config_.task.steps)
-      return node_.reject("command out of order");
+    const Vec3 u = dds::to_vec3(command.command()), m = dds::to_vec3(command.feedforward());
+    if (const char* why = checks_.command(u, m)) return node_.reject(why);
+    if (command.robot_id() != node_.robot_id())
+      return node_.reject(to_string(PlantRefusal::kCommandOutOfOrder));  // not this robot's lockstep
+    if (const PlantRefusal why = kernel_.command(command.trial(), command.step(), u, m); why != PlantRefusal::kNone)
+      return node_.reject(to_string(why));
     if (latency_us_.size() < latency_us_.capacity())
       latency_us_.push_back(std::chrono::duration<double, std::micro>(Clock::now() - published_at_).count());
-    last_command_ = dds::to_vec3(command.command());
-    last_feedforward_ = dds::to_vec3(command.feedforward());
     if (realtime_) {
       command_ready_ = true;  // applied at the next tick
       return;
@@ -137,17 +125,17 @@ class PlantNode {
 
   /// One period under the last command (held: the step's own command came late), then the next state.
   void advance(bool held = false) {
-    dds::append_command(trace_, last_command_, last_feedforward_, held);
-    kernel_.step(last_command_);
+    dds::append_command(trace_, kernel_.held_command(), kernel_.held_feedforward(), held);
+    const PlantOutput& out = kernel_.advance();
     if (const char* why = kernel_.non_finite()) {
-      failure_ = "trial " + std::to_string(trial_) + " step " + std::to_string(next_command_) +
+      failure_ = "trial " + std::to_string(out.trial) + " step " + std::to_string(out.step - 1) +
                  ": the integration of the plant produced " + why + "; stopping, nothing of it published";
       node_.fail(failure_);
       return;
     }
-    publish(++next_command_);
-    if (realtime_ && next_command_ == config_.task.steps) {
-      finished_trial_ = trial_;
+    publish(out.step);
+    if (realtime_ && out.step == kernel_.steps()) {
+      finished_trial_ = out.trial;
       finished_late_ = deadline_misses_;
       report_pending_ = true;
     }
@@ -188,7 +176,7 @@ class PlantNode {
         std::swap(report, report_pending_);
         finished_trial = finished_trial_;
         finished_late = finished_late_;
-        between_trials = trial_ < 0 || next_command_ >= config_.task.steps;
+        between_trials = kernel_.between_trials();
         if (!between_trials && new_trial_) {  // the first tick is one period after step 0 was published
           tick = published_at_ + period;
           new_trial_ = false;
@@ -206,14 +194,15 @@ class PlantNode {
       const auto due = tick, woke = Clock::now();
       tick += period;
       std::lock_guard<std::mutex> lock(mutex_);
-      if (trial_ < 0 || next_command_ >= config_.task.steps) continue;
+      if (kernel_.between_trials()) continue;
       if (tick - woke < period / 2) {
         // The plant itself woke late: keeping the schedule would give the servo less than half a period
         // for the next command (after a long delay, none: a burst of late commands). Start it afresh.
         tick = woke + period;
         if (component::worth_logging(++overruns_))
           spdlog::warn("trial {} step {}: the plant woke {:.0f} us after its tick; schedule restarted ({} so far)",
-                       trial_, next_command_, std::chrono::duration<double, std::micro>(woke - due).count(), overruns_);
+                       kernel_.output().trial, kernel_.output().step,
+                       std::chrono::duration<double, std::micro>(woke - due).count(), overruns_);
       }
       const bool held = !command_ready_;
       if (held) {
@@ -223,7 +212,8 @@ class PlantNode {
           spdlog::warn(
               "trial {} step {}: command late, holding the last one ({} late this trial; woke {:.0f} us "
               "after the tick, {:.0f} us after x(j) went out)",
-              trial_, next_command_, deadline_misses_, std::chrono::duration<double, std::micro>(woke - due).count(),
+              kernel_.output().trial, kernel_.output().step, deadline_misses_,
+              std::chrono::duration<double, std::micro>(woke - due).count(),
               std::chrono::duration<double, std::micro>(woke - published_at_).count());
       }
       command_ready_ = false;
@@ -236,7 +226,7 @@ class PlantNode {
   /// Then the trace: the chunk that ended with command j - 1, and at j = N the last one.
   void publish(int j) {
     const auto step = static_cast<std::uint32_t>(j);
-    const auto trial = static_cast<std::uint32_t>(trial_);
+    const auto trial = static_cast<std::uint32_t>(kernel_.output().trial);
     const auto now = Clock::now();
     if (j > 0 && period_us_.size() < period_us_.capacity())
       period_us_.push_back(std::chrono::duration<double, std::micro>(now - published_at_).count());
@@ -256,7 +246,7 @@ class PlantNode {
       dds::start_chunk(trace_, node_.robot_id(), trial, step);
     }
     dds::append_state(trace_, out.measured, out.true_state, out.force_true);
-    if (j == config_.task.steps) write_trace();
+    if (j == kernel_.steps()) write_trace();
   }
 
   void write_trace() {
@@ -305,18 +295,13 @@ class PlantNode {
   }
 
  private:
-  const Config config_;
   const SampleChecks checks_;
   std::string failure_;  // under mutex_
   dds::Node& node_;
   std::mutex mutex_;
   PlantKernel kernel_;  // the arm, its encoders and fluctuation: the step code of the in-process run
-  int trial_ = -1;
-  int next_command_ = 0;
   const bool realtime_;
   const double rate_Hz_;
-  Vec3 last_command_ = Vec3::Zero();
-  Vec3 last_feedforward_ = Vec3::Zero();  // m(j) that came with last_command_
   bool command_ready_ = false;
   std::uint32_t deadline_misses_ = 0;  // this trial
   bool report_pending_ = false;        // a realtime trial ended: report_trial_deadlines is due

@@ -11,7 +11,8 @@ namespace mrlc {
 namespace {
 
 /// Runs K trials, keeping every summary, and optionally the record of the last one.
-std::vector<TrialSummary> run(const Config& config, int trials, TrialRecord* last = nullptr) {
+std::vector<TrialSummary> run(Config config, int trials, TrialRecord* last = nullptr) {
+  config.experiment.trials = trials;  // the plant starts no trial beyond the run's
   Experiment experiment(config);
   FeedforwardProfile m = experiment.learning_law().initial_profile(), next;
   TrialRecord record;

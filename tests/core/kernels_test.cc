@@ -64,6 +64,60 @@ TEST(PlantKernel, ATrialStartedAgainRepeatsItselfExactly) {
   EXPECT_TRUE(fresh.between_trials());
 }
 
+TEST(PlantKernel, TheLockstepProtocolTakesOnlyTheStartItCanFollow) {
+  Config config = short_paper();
+  config.experiment.trials = 5;
+  PlantKernel kernel(config);
+  const auto N = static_cast<std::uint32_t>(kSteps);
+  EXPECT_EQ(kernel.start(5, N), PlantRefusal::kStartBeyondTrials);
+  EXPECT_EQ(kernel.start(0, N + 1), PlantRefusal::kStartOtherLength);
+  EXPECT_EQ(kernel.output().trial, -1) << "a refused START changes nothing";
+  ASSERT_EQ(kernel.start(1, N), PlantRefusal::kNone) << "a trial may be skipped (given up by the learner)";
+  EXPECT_EQ(kernel.output().trial, 1);
+  EXPECT_EQ(kernel.start(2, N), PlantRefusal::kStartDuringTrial);
+  for (std::uint32_t j = 0; j < N; ++j) {
+    ASSERT_EQ(kernel.command(1, j, command_at(static_cast<int>(j)), Vec3::Zero()), PlantRefusal::kNone);
+    kernel.advance();
+  }
+  EXPECT_EQ(kernel.start(1, N), PlantRefusal::kStartNotAfterLast);
+  EXPECT_EQ(kernel.start(0, N), PlantRefusal::kStartNotAfterLast);
+  EXPECT_EQ(kernel.start(4, N), PlantRefusal::kNone) << "the last configured trial";
+  EXPECT_STREQ(to_string(PlantRefusal::kStartNotAfterLast), "START of a trial not after the last one");
+}
+
+TEST(PlantKernel, TakesOnlyTheCommandOfTheStepItWaitsForAndHoldsItForThePeriod) {
+  Config config = short_paper();
+  PlantKernel kernel(config), reference(config);
+  EXPECT_EQ(kernel.command(0, 0, Vec3::Ones(), Vec3::Zero()), PlantRefusal::kCommandOutOfOrder) << "no trial yet";
+  ASSERT_EQ(kernel.start(2, kSteps), PlantRefusal::kNone);
+  EXPECT_EQ(kernel.held_command(), Vec3::Zero()) << "a trial starts with no command held";
+  EXPECT_EQ(kernel.command(1, 0, Vec3::Ones(), Vec3::Zero()), PlantRefusal::kCommandOutOfOrder) << "other trial";
+  EXPECT_EQ(kernel.command(2, 1, Vec3::Ones(), Vec3::Zero()), PlantRefusal::kCommandOutOfOrder) << "a step early";
+  EXPECT_EQ(kernel.held_command(), Vec3::Zero()) << "a refused command is not held";
+  ASSERT_EQ(kernel.command(2, 0, command_at(0), Vec3::Constant(0.5)), PlantRefusal::kNone);
+  EXPECT_EQ(kernel.held_feedforward(), Vec3::Constant(0.5));
+  reference.start_trial(2);
+  EXPECT_EQ(kernel.advance().true_state, reference.step(command_at(0)).true_state);
+  EXPECT_EQ(kernel.command(2, 0, command_at(0), Vec3::Zero()), PlantRefusal::kCommandOutOfOrder) << "step 0 again";
+  // Realtime: the command of step 1 came late; the period runs under the last one, held.
+  EXPECT_EQ(kernel.advance().true_state, reference.step(command_at(0)).true_state);
+  EXPECT_EQ(kernel.command(2, 1, command_at(1), Vec3::Zero()), PlantRefusal::kCommandOutOfOrder) << "too late";
+  ASSERT_EQ(kernel.command(2, 2, command_at(2), Vec3::Zero()), PlantRefusal::kNone);
+  EXPECT_EQ(kernel.advance().true_state, reference.step(command_at(2)).true_state);
+}
+
+TEST(Kernels, TheInProcessRunGoesThroughThePlantsProtocol) {
+  Config config = short_paper();
+  config.experiment.trials = 3;
+  Experiment experiment(config);
+  TrialRecord record;
+  const FeedforwardProfile m(kSteps, Vec3::Zero());
+  experiment.run_trial(0, m, record);
+  EXPECT_THROW(experiment.run_trial(0, m, record), std::logic_error) << "START of trial 0 twice";
+  EXPECT_THROW(experiment.run_trial(3, m, record), std::logic_error) << "beyond the configured trials";
+  EXPECT_NO_THROW(experiment.run_trial(2, m, record));
+}
+
 TEST(PlantKernel, StepsOnlyInsideATrial) {
   PlantKernel kernel(short_paper());
   EXPECT_TRUE(kernel.between_trials());

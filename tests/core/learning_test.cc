@@ -178,10 +178,12 @@ FeedforwardProfile exact_inverse_input(const Experiment& experiment) {
 }
 
 TEST(LearningLaw, OnALinearPlantConvergesToTheExactInverseInput) {
-  Experiment experiment(linear_plant());
+  Config config = linear_plant();
+  config.experiment.trials = 120;  // the plant starts no trial beyond the run's
+  Experiment experiment(config);
   FeedforwardProfile m = experiment.learning_law().initial_profile(), next;
   TrialRecord record;
-  for (int k = 0; k < 120; ++k) {
+  for (int k = 0; k < config.experiment.trials; ++k) {
     experiment.run_trial(k, m, record);
     experiment.learn(record, m, next);
     m.swap(next);

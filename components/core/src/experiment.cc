@@ -1,5 +1,8 @@
 #include "mrlc/experiment.h"
 
+#include <stdexcept>
+#include <string>
+
 namespace mrlc {
 
 void TrialRecord::resize(int steps) {
@@ -25,7 +28,11 @@ void Experiment::run_trial(int trial, const FeedforwardProfile& feedforward, Tri
   const int N = steps();
   record.resize(N);
   record.trial = trial;
-  const PlantOutput* out = &plant_.start_trial(trial);
+  // Through the plant's lockstep protocol, as the DDS plant takes the learner's START and the servo's commands.
+  if (const PlantRefusal why = plant_.start(static_cast<std::uint32_t>(trial), static_cast<std::uint32_t>(N));
+      why != PlantRefusal::kNone)
+    throw std::logic_error("trial " + std::to_string(trial) + ": the plant refuses its START: " + to_string(why));
+  const PlantOutput* out = &plant_.output();
   record.surface_height = plant_.surface_height();
   servo_.set_profile(trial, feedforward);
 
@@ -40,7 +47,12 @@ void Experiment::run_trial(int trial, const FeedforwardProfile& feedforward, Tri
     const ServoOutput command = servo_.command(j, record.measured[s]);
     record.feedforward[s] = command.feedforward;
     record.command[s] = command.command;
-    out = &plant_.step(command.command);
+    if (const PlantRefusal why = plant_.command(static_cast<std::uint32_t>(trial), static_cast<std::uint32_t>(j),
+                                                command.command, command.feedforward);
+        why != PlantRefusal::kNone)
+      throw std::logic_error("trial " + std::to_string(trial) + " step " + std::to_string(j) +
+                             ": the plant refuses the servo's command: " + to_string(why));
+    out = &plant_.advance();
   }
   compute_impedance_error(record);
 }

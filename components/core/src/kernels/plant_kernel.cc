@@ -15,6 +15,42 @@ PlantKernel::PlantKernel(const Config& config)
       encoders_(config.measurement, config.task.control_period_s()),
       fluctuation_(config.disturbance.fluctuation_bound) {}
 
+const char* to_string(PlantRefusal refusal) {
+  switch (refusal) {
+    case PlantRefusal::kNone:
+      return "accepted";
+    case PlantRefusal::kStartBeyondTrials:
+      return "START of a trial beyond the configured trials";
+    case PlantRefusal::kStartOtherLength:
+      return "START with another number of steps";
+    case PlantRefusal::kStartDuringTrial:
+      return "START while a trial is in progress";
+    case PlantRefusal::kStartNotAfterLast:
+      return "START of a trial not after the last one";
+    case PlantRefusal::kCommandOutOfOrder:
+      return "command out of order";
+  }
+  return "?";
+}
+
+PlantRefusal PlantKernel::start(std::uint32_t trial, std::uint32_t num_steps) {
+  // Only the START the plant can follow: the next trial, between trials, of the configured length.
+  if (trial >= static_cast<std::uint32_t>(config_.experiment.trials)) return PlantRefusal::kStartBeyondTrials;
+  if (num_steps != static_cast<std::uint32_t>(steps_)) return PlantRefusal::kStartOtherLength;
+  if (!between_trials()) return PlantRefusal::kStartDuringTrial;
+  if (last_started_ >= 0 && static_cast<int>(trial) <= last_started_) return PlantRefusal::kStartNotAfterLast;
+  start_trial(static_cast<int>(trial));
+  return PlantRefusal::kNone;
+}
+
+PlantRefusal PlantKernel::command(std::uint32_t trial, std::uint32_t step, const Vec3& u, const Vec3& m) {
+  if (!awaits_command() || static_cast<int>(trial) != output_.trial || static_cast<int>(step) != output_.step)
+    return PlantRefusal::kCommandOutOfOrder;
+  held_command_ = u;
+  held_feedforward_ = m;
+  return PlantRefusal::kNone;
+}
+
 const PlantOutput& PlantKernel::start_trial(int k) {
   const TrialConditions conditions = draw_trial_conditions(config_, x0_, k);
   surface_height_ = conditions.surface_height;
@@ -23,6 +59,9 @@ const PlantOutput& PlantKernel::start_trial(int k) {
   fluctuation_.reset(config_.experiment.seed, k);
   output_.trial = k;
   output_.step = 0;
+  last_started_ = k;
+  held_command_.setZero();
+  held_feedforward_.setZero();
   show();
   return output_;
 }

@@ -3,10 +3,21 @@
 // runner (Experiment::run_trial) and the DDS plant (components/plant) drive the same object, so both run the
 // same reset sequence and the same step code.
 //
-//   inputs   start_trial(k)   a trial starts (TrialControl START from the learner)
-//            step(u)          the servo command u_k(j) (ServoCommand)
-//   outputs  PlantOutput      x_hat_k(j) (joint_state), x_k(j) and f_k(j) (plant_state, plant_trace)
+//   inputs   start(k, N)            TrialControl START(k) from the learner: checked, then the reset of trial k
+//            command(k, j, u, m)    ServoCommand u_k(j) and the m_k(j) it carries: checked, then held as the
+//                                   command the next period runs under
+//            advance()              one period under the held command (lockstep: at once; realtime: at the
+//                                   tick, the last command again when the step's own came late)
+//   outputs  PlantOutput            x_hat_k(j) (joint_state), x_k(j) and f_k(j) (plant_state, plant_trace)
+//
+// The lockstep protocol is the kernel's, so the in-process run goes through the same checks as the DDS
+// plant: a START beyond the configured trials, of another length, during a trial or not after the last one
+// is refused; a command for any other trial or step than the one the plant waits for is refused. A refusal
+// changes nothing. start_trial() and step() are the reset and the period without the protocol (tests,
+// benchmarks and the convergence analysis re-run trials).
 #pragma once
+
+#include <cstdint>
 
 #include "mrlc/config.h"
 #include "mrlc/disturbance.h"
@@ -25,9 +36,35 @@ struct PlantOutput {
   Vec3 force_true = Vec3::Zero();  ///< f_k(j) [N]
 };
 
+/// Why the plant refuses a START or a command (counted by the DDS plant under to_string's text).
+enum class PlantRefusal {
+  kNone,
+  kStartBeyondTrials,  ///< START(k), k >= experiment.trials
+  kStartOtherLength,   ///< START with another number of steps than task.steps
+  kStartDuringTrial,   ///< START while a trial is in progress
+  kStartNotAfterLast,  ///< START(k), k <= the last trial started
+  kCommandOutOfOrder,  ///< a command for another trial or step than the one awaited, or between trials
+};
+/// "START of a trial beyond the configured trials", ...: for logs and metadata.yaml.
+const char* to_string(PlantRefusal refusal);
+
 class PlantKernel {
  public:
   explicit PlantKernel(const Config& config);
+
+  // ---- The lockstep protocol.
+  /// START(k) of a trial of `num_steps` steps: the reset of trial k (start_trial), or the refusal.
+  PlantRefusal start(std::uint32_t trial, std::uint32_t num_steps);
+  /// The command stamped (trial, step) with its feedforward m: held for the next period when it is the
+  /// command of the step the plant waits for (awaits_command), else refused.
+  PlantRefusal command(std::uint32_t trial, std::uint32_t step, const Vec3& u, const Vec3& m);
+  /// One period under the held command (the last one accepted; zero before the first of a trial); returns
+  /// step j + 1. Throws std::logic_error between trials.
+  const PlantOutput& advance() { return step(held_command_); }
+  /// A trial runs and its step j < N waits for its command.
+  bool awaits_command() const { return !between_trials(); }
+  const Vec3& held_command() const { return held_command_; }
+  const Vec3& held_feedforward() const { return held_feedforward_; }  ///< the m(j) that came with it
 
   /// The reset sequence of trial k: the arm to x^0 + sigma_k (7) on the surface of trial k (A4), the encoders
   /// and the fluctuation stream (A5) restarted; returns step 0.
@@ -58,6 +95,9 @@ class PlantKernel {
   Fluctuation fluctuation_;
   double surface_height_ = 0.0;
   PlantOutput output_;
+  int last_started_ = -1;
+  Vec3 held_command_ = Vec3::Zero();
+  Vec3 held_feedforward_ = Vec3::Zero();
 };
 
 }  // namespace mrlc
