@@ -22,6 +22,7 @@
 #include "mrlc/analysis.h"
 #include "mrlc/config_loader.h"
 #include "mrlc/experiment.h"
+#include "mrlc/kernels/recorder_kernel.h"
 #include "mrlc/run_files.h"
 #include "mrlc/table.h"
 
@@ -73,6 +74,64 @@ std::filesystem::path prepare_run_directory(const mrlc::LoadedConfig& loaded, co
   return dir;
 }
 
+/// The logger's path in process: the recorder kernel takes what the DDS logger would receive of trial k
+/// (START, m_k, the traces, the summary) and hands out what is written, as the logger's does. Once a trial
+/// holds what the DDS learner stops on (a non-finite summary or m_{k+1}), the rest is written directly:
+/// the in-process run records a diverging run to its end (deploy/study draws them).
+class InProcessRecording {
+ public:
+  InProcessRecording(const mrlc::Config& config, mrlc::TrialFiles& files, mrlc::RecorderKernel::Time now)
+      : kernel_(config, 0, std::chrono::hours(1), now), files_(files), now_(now), steps_(config.task.steps) {}
+
+  /// Trial k starts under m_k: what the learner publishes first.
+  void begin(int k, const mrlc::FeedforwardProfile& m) {
+    if (direct_) return;
+    check(kernel_.start(k, steps_, now_), "START", k);
+    check(kernel_.profile(k, m, now_), "m_k", k);
+  }
+  /// Trial k ran and was learned from: its traces and summary in, then the trial the kernel hands out is
+  /// written (steps.csv rows on disk before the summary row).
+  void end(const mrlc::TrialRecord& record, const mrlc::LearnerOutcome& outcome, const std::vector<double>& extra) {
+    if (direct_ || !outcome.refused.empty()) {
+      direct_ = true;
+      return write(record, outcome.summary, extra);
+    }
+    const int k = record.trial;
+    check(kernel_.take_traces(record, now_), "traces", k);
+    check(kernel_.summary(outcome.summary, 0, now_), "summary", k);
+    if (kernel_.poll(now_).kind != mrlc::RecorderKernel::Action::kWrite)
+      throw std::logic_error("trial " + std::to_string(k) + ": the recorder does not hand it out whole (" +
+                             kernel_.describe_missing(k) + " missing)");
+    mrlc::RecorderKernel::Slot& slot = kernel_.begin_write();
+    const mrlc::RecorderKernel::Written written = kernel_.prepare(slot);
+    write(*written.record, written.summary, extra);
+    kernel_.end_write(slot, written);
+  }
+
+ private:
+  /// A sample of this process's own that the kernel refuses is a bug, not an input.
+  void check(const char* refused, const char* what, int k) const {
+    if (refused != nullptr)
+      throw std::logic_error(std::string("trial ") + std::to_string(k) + ": the recorder refuses the " + what + ": " +
+                             refused + (kernel_.integrity_error().empty() ? "" : "; " + kernel_.integrity_error()));
+  }
+  void write(const mrlc::TrialRecord& record, const mrlc::TrialSummary& summary, const std::vector<double>& extra) {
+    try {
+      files_.write(record, summary, extra);
+    } catch (const std::runtime_error& e) {
+      throw std::runtime_error(std::string(e.what()) +
+                               ": mrlc_inprocess does not resume; remove the cause and run it again into a new "
+                               "--out (a distributed run resumes: deploy/launch --resume --out DIR)");
+    }
+  }
+
+  mrlc::RecorderKernel kernel_;
+  mrlc::TrialFiles& files_;
+  const mrlc::RecorderKernel::Time now_;  // every sample is in when it is asked for: no timeouts run
+  const int steps_;
+  bool direct_ = false;
+};
+
 int run_trials(const mrlc::LoadedConfig& loaded, const Options& options, const std::filesystem::path& dir) {
   const mrlc::Config& config = loaded.config;
   spdlog::info("run directory {}", dir.string());
@@ -87,16 +146,20 @@ int run_trials(const mrlc::LoadedConfig& loaded, const Options& options, const s
   mrlc::TrialFiles files(dir, extra, /*steps=*/!options.no_steps, /*append=*/false);
 
   // The plant, force noise and servo kernels run the trial (Experiment::run_trial); the learner kernel
-  // starts it and learns from it, as the DDS learner does.
+  // starts it and learns from it, as the DDS learner does; the recorder kernel records it, as the DDS
+  // logger's does.
   mrlc::Experiment experiment(config);
   mrlc::LearnerKernel& learner = experiment.learner();
+  const auto start = std::chrono::steady_clock::now();
+  InProcessRecording recording(config, files, start);
   mrlc::TrialRecord record;
   int refused = 0;
   if (!options.quiet) mrlc::print_table_header(stdout);
-  const auto start = std::chrono::steady_clock::now();
   while (!learner.done()) {
     const int k = learner.next_trial();
-    experiment.run_trial(k, learner.start_trial(), record);
+    const mrlc::FeedforwardProfile& m = learner.start_trial();
+    recording.begin(k, m);
+    experiment.run_trial(k, m, record);
     const mrlc::LearnerOutcome outcome = learner.finish_trial(record);
     if (!outcome.refused.empty() && refused++ == 0)
       spdlog::warn("{}: recorded all the same (the DDS learner stops on this)", outcome.refused);
@@ -105,13 +168,7 @@ int run_trials(const mrlc::LoadedConfig& loaded, const Options& options, const s
       const auto after = mrlc::analyse_convergence(experiment, record, config.analysis);
       extra_values = {after.peak_growth, after.horizon_ratio};
     }
-    try {
-      files.write(record, outcome.summary, extra_values);  // steps.csv rows on disk before the summary row
-    } catch (const std::runtime_error& e) {
-      throw std::runtime_error(std::string(e.what()) +
-                               ": mrlc_inprocess does not resume; remove the cause and run it again into a new "
-                               "--out (a distributed run resumes: deploy/launch --resume --out DIR)");
-    }
+    recording.end(record, outcome, extra_values);
     if (!options.quiet) mrlc::print_table_row(stdout, outcome.summary);
   }
   if (refused > 1) spdlog::warn("{} trials held non-finite figures or produced a non-finite m", refused);

@@ -139,6 +139,30 @@ TEST(RecorderKernel, WritesTheTrialsInOrderWhateverOrderTheirSamplesComeIn) {
   EXPECT_STREQ(plant_chunk(kernel, t0_trial, 0, t0 + 3s), "trial already written or given up");
 }
 
+TEST(RecorderKernel, AWholeTrialTakenAtOnceIsWhatItsChunksGive) {
+  // mrlc_inprocess records through take_traces; the DDS logger through the chunks: the same record.
+  const Config config = short_paper();
+  const Trial t = run(config, 0);
+  RecorderKernel by_chunks(config, 0, kSilence, t0), at_once(config, 0, kSilence, t0);
+  send_all(by_chunks, t, t0);
+  ASSERT_EQ(at_once.start(0, kSteps, t0), nullptr);
+  ASSERT_EQ(at_once.profile(0, t.m, t0), nullptr);
+  ASSERT_EQ(at_once.take_traces(t.record, t0), nullptr);
+  EXPECT_STREQ(at_once.take_traces(t.record, t0), "duplicate step") << "a second time is a duplicate, used nowhere";
+  ASSERT_EQ(at_once.summary(t.summary, 0, t0), nullptr);
+  ASSERT_EQ(at_once.poll(t0).kind, Action::kWrite);
+  const RecorderKernel::Written a = write_next(by_chunks), b = write_next(at_once);
+  EXPECT_EQ(b.record->measured, a.record->measured);
+  EXPECT_EQ(b.record->true_state, a.record->true_state);
+  EXPECT_EQ(b.record->force_measured, a.record->force_measured);
+  EXPECT_EQ(b.record->command, a.record->command);
+  EXPECT_EQ(b.record->feedforward, a.record->feedforward);
+  EXPECT_EQ(b.record->impedance_error, a.record->impedance_error);
+  EXPECT_EQ(b.record->impedance_error, t.record.impedance_error) << "w_hat (48) as the learner computed it";
+  EXPECT_EQ(b.mismatches, 0u);
+  EXPECT_STREQ(at_once.take_traces(t.record, t0), "trial already written or given up");
+}
+
 TEST(RecorderKernel, WritesTheMeasuredRecordWithImpedanceErrorAndTheLearnersProfile) {
   const Config config = short_paper();
   Trial t = run(config, 2);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <stdexcept>
+#include <utility>
 
 #include "mrlc/disturbance.h"
 #include "mrlc/learning.h"
@@ -114,6 +115,32 @@ void RecorderKernel::reset(Slot& slot, int k) {
   slot.started = slot.has_summary = slot.has_profile = slot.aborted = false;
   std::fill(slot.held.begin(), slot.held.end(), 0);
   slot.abort_reason.clear();
+}
+
+const char* RecorderKernel::take_traces(const TrialRecord& r, Time now) {
+  const auto k = static_cast<std::uint32_t>(r.trial);
+  const auto states = static_cast<std::uint32_t>(r.steps() + 1), commands = static_cast<std::uint32_t>(r.steps());
+  if (const char* why = chunk(RecordedTopic::kPlantTrace, r.trial, 0, now, [&](TrialAssembler& a, std::vector<char>&) {
+        for (const auto& [stream, n] :
+             {std::pair{Channel::kJointState, states}, std::pair{Channel::kPlantState, states},
+              std::pair{Channel::kCommand, commands}})
+          if (const TrialAssembler::Verdict v = a.check_chunk(stream, k, 0, n); v != TrialAssembler::Verdict::kAccepted)
+            return v;
+        for (std::uint32_t j = 0; j < states; ++j) {
+          a.add_joint_state(k, j, r.measured[j]);
+          a.add_plant_state(k, j, r.true_state[j], r.force_true[j]);
+          if (j < commands) a.add_command(k, j, r.command[j], r.feedforward[j]);
+        }
+        return TrialAssembler::Verdict::kAccepted;
+      }))
+    return why;
+  return chunk(RecordedTopic::kForceTrace, r.trial, 0, now, [&](TrialAssembler& a, std::vector<char>&) {
+    if (const TrialAssembler::Verdict v = a.check_chunk(Channel::kForce, k, 0, states);
+        v != TrialAssembler::Verdict::kAccepted)
+      return v;
+    for (std::uint32_t j = 0; j < states; ++j) a.add_force(k, j, r.force_measured[j]);
+    return TrialAssembler::Verdict::kAccepted;
+  });
 }
 
 const char* RecorderKernel::profile(int k, const FeedforwardProfile& m, Time now) {

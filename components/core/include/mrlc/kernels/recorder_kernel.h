@@ -7,6 +7,7 @@
 //
 //   inputs   chunk(topic, k, now, add)        a trace chunk of trial k (plant_trace, force_trace); `add`
 //                                              puts it into the trial's assembler (dds::add_chunk)
+//            take_traces(record, now)          the in-process runner's whole trial at once
 //            profile(k, m_k, now)              the learner's feedforward of trial k
 //            summary(s, deadline_misses, now)  the learner's summary of trial s.trial
 //            start(k, steps, now)              START(k); a second START(k) starts its record over
@@ -105,6 +106,10 @@ class RecorderKernel {
     last_used_ = now;
     return nullptr;
   }
+  /// The traces of a whole trial as one process has them (mrlc_inprocess, which records through this kernel
+  /// as the DDS logger does): every measured and true state, force and command of `record`, each stream
+  /// checked whole by the trial's assembler before any of it is used, as a chunk is. nullptr, or the refusal.
+  const char* take_traces(const TrialRecord& record, Time now);
   /// A sample refused before it reached the kernel (another robot, a malformed chunk): counted here.
   const char* refused(RecordedTopic topic, const char* why);
 
