@@ -159,13 +159,8 @@ std::string current_directory() {
   return error ? std::string() : cwd.string();
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  Options options;
-  CLI::App app{
-      "Starts the MRLC roles of a deployment as separate processes and supervises them until the run is "
-      "complete, fails or is interrupted."};
+/// The command line: every option into `options`.
+void add_command_line(CLI::App& app, Options& options) {
   app.footer(kFooter);
   app.add_option("--deployment", options.deployment,
                  "deployment file: the roles, their commands and hosts (given more than once: the last one)")
@@ -201,6 +196,138 @@ int main(int argc, char** argv) {
   app.add_option("--discovery-server", options.discovery_server,
                  "discovery through this Fast DDS Discovery Server (IPv4:PORT): sets the deployment's discovery "
                  "mode server and server (start_server and host as in the file, default: started here)");
+}
+
+/// The deployment file with what the command line replaces in it (--discovery-server, --keystore); nullopt,
+/// the error logged, for a --discovery-server that is no IPv4:PORT. Throws DeploymentError.
+std::optional<Deployment> deployment_of(const Options& options) {
+  Deployment deployment = load_deployment(options.deployment);
+  if (!options.discovery_server.empty()) {
+    DiscoverySpec& discovery = deployment.discovery;
+    std::string reason;
+    if (!parse_server_address(options.discovery_server, discovery.address, discovery.port, reason)) {
+      spdlog::error("--discovery-server {}: {}", options.discovery_server, reason);
+      return std::nullopt;
+    }
+    discovery.mode = DiscoveryMode::kServer;
+    discovery.server = options.discovery_server;
+    for (const auto& role : deployment.roles)
+      if (discovery.start_server && role.name == kDiscoveryServerRole)
+        throw DeploymentError(deployment.file, "roles." + role.name,
+                              "this role name is taken by the discovery server that the launcher starts");
+  }
+  if (!options.keystore.empty()) {
+    deployment.security.mode = SecurityMode::kKeystore;
+    deployment.security.keystore = fs::absolute(options.keystore).lexically_normal();
+  }
+  return deployment;
+}
+
+/// What launch.yaml records of the deployment: discovery, transport, network, security and the file; warns
+/// when the roles span hosts without security, since anything on that network could then command the robot.
+void describe_deployment(const Deployment& deployment, const Options& options, LaunchInfo& info) {
+  info.discovery =
+      deployment.discovery.mode == DiscoveryMode::kServer
+          ? std::string("server ") + deployment.discovery.server +
+                (deployment.discovery.start_server ? " (started on " + deployment.discovery.host + ")" : "")
+          : std::string("multicast");
+  info.transport = transport_mode_name(effective_transport(deployment));
+  info.network = network_mode_name(effective_network(deployment));
+  info.security = deployment.security.mode == SecurityMode::kKeystore
+                      ? "keystore " + deployment.security.keystore.string()
+                      : std::string("none");
+  if (deployment.security.mode == SecurityMode::kNone && spans_hosts(deployment))
+    spdlog::warn(
+        "security: none, and the roles span more than one host: any program on that network can read "
+        "every topic and command the robot (a keystore prevents it: deploy/keys init DIR)");
+  info.deployment = fs::absolute(options.deployment).lexically_normal().string();
+}
+
+/// The arguments every role is started with (plan.h), with a new run token for this launch.
+CommonArguments common_arguments(const Options& options, const Deployment& deployment, const fs::path& run_directory,
+                                 const std::string& log_level, const std::string& working_directory) {
+  CommonArguments common;
+  common.configs = options.configs;
+  common.overrides = options.overrides;
+  common.trials = options.trials;
+  common.domain = options.domain;
+  common.robot_id = options.robot_id;
+  common.run_directory = run_directory.string();
+  common.log_level = log_level;
+  common.working_directory = working_directory;
+  common.run_token = random_run_token();
+  common.pause_tolerance_s = deployment.pause_tolerance_s;
+  return common;
+}
+
+/// --resume: makes the interrupted run's files agree (a kill or a full disk may have left a half trial), so
+/// that the roles find the saved state in the directory, and keeps the record of the earlier launch. Returns
+/// false when the run is complete: nothing to resume. Throws std::exception when the run cannot be resumed.
+bool prepare_resume_of(const Options& options, const fs::path& run_directory) {
+  if (options.out.empty()) throw std::runtime_error("--resume needs --out DIR, the run directory to continue");
+  std::vector<std::string> overrides = options.overrides;
+  if (options.trials) overrides.push_back("experiment.trials=" + std::to_string(*options.trials));
+  const mrlc::LoadedConfig loaded = mrlc::load_config(options.configs, overrides);
+  if (!fs::exists(run_directory / "config.yaml")) {
+    if (fs::exists(run_directory / "summary.csv") || fs::exists(run_directory / "steps.csv"))
+      throw std::runtime_error("cannot resume " + run_directory.string() + ": it has no config.yaml");
+    spdlog::info("{} holds no trial: the run starts at trial 0", run_directory.string());
+    return true;
+  }
+  std::ifstream previous(run_directory / "config.yaml");
+  const std::string before((std::istreambuf_iterator<char>(previous)), std::istreambuf_iterator<char>());
+  if (before != loaded.effective_yaml)
+    throw std::runtime_error("cannot resume " + run_directory.string() +
+                             " with another configuration than its config.yaml (give the same --config, --set "
+                             "and --trials as the run had)");
+  const mrlc::ResumePoint point = mrlc::prepare_resume(run_directory, loaded.config.task.steps);
+  for (const std::string& repair : point.repairs) spdlog::warn("resume: {}", repair);
+  if (point.complete(loaded.config.experiment.trials)) {
+    notice(fmt::format("{} is complete: all {} trials were run ({} recorded); nothing to resume",
+                       run_directory.string(), loaded.config.experiment.trials, point.recorded_trials));
+    return false;
+  }
+  if (fs::exists(run_directory / "launch.yaml")) mrlc::keep_until_trial(run_directory, "launch.yaml", point.next_trial);
+  spdlog::info("resuming {} at trial {} ({} trials recorded)", run_directory.string(), point.next_trial,
+               point.recorded_trials);
+  return true;
+}
+
+/// Starts the roles and supervises them to the end of the run: its exit status.
+int supervise(std::vector<RolePlan> plans, const Options& options, LaunchInfo info, const fs::path& run_directory,
+              const fs::path& log_directory, spdlog::level::level_enum print_level) {
+  SignalChannel signals;
+  info.started = std::chrono::system_clock::now();
+  notice(fmt::format("run directory {}; deployment {}: {} role{}", run_directory.string(), options.deployment,
+                     plans.size(), plans.size() == 1 ? "" : "s"));
+  std::string names;
+  for (const auto& plan : plans) names += (names.empty() ? "" : ", ") + plan.name;
+  notice(fmt::format("logs: {}/<role>.log ({}; launch.log: this launcher){}", log_directory.string(), names,
+                     print_level > spdlog::level::info ? "; printed here: the table, warnings and errors "
+                                                         "(--log-level info: every line)"
+                                                       : ""));
+  if (info.discovery != "multicast" || info.transport != "builtin" || info.network != "host" || info.security != "none")
+    spdlog::info("discovery: {}; transport: {}; network: {}; security: {}", info.discovery, info.transport,
+                 info.network, info.security);
+  SupervisorOptions supervisor_options;
+  supervisor_options.stop_timeout_s = options.stop_timeout_s;
+  supervisor_options.record_path = run_directory / "launch.yaml";
+  supervisor_options.info = info;
+  supervisor_options.remove_crashed_shm = !options.keep_shm;
+  supervisor_options.log_directory = log_directory;
+  supervisor_options.print_level = print_level;
+  Supervisor supervisor(std::move(plans), supervisor_options, signals);
+  return supervisor.run();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options options;
+  CLI::App app{
+      "Starts the MRLC roles of a deployment as separate processes and supervises them until the run is "
+      "complete, fails or is interrupted."};
+  add_command_line(app, options);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -212,6 +339,7 @@ int main(int argc, char** argv) {
   const spdlog::level::level_enum print_level = options.log_level ? file_level : spdlog::level::warn;
   set_up_launcher_log(print_level, file_level);
 
+  // Everything is checked before anything starts: a refusal (exit 2) leaves nothing behind.
   if (const std::string problem = check_options(options); !problem.empty()) {
     spdlog::error("{}", problem);
     return 2;
@@ -226,53 +354,12 @@ int main(int argc, char** argv) {
   std::vector<RolePlan> plans;
   fs::path run_directory;
   try {
-    Deployment deployment = load_deployment(options.deployment);
-    if (!options.discovery_server.empty()) {
-      DiscoverySpec& discovery = deployment.discovery;
-      std::string reason;
-      if (!parse_server_address(options.discovery_server, discovery.address, discovery.port, reason)) {
-        spdlog::error("--discovery-server {}: {}", options.discovery_server, reason);
-        return 2;
-      }
-      discovery.mode = DiscoveryMode::kServer;
-      discovery.server = options.discovery_server;
-      for (const auto& role : deployment.roles)
-        if (discovery.start_server && role.name == kDiscoveryServerRole)
-          throw DeploymentError(deployment.file, "roles." + role.name,
-                                "this role name is taken by the discovery server that the launcher starts");
-    }
-    info.discovery =
-        deployment.discovery.mode == DiscoveryMode::kServer
-            ? std::string("server ") + deployment.discovery.server +
-                  (deployment.discovery.start_server ? " (started on " + deployment.discovery.host + ")" : "")
-            : std::string("multicast");
-    if (!options.keystore.empty()) {
-      deployment.security.mode = SecurityMode::kKeystore;
-      deployment.security.keystore = fs::absolute(options.keystore).lexically_normal();
-    }
-    info.transport = transport_mode_name(effective_transport(deployment));
-    info.network = network_mode_name(effective_network(deployment));
-    info.security = deployment.security.mode == SecurityMode::kKeystore
-                        ? "keystore " + deployment.security.keystore.string()
-                        : std::string("none");
-    if (deployment.security.mode == SecurityMode::kNone && spans_hosts(deployment))
-      spdlog::warn(
-          "security: none, and the roles span more than one host: any program on that network can read "
-          "every topic and command the robot (a keystore prevents it: deploy/keys init DIR)");
-    info.deployment = fs::absolute(options.deployment).lexically_normal().string();
+    const std::optional<Deployment> deployment = deployment_of(options);
+    if (!deployment) return 2;
+    describe_deployment(*deployment, options, info);
     run_directory = options.out.empty() ? mrlc::default_run_directory() : fs::path(options.out);
-    CommonArguments common;
-    common.configs = options.configs;
-    common.overrides = options.overrides;
-    common.trials = options.trials;
-    common.domain = options.domain;
-    common.robot_id = options.robot_id;
-    common.run_directory = run_directory.string();
-    common.log_level = log_level;
-    common.working_directory = info.working_directory;
-    common.run_token = random_run_token();
-    common.pause_tolerance_s = deployment.pause_tolerance_s;
-    plans = plan_roles(deployment, SearchPaths::current(), common);
+    plans = plan_roles(*deployment, SearchPaths::current(),
+                       common_arguments(options, *deployment, run_directory, log_level, info.working_directory));
   } catch (const DeploymentError& e) {
     spdlog::error("deployment refused: {}", e.what());
     return 2;
@@ -281,35 +368,7 @@ int main(int argc, char** argv) {
   try {
     lock.emplace(run_directory, "mrlc_launch");  // before anything in it is looked at or changed
     if (options.resume) {
-      // Make the interrupted run's files agree (a kill or a full disk may have left a half trial), then the
-      // roles find the saved state in the directory; keep the record of the earlier launch.
-      if (options.out.empty()) throw std::runtime_error("--resume needs --out DIR, the run directory to continue");
-      std::vector<std::string> overrides = options.overrides;
-      if (options.trials) overrides.push_back("experiment.trials=" + std::to_string(*options.trials));
-      const mrlc::LoadedConfig loaded = mrlc::load_config(options.configs, overrides);
-      if (!fs::exists(run_directory / "config.yaml")) {
-        if (fs::exists(run_directory / "summary.csv") || fs::exists(run_directory / "steps.csv"))
-          throw std::runtime_error("cannot resume " + run_directory.string() + ": it has no config.yaml");
-        spdlog::info("{} holds no trial: the run starts at trial 0", run_directory.string());
-      } else {
-        std::ifstream previous(run_directory / "config.yaml");
-        const std::string before((std::istreambuf_iterator<char>(previous)), std::istreambuf_iterator<char>());
-        if (before != loaded.effective_yaml)
-          throw std::runtime_error("cannot resume " + run_directory.string() +
-                                   " with another configuration than its config.yaml (give the same --config, --set "
-                                   "and --trials as the run had)");
-        const mrlc::ResumePoint point = mrlc::prepare_resume(run_directory, loaded.config.task.steps);
-        for (const std::string& repair : point.repairs) spdlog::warn("resume: {}", repair);
-        if (point.complete(loaded.config.experiment.trials)) {
-          notice(fmt::format("{} is complete: all {} trials were run ({} recorded); nothing to resume",
-                             run_directory.string(), loaded.config.experiment.trials, point.recorded_trials));
-          return 0;
-        }
-        if (fs::exists(run_directory / "launch.yaml"))
-          mrlc::keep_until_trial(run_directory, "launch.yaml", point.next_trial);
-        spdlog::info("resuming {} at trial {} ({} trials recorded)", run_directory.string(), point.next_trial,
-                     point.recorded_trials);
-      }
+      if (!prepare_resume_of(options, run_directory)) return 0;
     } else {
       mrlc::create_run_directory(run_directory);
     }
@@ -330,29 +389,7 @@ int main(int argc, char** argv) {
   log_launcher_to_file(log_directory / "launch.log");
 
   try {
-    SignalChannel signals;
-    info.started = std::chrono::system_clock::now();
-    notice(fmt::format("run directory {}; deployment {}: {} role{}", run_directory.string(), options.deployment,
-                       plans.size(), plans.size() == 1 ? "" : "s"));
-    std::string names;
-    for (const auto& plan : plans) names += (names.empty() ? "" : ", ") + plan.name;
-    notice(fmt::format("logs: {}/<role>.log ({}; launch.log: this launcher){}", log_directory.string(), names,
-                       print_level > spdlog::level::info ? "; printed here: the table, warnings and errors "
-                                                           "(--log-level info: every line)"
-                                                         : ""));
-    if (info.discovery != "multicast" || info.transport != "builtin" || info.network != "host" ||
-        info.security != "none")
-      spdlog::info("discovery: {}; transport: {}; network: {}; security: {}", info.discovery, info.transport,
-                   info.network, info.security);
-    SupervisorOptions supervisor_options;
-    supervisor_options.stop_timeout_s = options.stop_timeout_s;
-    supervisor_options.record_path = run_directory / "launch.yaml";
-    supervisor_options.info = info;
-    supervisor_options.remove_crashed_shm = !options.keep_shm;
-    supervisor_options.log_directory = log_directory;
-    supervisor_options.print_level = print_level;
-    Supervisor supervisor(std::move(plans), supervisor_options, signals);
-    return supervisor.run();
+    return supervise(std::move(plans), options, info, run_directory, log_directory, print_level);
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return 1;
