@@ -200,53 +200,49 @@ bool is_type_registered(const Core& core, const std::string& type_name) {
 
 // ---------------------------------------------------------------------------
 
-Participant::Participant(const ParticipantOptions& options) : core_(std::make_shared<detail::Core>()) {
-  // If anything below throws, core_ is destroyed with the partially built
-  // state and ~Core() deletes whatever was created.
-  fdds::DomainParticipantFactory* factory = fdds::DomainParticipantFactory::get_instance();
-  if (factory == nullptr) {
-    throw DdsError("DomainParticipantFactory::get_instance() returned null");
-  }
+namespace {
 
-  // TypeObjects first, while no discovery thread runs in this process.
-  // Each registrar runs once per process; a new one after a participant
-  // exists would race with that participant's discovery thread.
-  {
-    static std::mutex registrars_mutex;
-    static std::set<void (*)()> registrars_done;
-    static bool participant_created = false;
-    std::lock_guard<std::mutex> lock(registrars_mutex);
-    for (void (*registrar)() : options.type_object_registrars) {
-      if (registrar == nullptr || registrars_done.count(registrar) != 0) {
-        continue;
-      }
-      if (participant_created) {
-        throw DdsError(
-            "a new type_object_registrar after the first participant of the "
-            "process was created: pass all of them to the first participant");
-      }
-      registrar();
-      registrars_done.insert(registrar);
+/// Runs each TypeObject registrar once per process, and only before the first participant exists: a
+/// registrar run after that would race with that participant's discovery thread.
+void register_type_objects_once(const std::vector<void (*)()>& registrars) {
+  static std::mutex registrars_mutex;
+  static std::set<void (*)()> registrars_done;
+  static bool participant_created = false;
+  std::lock_guard<std::mutex> lock(registrars_mutex);
+  for (void (*registrar)() : registrars) {
+    if (registrar == nullptr || registrars_done.count(registrar) != 0) {
+      continue;
     }
-    participant_created = true;
-  }
-
-  if (!options.profiles_file.empty()) {
-    // Loading the same file again in one process is accepted by Fast DDS.
-    const ReturnCode_t rc = factory->load_XML_profiles_file(options.profiles_file);
-    if (rc != ReturnCode_t::RETCODE_OK) {
-      throw DdsError("load_XML_profiles_file('" + options.profiles_file + "') failed: " + to_string(rc) +
-                     " (missing file or invalid XML; see Fast DDS log)");
+    if (participant_created) {
+      throw DdsError(
+          "a new type_object_registrar after the first participant of the "
+          "process was created: pass all of them to the first participant");
     }
+    registrar();
+    registrars_done.insert(registrar);
   }
+  participant_created = true;
+}
 
+/// Loads the XML profiles file, if one is named (loading the same file again in one process is accepted
+/// by Fast DDS).
+void load_profiles(fdds::DomainParticipantFactory& factory, const std::string& profiles_file) {
+  if (profiles_file.empty()) {
+    return;
+  }
+  const ReturnCode_t rc = factory.load_XML_profiles_file(profiles_file);
+  if (rc != ReturnCode_t::RETCODE_OK) {
+    throw DdsError("load_XML_profiles_file('" + profiles_file + "') failed: " + to_string(rc) +
+                   " (missing file or invalid XML; see Fast DDS log)");
+  }
+}
+
+/// The participant profile's QoS, with the options' name and lease duration.
+fdds::DomainParticipantQos profile_qos(fdds::DomainParticipantFactory& factory, const ParticipantOptions& options) {
   fdds::DomainParticipantQos qos;
-  {
-    const ReturnCode_t rc = factory->get_participant_qos_from_profile(options.participant_profile, qos);
-    if (rc != ReturnCode_t::RETCODE_OK) {
-      throw DdsError("get_participant_qos_from_profile('" + options.participant_profile +
-                     "') failed: " + to_string(rc));
-    }
+  const ReturnCode_t rc = factory.get_participant_qos_from_profile(options.participant_profile, qos);
+  if (rc != ReturnCode_t::RETCODE_OK) {
+    throw DdsError("get_participant_qos_from_profile('" + options.participant_profile + "') failed: " + to_string(rc));
   }
   if (!options.name.empty()) {
     qos.name(options.name);
@@ -260,13 +256,14 @@ Participant::Participant(const ParticipantOptions& options) : core_(std::make_sh
         std::min(discovery.leaseDuration_announcementperiod.to_ns() * 1e-9, options.lease_duration_s / 3);
     discovery.leaseDuration_announcementperiod = eprosima::fastrtps::Duration_t(period);
   }
-  // Set by mrlc_launch from the deployment (components/launcher/plan.h); they change only a
-  // participant whose transport comes from the profile.
-  //   MRLC_DDS_TRANSPORT=udp                UDPv4 only (shared memory does not cross hosts or
-  //                                         network namespaces); builtin or unset: the profile's
-  //   MRLC_DDS_DISCOVERY_SERVER=IPv4:port   discovery as a client of that Fast DDS Discovery Server
-  //                                         (started as fast-discovery-server -i 0), not multicast
-  Transport transport = options.transport;
+  return qos;
+}
+
+// The environment variables below are set by mrlc_launch from the deployment (components/launcher/plan.h).
+
+/// MRLC_DDS_TRANSPORT=udp: UDPv4 only (shared memory does not cross hosts or network namespaces); builtin
+/// or unset: the profile's. It changes only a participant whose transport comes from the profile.
+Transport transport_from_environment(Transport transport) {
   if (const char* env = std::getenv("MRLC_DDS_TRANSPORT");
       transport == Transport::Profile && env != nullptr && *env != '\0') {
     const std::string value = env;
@@ -276,6 +273,12 @@ Participant::Participant(const ParticipantOptions& options) : core_(std::make_sh
       throw DdsError("MRLC_DDS_TRANSPORT='" + value + "': expected udp or builtin");
     }
   }
+  return transport;
+}
+
+/// MRLC_DDS_DISCOVERY_SERVER=IPv4:port: discovery as a client of that Fast DDS Discovery Server (started
+/// as fast-discovery-server -i 0), not multicast.
+void use_discovery_server_from_environment(fdds::DomainParticipantQos& qos) {
   if (const char* env = std::getenv("MRLC_DDS_DISCOVERY_SERVER"); env != nullptr && *env != '\0') {
     eprosima::fastdds::rtps::RemoteServerList_t servers;
     if (!eprosima::fastdds::rtps::load_environment_server_info(env, servers) || servers.empty()) {
@@ -286,7 +289,10 @@ Participant::Participant(const ParticipantOptions& options) : core_(std::make_sh
     discovery.discoveryProtocol = eprosima::fastrtps::rtps::DiscoveryProtocol_t::CLIENT;
     discovery.m_DiscoveryServers = servers;
   }
-  Network network = options.network;
+}
+
+/// MRLC_DDS_NETWORK=host: loopback and shared memory only; any or unset: the options'.
+Network network_from_environment(Network network) {
   if (const char* env = std::getenv("MRLC_DDS_NETWORK"); env != nullptr && *env != '\0') {
     const std::string value = env;
     if (value == "host") {
@@ -295,8 +301,14 @@ Participant::Participant(const ParticipantOptions& options) : core_(std::make_sh
       throw DdsError("MRLC_DDS_NETWORK='" + value + "': expected host or any");
     }
   }
-  // Host: the UDP transport only on the loopback interface (its unicast sockets bind 127.0.0.1, and it
-  // announces no other address), so nothing outside this host can reach the participant.
+  return network;
+}
+
+/// Sets the transports of the QoS. Host: the UDP transport only on the loopback interface (its unicast
+/// sockets bind 127.0.0.1, and it announces no other address), so nothing outside this host can reach the
+/// participant. Network applies only to transports set in code: under Host, a profile's transport is replaced
+/// by the builtin pair set here.
+void use_transports(fdds::DomainParticipantQos& qos, Transport transport, Network network) {
   auto udp = [network] {
     auto descriptor = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
     if (network == Network::Host) {
@@ -324,6 +336,16 @@ Participant::Participant(const ParticipantOptions& options) : core_(std::make_sh
       qos.transport().user_transports = {shm()};
       break;
   }
+}
+
+/// The participant's whole QoS: the profile's, then the environment's transport, discovery and network, then
+/// security and user data.
+fdds::DomainParticipantQos participant_qos(fdds::DomainParticipantFactory& factory, const ParticipantOptions& options) {
+  fdds::DomainParticipantQos qos = profile_qos(factory, options);
+  const Transport transport = transport_from_environment(options.transport);
+  use_discovery_server_from_environment(qos);
+  const Network network = network_from_environment(options.network);
+  use_transports(qos, transport, network);
   if (options.security) {
     apply_security(*options.security, qos);
   }
@@ -331,12 +353,17 @@ Participant::Participant(const ParticipantOptions& options) : core_(std::make_sh
     qos.user_data().setValue(
         std::vector<eprosima::fastrtps::rtps::octet>(options.user_data.begin(), options.user_data.end()));
   }
+  return qos;
+}
 
-  core_->domain_id = options.domain_id;
-  core_->participant =
-      factory->create_participant(static_cast<fdds::DomainId_t>(options.domain_id), qos, options.listener,
-                                  options.listener != nullptr ? options.listener_mask : fdds::StatusMask::none());
-  if (core_->participant == nullptr) {
+/// Creates the participant with its one publisher and one subscriber into `core`.
+void create_entities(detail::Core& core, fdds::DomainParticipantFactory& factory, const ParticipantOptions& options,
+                     const fdds::DomainParticipantQos& qos) {
+  core.domain_id = options.domain_id;
+  core.participant =
+      factory.create_participant(static_cast<fdds::DomainId_t>(options.domain_id), qos, options.listener,
+                                 options.listener != nullptr ? options.listener_mask : fdds::StatusMask::none());
+  if (core.participant == nullptr) {
     throw DdsError("create_participant(domain " + std::to_string(options.domain_id) + ", profile '" +
                    options.participant_profile + "') failed" +
                    (options.security ? std::string(" (DDS Security: the reason is in the Fast DDS log above: an "
@@ -344,15 +371,29 @@ Participant::Participant(const ParticipantOptions& options) : core_(std::make_sh
                                                    "expired or not signed by the keystore's CA)")
                                      : std::string()));
   }
-
-  core_->publisher = core_->participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
-  if (core_->publisher == nullptr) {
+  core.publisher = core.participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  if (core.publisher == nullptr) {
     throw DdsError("create_publisher failed");
   }
-  core_->subscriber = core_->participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
-  if (core_->subscriber == nullptr) {
+  core.subscriber = core.participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  if (core.subscriber == nullptr) {
     throw DdsError("create_subscriber failed");
   }
+}
+
+}  // namespace
+
+Participant::Participant(const ParticipantOptions& options) : core_(std::make_shared<detail::Core>()) {
+  // If anything below throws, core_ is destroyed with the partially built
+  // state and ~Core() deletes whatever was created.
+  fdds::DomainParticipantFactory* factory = fdds::DomainParticipantFactory::get_instance();
+  if (factory == nullptr) {
+    throw DdsError("DomainParticipantFactory::get_instance() returned null");
+  }
+  // TypeObjects first, while no discovery thread runs in this process.
+  register_type_objects_once(options.type_object_registrars);
+  load_profiles(*factory, options.profiles_file);
+  create_entities(*core_, *factory, options, participant_qos(*factory, options));
 }
 
 Participant::~Participant() = default;
