@@ -238,14 +238,18 @@ class RecordListener final : public eprosima::fastdds::dds::DataReaderListener {
   RawSample sample_;
 };
 
-}  // namespace
-
-int run_record(const Options& o, const RecordOptions& r) {
+/// The MCAP writer's options of --compression; exits 2 on another value.
+mcap::WriterOptions writer_options(const RecordOptions& r) {
   mcap::WriterOptions options;
   if (!mcap::parse_compression(r.compression, options.compression)) {
     fail(2, "--compression wants none, lz4 or zstd, got '" + r.compression + "'");
   }
   options.library = "mrlc_topic record";
+  return options;
+}
+
+/// Every --idl file as (path, text); exits 2 on one that cannot be read.
+std::vector<std::pair<std::string, std::string>> read_idl_files(const RecordOptions& r) {
   std::vector<std::pair<std::string, std::string>> idl_files;
   for (const std::string& path : r.idl_files) {
     std::ifstream in(path);
@@ -254,145 +258,185 @@ int run_record(const Options& o, const RecordOptions& r) {
     text << in.rdbuf();
     idl_files.emplace_back(path, text.str());
   }
+  return idl_files;
+}
 
-  DiscoveryListener listener;
-  Session session(o, listener);
-  mcap::Writer writer;
-  try {
-    writer.open(r.out, options);
-  } catch (const std::exception& e) {
-    fail(1, e.what());
+/// One recording: the participant, the MCAP file, a reader per recorded topic. The members are declared in
+/// the order they are made in, as the locals of one function were: the participant after the discovery
+/// listener it calls, so that it is destroyed before it.
+class Recorder {
+ public:
+  Recorder(const Options& o, const RecordOptions& r)
+      : o_(o),
+        r_(r),
+        writer_options_(writer_options(r)),
+        idl_files_(read_idl_files(r)),
+        session_(o, listener_),
+        recording_(writer_) {
+    try {
+      writer_.open(r.out, writer_options_);
+    } catch (const std::exception& e) {
+      fail(1, e.what());
+    }
+    start_ = Clock::now();
+    start_ns_ = now_ns();
   }
-  Recording recording(writer);
-  std::vector<std::unique_ptr<RecordListener>> listeners;
-  std::map<std::string, std::uint16_t> recorded;        // topic -> channel
-  std::map<std::string, Clock::time_point> first_seen;  // topics waiting for their type
-  std::set<std::string> type_objects_attached;
-  const auto start = Clock::now();
-  const std::uint64_t start_ns = now_ns();
-  const auto end =
-      r.duration_s > 0.0
-          ? start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(r.duration_s))
-          : Clock::time_point::max();
-  const auto type_wait = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.discovery_s));
-  const auto progress_period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(r.progress_s));
-  auto next_progress = r.progress_s > 0.0 ? start + progress_period : Clock::time_point::max();
-  std::cerr << "mrlc_topic: recording domain " << o.domain << " to " << r.out << " (" << r.compression << ")"
-            << std::endl;
 
-  // Start a reader for every matching topic with a writer, as soon as its type is known (or, without a
-  // TypeObject, after the discovery time: then its schema comes from --idl, or it has none).
-  std::set<std::string> recorded_types;
-  // The TypeObject of every recorded type, attached once it has come (play announces the types with them).
-  auto attach_type_objects = [&] {
-    for (const std::string& type_name : recorded_types) {
-      if (type_objects_attached.count(type_name)) continue;
-      const std::optional<types::TypeObject> type_object = listener.type_object(type_name);
-      const auto id = type_object ? listener.type_identifier(type_name) : std::nullopt;
-      if (!id) continue;
-      std::lock_guard<std::mutex> lock(recording.mutex());
-      writer.add_attachment(kTypeObjectAttachmentPrefix + type_name, "application/x-fastdds-typeobject-cdr", now_ns(),
-                            0, type_object_bytes(*id, *type_object));
-      type_objects_attached.insert(type_name);
-    }
-  };
-  auto start_new_topics = [&] {
-    const DiscoverySnapshot snapshot = listener.snapshot();
-    for (const std::string& topic : snapshot.topics()) {
-      if (recorded.count(topic) || !matches_any(topic, r.patterns) || !has_writer(snapshot, topic)) continue;
-      const std::vector<EndpointInfo> endpoints = snapshot.endpoints_of(topic);
-      const std::string type_name = type_name_of(endpoints);
-      const std::optional<types::TypeObject> type_object = listener.type_object(type_name);
-      const TypeDescription description = describe_type(type_name, type_object ? &*type_object : nullptr);
-      const bool complete = type_object && description.is_struct && description.unresolved_members.empty();
-      const auto seen = first_seen.emplace(topic, Clock::now()).first->second;
-      // A type that --idl declares is recorded at once: waiting for its TypeObject (which Fast DDS 2.9 sends
-      // on request, late under load, and never complete for a struct with an enum such as TrialControl) would
-      // miss the first samples. Another waits for its TypeObject, at most the discovery time.
-      const auto idl = complete ? std::nullopt : idl_declaring(idl_files, type_name);
-      if (!complete && !idl && Clock::now() - seen < type_wait) continue;
-      std::uint16_t schema = 0;
-      std::string schema_from;
-      {
-        std::lock_guard<std::mutex> lock(recording.mutex());
-        if (complete) {
-          schema = writer.add_schema(type_name, "omgidl", description.idl);
-          schema_from = "TypeObject";
-        } else if (idl) {
-          schema = writer.add_schema(type_name, "omgidl", *idl);
-          schema_from = "--idl";
-        }
-      }
-      const std::uint16_t channel = recording.add_channel(topic, schema, channel_metadata(type_name, endpoints));
-      recorded[topic] = channel;
-      recorded_types.insert(type_name);
-      std::cerr << "mrlc_topic: recording " << topic << " [" << type_name << "], schema "
-                << (schema != 0 ? "from " + schema_from
-                                : std::string("none (no complete TypeObject; give its IDL with --idl FILE)"))
-                << std::endl;
-      listeners.push_back(std::make_unique<RecordListener>(recording, channel, topic));
-      const ReaderSetup setup = reader_setup(endpoints, ReaderChoice{"auto", "auto", 5000});
-      session.create_reader(topic, fdds::TypeSupport(new RawType(type_name, 1024)), setup.qos, setup.partitions,
-                            listeners.back().get());
-    }
-  };
-
-  auto print_progress = [&](bool final_line) {
-    const auto counts = recording.counts();
-    const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
-    std::ostringstream out;
-    out << std::fixed << std::setprecision(1) << (final_line ? "recorded " : "recording ") << elapsed << " s, "
-        << bytes_text(recording.file_bytes()) << " written\n";
-    for (const auto& [channel, c] : counts) {
-      out << "  " << recording.names().at(channel) << ": " << c.samples << " samples, " << bytes_text(c.bytes);
-      if (c.gaps.lost() != 0 || final_line) out << ", " << c.gaps.lost() << " lost";
-      if (c.gaps.before_first() != 0) out << " (and " << c.gaps.before_first() << " sent before the first received)";
-      out << '\n';
-    }
-    std::cerr << out.str() << std::flush;
-  };
-
-  {
+  /// Records until SIGINT/SIGTERM or --duration, a progress report every --progress seconds.
+  void record_until_stopped() {
+    const auto end =
+        r_.duration_s > 0.0
+            ? start_ + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(r_.duration_s))
+            : Clock::time_point::max();
+    const auto progress_period =
+        std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(r_.progress_s));
+    auto next_progress = r_.progress_s > 0.0 ? start_ + progress_period : Clock::time_point::max();
+    std::cerr << "mrlc_topic: recording domain " << o_.domain << " to " << r_.out << " (" << r_.compression << ")"
+              << std::endl;
     for (;;) {
       start_new_topics();
       attach_type_objects();
       const auto now = Clock::now();
       if (stop_requested() || now >= end) break;
-      if (r.progress_s > 0.0 && now >= next_progress) {
+      if (r_.progress_s > 0.0 && now >= next_progress) {
         print_progress(false);
         next_progress += progress_period;
       }
       wait_for_stop_until(std::min({end, now + std::chrono::milliseconds(100), next_progress}));
     }
+    attach_type_objects();  // those that came during the last period
+    session_.delete_reader();
   }
-  attach_type_objects();  // those that came during the last period
-  session.delete_reader();
 
-  const auto counts = recording.counts();
-  const std::string error = recording.error();
-  mcap::StringMap metadata;
-  metadata["domain"] = std::to_string(o.domain);
-  metadata["start_time_ns"] = std::to_string(start_ns);
-  metadata["duration_s"] = std::to_string(std::chrono::duration<double>(Clock::now() - start).count());
-  for (const auto& [channel, c] : counts) {
-    const std::string& topic = recording.names().at(channel);
-    metadata["samples." + topic] = std::to_string(c.samples);
-    metadata["lost." + topic] = std::to_string(c.gaps.lost());
-    metadata["writers." + topic] = std::to_string(c.gaps.writers());
-    metadata["sent_before_first." + topic] = std::to_string(c.gaps.before_first());
+  /// Ends the file: the counts of every topic as its metadata record, then the summary; the final report.
+  /// Exits 1 when the file could not be written whole.
+  void finish() {
+    const auto counts = recording_.counts();
+    const std::string error = recording_.error();
+    mcap::StringMap metadata;
+    metadata["domain"] = std::to_string(o_.domain);
+    metadata["start_time_ns"] = std::to_string(start_ns_);
+    metadata["duration_s"] = std::to_string(std::chrono::duration<double>(Clock::now() - start_).count());
+    for (const auto& [channel, c] : counts) {
+      const std::string& topic = recording_.names().at(channel);
+      metadata["samples." + topic] = std::to_string(c.samples);
+      metadata["lost." + topic] = std::to_string(c.gaps.lost());
+      metadata["writers." + topic] = std::to_string(c.gaps.writers());
+      metadata["sent_before_first." + topic] = std::to_string(c.gaps.before_first());
+    }
+    try {
+      std::lock_guard<std::mutex> lock(recording_.mutex());
+      writer_.add_metadata(kRecordingMetadata, metadata);
+      writer_.close();
+    } catch (const std::exception& e) {
+      fail(1, e.what());
+    }
+    if (r_.progress_s >= 0.0) print_progress(true);
+    if (!error.empty()) fail(1, error);
+    if (recorded_.empty()) {
+      std::cerr << "mrlc_topic: no topic matched on domain " << o_.domain << " (" << kSecuredHint << ")\n";
+    }
   }
-  try {
-    std::lock_guard<std::mutex> lock(recording.mutex());
-    writer.add_metadata(kRecordingMetadata, metadata);
-    writer.close();
-  } catch (const std::exception& e) {
-    fail(1, e.what());
+
+ private:
+  /// Starts a reader for every matching topic with a writer, as soon as its type is known (or, without a
+  /// TypeObject, after the discovery time: then its schema comes from --idl, or it has none).
+  void start_new_topics() {
+    const auto type_wait = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o_.discovery_s));
+    const DiscoverySnapshot snapshot = listener_.snapshot();
+    for (const std::string& topic : snapshot.topics()) {
+      if (recorded_.count(topic) || !matches_any(topic, r_.patterns) || !has_writer(snapshot, topic)) continue;
+      const std::vector<EndpointInfo> endpoints = snapshot.endpoints_of(topic);
+      const std::string type_name = type_name_of(endpoints);
+      const std::optional<types::TypeObject> type_object = listener_.type_object(type_name);
+      const TypeDescription description = describe_type(type_name, type_object ? &*type_object : nullptr);
+      const bool complete = type_object && description.is_struct && description.unresolved_members.empty();
+      const auto seen = first_seen_.emplace(topic, Clock::now()).first->second;
+      // A type that --idl declares is recorded at once: waiting for its TypeObject (which Fast DDS 2.9 sends
+      // on request, late under load, and never complete for a struct with an enum such as TrialControl) would
+      // miss the first samples. Another waits for its TypeObject, at most the discovery time.
+      const auto idl = complete ? std::nullopt : idl_declaring(idl_files_, type_name);
+      if (!complete && !idl && Clock::now() - seen < type_wait) continue;
+      std::uint16_t schema = 0;
+      std::string schema_from;
+      {
+        std::lock_guard<std::mutex> lock(recording_.mutex());
+        if (complete) {
+          schema = writer_.add_schema(type_name, "omgidl", description.idl);
+          schema_from = "TypeObject";
+        } else if (idl) {
+          schema = writer_.add_schema(type_name, "omgidl", *idl);
+          schema_from = "--idl";
+        }
+      }
+      const std::uint16_t channel = recording_.add_channel(topic, schema, channel_metadata(type_name, endpoints));
+      recorded_[topic] = channel;
+      recorded_types_.insert(type_name);
+      std::cerr << "mrlc_topic: recording " << topic << " [" << type_name << "], schema "
+                << (schema != 0 ? "from " + schema_from
+                                : std::string("none (no complete TypeObject; give its IDL with --idl FILE)"))
+                << std::endl;
+      listeners_.push_back(std::make_unique<RecordListener>(recording_, channel, topic));
+      const ReaderSetup setup = reader_setup(endpoints, ReaderChoice{"auto", "auto", 5000});
+      session_.create_reader(topic, fdds::TypeSupport(new RawType(type_name, 1024)), setup.qos, setup.partitions,
+                             listeners_.back().get());
+    }
   }
-  if (r.progress_s >= 0.0) print_progress(true);
-  if (!error.empty()) fail(1, error);
-  if (recorded.empty()) {
-    std::cerr << "mrlc_topic: no topic matched on domain " << o.domain << " (" << kSecuredHint << ")\n";
+
+  /// Attaches the TypeObject of every recorded type once it has come: play announces the types with them.
+  void attach_type_objects() {
+    for (const std::string& type_name : recorded_types_) {
+      if (type_objects_attached_.count(type_name)) continue;
+      const std::optional<types::TypeObject> type_object = listener_.type_object(type_name);
+      const auto id = type_object ? listener_.type_identifier(type_name) : std::nullopt;
+      if (!id) continue;
+      std::lock_guard<std::mutex> lock(recording_.mutex());
+      writer_.add_attachment(kTypeObjectAttachmentPrefix + type_name, "application/x-fastdds-typeobject-cdr", now_ns(),
+                             0, type_object_bytes(*id, *type_object));
+      type_objects_attached_.insert(type_name);
+    }
   }
+
+  /// The size written so far and each topic's samples, bytes and losses, to stderr.
+  void print_progress(bool final_line) {
+    const auto counts = recording_.counts();
+    const double elapsed = std::chrono::duration<double>(Clock::now() - start_).count();
+    std::ostringstream out;
+    out << std::fixed << std::setprecision(1) << (final_line ? "recorded " : "recording ") << elapsed << " s, "
+        << bytes_text(recording_.file_bytes()) << " written\n";
+    for (const auto& [channel, c] : counts) {
+      out << "  " << recording_.names().at(channel) << ": " << c.samples << " samples, " << bytes_text(c.bytes);
+      if (c.gaps.lost() != 0 || final_line) out << ", " << c.gaps.lost() << " lost";
+      if (c.gaps.before_first() != 0) out << " (and " << c.gaps.before_first() << " sent before the first received)";
+      out << '\n';
+    }
+    std::cerr << out.str() << std::flush;
+  }
+
+  const Options& o_;
+  const RecordOptions& r_;
+  // The command line's checks come first (exit 2), before the domain is joined.
+  const mcap::WriterOptions writer_options_;
+  const std::vector<std::pair<std::string, std::string>> idl_files_;
+  DiscoveryListener listener_;
+  Session session_;
+  mcap::Writer writer_;
+  Recording recording_;
+  std::vector<std::unique_ptr<RecordListener>> listeners_;
+  std::map<std::string, std::uint16_t> recorded_;        // topic -> channel
+  std::map<std::string, Clock::time_point> first_seen_;  // topics waiting for their type
+  std::set<std::string> type_objects_attached_;
+  std::set<std::string> recorded_types_;
+  Clock::time_point start_;
+  std::uint64_t start_ns_ = 0;
+};
+
+}  // namespace
+
+int run_record(const Options& o, const RecordOptions& r) {
+  Recorder recorder(o, r);
+  recorder.record_until_stopped();
+  recorder.finish();
   return 0;
 }
 
