@@ -307,6 +307,9 @@ TEST(LearnerKernel, ResumesWhereTheCommittedStateSaysAndRefusesAStateOfAnotherRu
   EXPECT_THROW(other.resume(-1, m), std::invalid_argument);
   EXPECT_THROW(other.resume(2, FeedforwardProfile(kSteps + 1, Vec3::Zero())), std::invalid_argument)
       << "a profile of another task";
+  EXPECT_THROW(other.resume(2, FeedforwardProfile(kSteps - 1, Vec3::Zero())), std::invalid_argument)
+      << "a profile of a shorter task";
+  EXPECT_THROW(other.resume(2, FeedforwardProfile{}), std::invalid_argument) << "an empty profile";
   FeedforwardProfile poisoned = m;
   poisoned[7][1] = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(other.resume(2, poisoned), std::invalid_argument);

@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "mrlc/disturbance.h"
@@ -111,6 +112,15 @@ void send_all(RecorderKernel& kernel, const Trial& t, Clock::time_point now, boo
   }
 }
 
+/// Every trace chunk of a trial, the last first.
+void send_all_traces(RecorderKernel& kernel, const Trial& t, Clock::time_point now) {
+  ASSERT_EQ(kernel.start(t.record.trial, kSteps, now), nullptr);
+  for (int first = (kSteps / kChunk) * kChunk; first >= 0; first -= kChunk) {
+    ASSERT_EQ(force_chunk(kernel, t, first, now), nullptr) << "step " << first;
+    ASSERT_EQ(plant_chunk(kernel, t, first, now), nullptr) << "step " << first;
+  }
+}
+
 /// Writes trial next_trial() as the DDS logger does; returns what was written.
 RecorderKernel::Written write_next(RecorderKernel& kernel) {
   RecorderKernel::Slot& slot = kernel.begin_write();
@@ -195,6 +205,28 @@ TEST(RecorderKernel, WritesTheMeasuredRecordWithImpedanceErrorAndTheLearnersProf
   EXPECT_EQ(r.impedance_error, expected.impedance_error) << "w_hat (48) from the measured signals";
   EXPECT_EQ(skip.report().feedforward_mismatches, 1u);
   EXPECT_STREQ(skip.start(1, kSteps, t0), "trial already written or given up") << "resumed at 2: trial 1 is closed";
+}
+
+TEST(RecorderKernel, RefusesASummaryWithAnyNonFiniteFigureAndASecondProfile) {
+  const Config config = short_paper();
+  RecorderKernel kernel(config, 0, kSilence, t0);
+  const Trial t = run(config, 0);
+  for (double TrialSummary::*scalar : {&TrialSummary::f_max, &TrialSummary::p_bar}) {
+    TrialSummary bad = t.summary;
+    bad.*scalar = std::numeric_limits<double>::quiet_NaN();
+    EXPECT_NE(kernel.summary(bad, 0, t0), nullptr);
+  }
+  TrialSummary bad = t.summary;
+  bad.w_true_inf[2] = std::numeric_limits<double>::infinity();
+  EXPECT_NE(kernel.summary(bad, 0, t0), nullptr);
+  ASSERT_EQ(kernel.summary(t.summary, 0, t0), nullptr) << "none of them was taken for trial 0's";
+  ASSERT_EQ(kernel.profile(0, t.m, t0), nullptr);
+  FeedforwardProfile other = t.m;
+  other[3] += Vec3::Constant(1.0);
+  EXPECT_STREQ(kernel.profile(0, other, t0), "second profile for the trial");
+  send_all_traces(kernel, t, t0);
+  ASSERT_EQ(kernel.poll(t0).kind, Action::kWrite);
+  EXPECT_EQ(write_next(kernel).record->feedforward, t.m) << "the first profile is the one recorded";
 }
 
 TEST(RecorderKernel, DropsDuplicatesAndReportsAConflictAsAnIntegrityError) {

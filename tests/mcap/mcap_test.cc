@@ -300,6 +300,16 @@ TEST(Compression, RoundTrips) {
     EXPECT_THROW(mcap::decompress(c, packed, data.size() + 1, back), mcap::FormatError) << c;
     // A size the file claims, far beyond any chunk, is refused before anything is allocated.
     EXPECT_THROW(mcap::decompress(c, packed, std::uint64_t{1} << 40, back), mcap::FormatError) << c;
+    // The bound itself: one byte over 256 MiB is refused for its size, before the buffer is sized.
+    Bytes fresh;
+    try {
+      mcap::decompress(c, packed, mcap::kMaxChunkBytes + 1, fresh);
+      ADD_FAILURE() << c << ": a chunk over the bound decompressed";
+    } catch (const mcap::FormatError& e) {
+      EXPECT_NE(std::string(e.what()).find("over " + std::to_string(mcap::kMaxChunkBytes)), std::string::npos)
+          << c << ": " << e.what();
+    }
+    EXPECT_EQ(fresh.capacity(), 0u) << c << ": nothing allocated for it";
   }
 }
 
