@@ -3,7 +3,7 @@
 # The printing and the rate statistics (no DDS) are a library of their own, for the unit tests.
 add_library(mrlc_topic_format STATIC value.cc rate_stats.cc)
 target_include_directories(mrlc_topic_format PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(mrlc_topic_format PRIVATE mrlc_warnings)
+target_link_libraries(mrlc_topic_format PRIVATE nlohmann_json::nlohmann_json yaml-cpp mrlc_warnings)
 
 add_library(mrlc_topic_dds STATIC discovery.cc dynamic_value.cc type_text.cc)
 target_include_directories(mrlc_topic_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

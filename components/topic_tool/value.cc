@@ -2,8 +2,10 @@
 
 #include <charconv>
 #include <cmath>
-#include <cstdio>
 #include <cstdlib>
+
+#include <yaml-cpp/yaml.h>
+#include <nlohmann/json.hpp>
 
 namespace mrlc::topic_tool {
 
@@ -74,102 +76,43 @@ const Value* Value::find(std::string_view dotted_path) const {
   return current;
 }
 
-std::string shortest_double(double v) {
-  char buffer[64];
-  const auto result = std::to_chars(buffer, buffer + sizeof buffer, v);
-  return std::string(buffer, result.ptr);
+std::string double_text(double v) {
+  if (std::isnan(v)) return ".nan";
+  if (std::isinf(v)) return v > 0 ? ".inf" : "-.inf";
+  return nlohmann::json(v).dump();
 }
 
 namespace {
 
-void append_json_string(std::string& out, std::string_view text) {
-  out += '"';
-  for (const char c : text) {
-    switch (c) {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      case '\r':
-        out += "\\r";
-        break;
-      case '\t':
-        out += "\\t";
-        break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          char escaped[8];
-          std::snprintf(escaped, sizeof escaped, "\\u%04x", static_cast<unsigned>(static_cast<unsigned char>(c)));
-          out += escaped;
-        } else {
-          out += c;
-        }
+nlohmann::ordered_json json_of(const Value& v) {
+  switch (v.kind) {
+    case Value::Kind::Null:
+      return nullptr;
+    case Value::Kind::Bool:
+      return v.boolean;
+    case Value::Kind::Int:
+      return v.integer;
+    case Value::Kind::UInt:
+      return v.uinteger;
+    case Value::Kind::Real:
+      return v.real;  // dump() writes NaN and infinities as null
+    case Value::Kind::Text:
+      return v.text;
+    case Value::Kind::List: {
+      nlohmann::ordered_json list = nlohmann::ordered_json::array();
+      for (const Value& item : v.items) list.push_back(json_of(item));
+      return list;
+    }
+    case Value::Kind::Map: {
+      nlohmann::ordered_json map = nlohmann::ordered_json::object();
+      for (const auto& [key, member] : v.fields) map[key] = json_of(member);
+      return map;
     }
   }
-  out += '"';
+  return nullptr;
 }
 
 bool is_scalar(const Value& v) { return v.kind != Value::Kind::List && v.kind != Value::Kind::Map; }
-
-/// Scalars are written the same in JSON and YAML except for non-finite doubles.
-void append_scalar(std::string& out, const Value& v, bool yaml) {
-  switch (v.kind) {
-    case Value::Kind::Null:
-      out += "null";
-      break;
-    case Value::Kind::Bool:
-      out += v.boolean ? "true" : "false";
-      break;
-    case Value::Kind::Int:
-      out += std::to_string(v.integer);
-      break;
-    case Value::Kind::UInt:
-      out += std::to_string(v.uinteger);
-      break;
-    case Value::Kind::Real:
-      if (std::isfinite(v.real)) {
-        out += shortest_double(v.real);
-      } else if (!yaml) {
-        out += "null";
-      } else {
-        out += std::isnan(v.real) ? ".nan" : (v.real > 0 ? ".inf" : "-.inf");
-      }
-      break;
-    case Value::Kind::Text:
-      append_json_string(out, v.text);
-      break;  // a double-quoted YAML scalar too
-    case Value::Kind::List:
-    case Value::Kind::Map:
-      break;
-  }
-}
-
-void append_json(std::string& out, const Value& v) {
-  if (v.kind == Value::Kind::List) {
-    out += '[';
-    for (std::size_t i = 0; i < v.items.size(); ++i) {
-      if (i != 0) out += ',';
-      append_json(out, v.items[i]);
-    }
-    out += ']';
-  } else if (v.kind == Value::Kind::Map) {
-    out += '{';
-    for (std::size_t i = 0; i < v.fields.size(); ++i) {
-      if (i != 0) out += ',';
-      append_json_string(out, v.fields[i].first);
-      out += ':';
-      append_json(out, v.fields[i].second);
-    }
-    out += '}';
-  } else {
-    append_scalar(out, v, false);
-  }
-}
 
 bool all_scalars(const Value& list) {
   for (const Value& item : list.items) {
@@ -178,79 +121,55 @@ bool all_scalars(const Value& list) {
   return true;
 }
 
-void append_flow_list(std::string& out, const Value& list) {
-  out += '[';
-  for (std::size_t i = 0; i < list.items.size(); ++i) {
-    if (i != 0) out += ", ";
-    append_scalar(out, list.items[i], true);
-  }
-  out += ']';
-}
-
-void append_yaml_block(std::string& out, const Value& v, int indent);
-
-/// The text after "key:" or "- ": a scalar or flow list on the same line, a block on the next lines.
-void append_yaml_after_key(std::string& out, const Value& v, int indent) {
-  if (is_scalar(v)) {
-    out += ' ';
-    append_scalar(out, v, true);
-    out += '\n';
-  } else if ((v.kind == Value::Kind::List && all_scalars(v)) || (v.kind == Value::Kind::Map && v.fields.empty())) {
-    out += ' ';
-    if (v.kind == Value::Kind::List) {
-      append_flow_list(out, v);
-    } else {
-      out += "{}";
-    }
-    out += '\n';
-  } else {
-    out += '\n';
-    append_yaml_block(out, v, indent + 2);
-  }
-}
-
-void append_yaml_block(std::string& out, const Value& v, int indent) {
-  const std::string pad(static_cast<std::size_t>(indent), ' ');
-  if (v.kind == Value::Kind::Map) {
-    for (const auto& [key, member] : v.fields) {
-      out += pad;
-      out += key;
-      out += ':';
-      append_yaml_after_key(out, member, indent);
-    }
-  } else if (v.kind == Value::Kind::List) {
-    for (const Value& item : v.items) {
-      out += pad;
-      out += '-';
-      if (item.kind == Value::Kind::Map && !item.fields.empty()) {
-        // "- first: 1" then the other members aligned under it.
-        std::string nested;
-        append_yaml_block(nested, item, indent + 2);
-        out += ' ';
-        out += nested.substr(static_cast<std::size_t>(indent) + 2);
-      } else {
-        append_yaml_after_key(out, item, indent);
+void emit_yaml(YAML::Emitter& out, const Value& v) {
+  switch (v.kind) {
+    case Value::Kind::Null:
+      out << YAML::Null;
+      break;
+    case Value::Kind::Bool:
+      out << v.boolean;
+      break;
+    case Value::Kind::Int:
+      out << v.integer;
+      break;
+    case Value::Kind::UInt:
+      out << v.uinteger;
+      break;
+    case Value::Kind::Real:
+      out << double_text(v.real);  // a plain scalar: yaml-cpp's own doubles are 17 digits (0.10000000000000001)
+      break;
+    case Value::Kind::Text:
+      out << YAML::DoubleQuoted << v.text;  // quoted: a text "true" or "3" stays a string
+      break;
+    case Value::Kind::List:
+      if (all_scalars(v)) out << YAML::Flow;
+      out << YAML::BeginSeq;
+      for (const Value& item : v.items) emit_yaml(out, item);
+      out << YAML::EndSeq;
+      break;
+    case Value::Kind::Map:
+      if (v.fields.empty()) out << YAML::Flow;
+      out << YAML::BeginMap;
+      for (const auto& [key, member] : v.fields) {
+        out << YAML::Key << key << YAML::Value;
+        emit_yaml(out, member);
       }
-    }
-  } else {
-    out += pad;
-    append_scalar(out, v, true);
-    out += '\n';
+      out << YAML::EndMap;
+      break;
   }
 }
 
 }  // namespace
 
 std::string to_json(const Value& value) {
-  std::string out;
-  append_json(out, value);
-  return out;
+  return json_of(value).dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
 }
 
 std::string to_yaml(const Value& value) {
-  std::string out;
-  append_yaml_block(out, value, 0);
-  return out;
+  YAML::Emitter out;
+  out.SetNullFormat(YAML::LowerNull);
+  emit_yaml(out, value);
+  return std::string(out.c_str()) + "\n";
 }
 
 std::optional<Filter> parse_filter(std::string_view text) {

@@ -39,12 +39,15 @@ struct Value {
   const Value* find(std::string_view dotted_path) const;
 };
 
-/// One line of JSON. Doubles in the shortest form that reads back to the same value; NaN and infinities,
-/// which JSON cannot hold, become null.
+/// One line of JSON, written by nlohmann-json: strings escaped as JSON needs (quotes, backslashes, control
+/// characters; bytes that are not UTF-8 become U+FFFD), integers exact, doubles as double_text (3.0, -0.0,
+/// 1e-300). NaN and infinities, which JSON cannot hold, become null.
 std::string to_json(const Value& value);
 
-/// A YAML block mapping (one line per scalar member; lists of scalars in flow style), without the document
-/// marker. Doubles as in to_json; NaN and infinities as .nan, .inf, -.inf.
+/// A YAML block mapping written by yaml-cpp's emitter, without the document marker: one line per scalar
+/// member, lists of scalars and empty structs in flow style ([1, 2], {}), a list of structs as "- a: 1"
+/// blocks. Text is double-quoted (a text "true" stays a string); doubles as double_text, NaN and
+/// infinities as .nan, .inf, -.inf; null as null.
 std::string to_yaml(const Value& value);
 
 /// --filter FIELD=VALUE: a field path (see Value::find) and the text it must equal.
@@ -60,7 +63,9 @@ std::optional<Filter> parse_filter(std::string_view text);
 /// "1e-3" matches 0.001), booleans as true/false, text (and enum labels) exactly.
 bool matches(const Value& sample, const Filter& filter);
 
-/// The shortest decimal text that reads back to exactly `v` (e.g. 0.1, 1e-300, -0).
-std::string shortest_double(double v);
+/// A finite double as nlohmann-json writes it: text that reads back to exactly `v` (shortest in nearly every
+/// case; integral values keep ".0", so a double reads back as a double: 3.0, -0.0, 1e-300,
+/// 1.7976931348623157e+308). NaN and infinities as YAML writes them: .nan, .inf, -.inf.
+std::string double_text(double v);
 
 }  // namespace mrlc::topic_tool

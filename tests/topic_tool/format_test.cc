@@ -2,7 +2,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstdlib>
 #include <limits>
+#include <string>
+
+#include <yaml-cpp/yaml.h>
+#include <nlohmann/json.hpp>
 
 #include "rate_stats.h"
 #include "value.h"
@@ -36,7 +42,7 @@ Value sample() {
 }
 
 TEST(Value, JsonIsOneLineInDeclarationOrder) {
-  EXPECT_EQ(to_json(sample()), R"({"robot_id":0,"step":17,"offset":-3,"position":[0.1,-2.5e-07,3],)"
+  EXPECT_EQ(to_json(sample()), R"({"robot_id":0,"step":17,"offset":-3,"position":[0.1,-2.5e-07,3.0],)"
                                R"("status":{"role":"pla\"nt","ok":true},"m":[{"value":[0.5]},{"value":[1.5]}]})");
 }
 
@@ -45,7 +51,7 @@ TEST(Value, YamlBlockWithFlowListsOfScalars) {
             "robot_id: 0\n"
             "step: 17\n"
             "offset: -3\n"
-            "position: [0.1, -2.5e-07, 3]\n"
+            "position: [0.1, -2.5e-07, 3.0]\n"
             "status:\n"
             "  role: \"pla\\\"nt\"\n"
             "  ok: true\n"
@@ -55,18 +61,74 @@ TEST(Value, YamlBlockWithFlowListsOfScalars) {
 }
 
 TEST(Value, DoublesReadBackExactly) {
-  for (double x : {0.1, 1.0 / 3.0, -0.0, 5e-324, 1.7976931348623157e308, 123456789.125}) {
-    EXPECT_EQ(std::strtod(shortest_double(x).c_str(), nullptr), x) << shortest_double(x);
+  for (double x : {0.1, 1.0 / 3.0, -0.0, 5e-324, 1.7976931348623157e308, 123456789.125, -2.5e-7, 1e21, 3.0}) {
+    const std::string text = double_text(x);
+    EXPECT_EQ(std::strtod(text.c_str(), nullptr), x) << text;
+    EXPECT_EQ(std::signbit(std::strtod(text.c_str(), nullptr)), std::signbit(x)) << text;
+    // The same text in both forms: JSON and YAML.
+    Value v = Value::map();
+    v.fields.emplace_back("x", Value::of_real(x));
+    EXPECT_EQ(to_json(v), R"({"x":)" + text + "}");
+    EXPECT_EQ(to_yaml(v), "x: " + text + "\n");
+    // And a JSON and a YAML reader read the double back.
+    EXPECT_EQ(nlohmann::json::parse(to_json(v))["x"].get<double>(), x);
+    EXPECT_EQ(YAML::Load(to_yaml(v))["x"].as<double>(), x);
   }
-  EXPECT_EQ(shortest_double(-0.0), "-0");
+  // Shortest, and an integral double keeps its ".0" (it reads back as a double, not an integer).
+  EXPECT_EQ(double_text(0.1), "0.1");
+  EXPECT_EQ(double_text(1.0 / 3.0), "0.3333333333333333");
+  EXPECT_EQ(double_text(-0.0), "-0.0");
+  EXPECT_EQ(double_text(3.0), "3.0");
+  EXPECT_EQ(double_text(5e-324), "5e-324");
+  EXPECT_EQ(double_text(1.7976931348623157e308), "1.7976931348623157e+308");
+}
+
+TEST(Value, IntegersAreExact) {
+  Value v = Value::map();
+  v.fields.emplace_back("max", Value::of_uint(std::numeric_limits<std::uint64_t>::max()));
+  v.fields.emplace_back("min", Value::of_int(std::numeric_limits<std::int64_t>::min()));
+  EXPECT_EQ(to_json(v), R"({"max":18446744073709551615,"min":-9223372036854775808})");
+  EXPECT_EQ(to_yaml(v), "max: 18446744073709551615\nmin: -9223372036854775808\n");
 }
 
 TEST(Value, NonFiniteDoubles) {
   Value v = Value::map();
   v.fields.emplace_back("a", Value::of_real(std::numeric_limits<double>::quiet_NaN()));
   v.fields.emplace_back("b", Value::of_real(-std::numeric_limits<double>::infinity()));
-  EXPECT_EQ(to_json(v), R"({"a":null,"b":null})");  // JSON has no NaN
-  EXPECT_EQ(to_yaml(v), "a: .nan\nb: -.inf\n");
+  v.fields.emplace_back("c", Value::of_real(std::numeric_limits<double>::infinity()));
+  EXPECT_EQ(to_json(v), R"({"a":null,"b":null,"c":null})");  // JSON has no NaN
+  EXPECT_EQ(to_yaml(v), "a: .nan\nb: -.inf\nc: .inf\n");
+}
+
+TEST(Value, TextIsEscaped) {
+  Value v = Value::map();
+  v.fields.emplace_back("t", Value::of_text("a\"b\\c\nd\te\x01"));
+  v.fields.emplace_back("bad", Value::of_text("x\xff"));  // not UTF-8 (a char8 of 0xff)
+  v.fields.emplace_back("yes", Value::of_text("true"));
+  EXPECT_EQ(to_json(v), R"({"t":"a\"b\\c\nd\te\u0001","bad":"x)"
+                        "\xef\xbf\xbd"  // U+FFFD
+                        R"(","yes":"true"})");
+  const std::string yaml = to_yaml(v);
+  EXPECT_NE(yaml.find(R"(t: "a\"b\\c\nd\te\x01")"), std::string::npos) << yaml;
+  EXPECT_NE(yaml.find("yes: \"true\"\n"), std::string::npos) << yaml;  // a string, not a boolean
+  const YAML::Node read = YAML::Load(yaml);
+  EXPECT_EQ(read["t"].as<std::string>(), "a\"b\\c\nd\te\x01");
+  EXPECT_EQ(read["yes"].as<std::string>(), "true");
+  EXPECT_EQ(nlohmann::json::parse(to_json(v))["t"].get<std::string>(), "a\"b\\c\nd\te\x01");
+}
+
+TEST(Value, EmptyAndNestedContainers) {
+  Value v = Value::map();
+  v.fields.emplace_back("none", Value::map());
+  v.fields.emplace_back("nothing", Value::list());
+  Value nested = Value::list();
+  Value inner = Value::list();
+  inner.items.push_back(Value::of_uint(1));
+  nested.items.push_back(inner);
+  v.fields.emplace_back("nested", nested);
+  v.fields.emplace_back("null", Value{});  // a key YAML would read as null unquoted
+  EXPECT_EQ(to_json(v), R"({"none":{},"nothing":[],"nested":[[1]],"null":null})");
+  EXPECT_EQ(to_yaml(v), "none: {}\nnothing: []\nnested:\n  - [1]\n\"null\": null\n");
 }
 
 TEST(Value, FindDottedPaths) {

@@ -120,7 +120,7 @@ for line in open(sys.argv[1]):
     assert s["robot_id"] == 0
     row = rows[(s["trial"], s["step"])]
     measured = [float(row["theta_%d" % i]) for i in (1, 2, 3)]
-    assert s["position"] == measured, (s, measured)  # exact: both are the shortest round-trip text
+    assert s["position"] == measured, (s, measured)  # exact: both texts read back to the same double
     rates = [float(row["theta_dot_%d" % i]) for i in (1, 2, 3)]
     assert s["velocity"] == rates, (s, rates)
 EOF
