@@ -55,6 +55,9 @@ mrlc_unit_test(component_tests)
 # The command line of the in-process runner: exit statuses, messages, run directory contents.
 add_test(NAME cli.inprocess
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/inprocess_cli_test.sh $<TARGET_FILE:mrlc_inprocess> ${PROJECT_SOURCE_DIR})
+# mrlc_bench_inprocess --out: bench_inprocess.json's members, and figures that read back exactly.
+add_test(NAME cli.bench_inprocess
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bench_inprocess_test.sh $<TARGET_FILE:mrlc_bench_inprocess> ${PROJECT_SOURCE_DIR})
 add_subdirectory(launcher)
 add_subdirectory(dds)
 add_subdirectory(security)

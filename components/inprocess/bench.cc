@@ -2,9 +2,11 @@
 //
 // realtime factor = trials x N x Delta (simulated seconds) / wall seconds. Each configuration is timed
 // `--repeats` times in this one run and the median is reported, for the compute alone and with the run
-// files written (steps.csv dominates). Prints a table; with --out writes DIR/bench_inprocess.json.
+// files written (steps.csv dominates). Prints a table; with --out writes DIR/bench_inprocess.json (nlohmann-json:
+// every figure reads back to the double computed; exit 1 when it cannot be written).
 #include <unistd.h>
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -100,11 +102,22 @@ int main(int argc, char** argv) {
   std::printf("  %-32s %10.4f %14s\n", "--check (convergence analysis)", check_s, "-");
   if (!out.empty()) {
     std::filesystem::create_directories(out);
-    std::ofstream json(std::filesystem::path(out) / "bench_inprocess.json");
-    json << "{\n  \"trials\": " << trials << ",\n  \"simulated_s\": " << simulated
-         << ",\n  \"compute_wall_s\": " << compute_s << ",\n  \"compute_realtime_factor\": " << simulated / compute_s
-         << ",\n  \"with_files_wall_s\": " << files_s << ",\n  \"with_files_realtime_factor\": " << simulated / files_s
-         << ",\n  \"check_wall_s\": " << check_s << ",\n  \"repeats\": " << repeats << "\n}\n";
+    nlohmann::ordered_json figures;
+    figures["trials"] = trials;
+    figures["simulated_s"] = simulated;
+    figures["compute_wall_s"] = compute_s;
+    figures["compute_realtime_factor"] = simulated / compute_s;
+    figures["with_files_wall_s"] = files_s;
+    figures["with_files_realtime_factor"] = simulated / files_s;
+    figures["check_wall_s"] = check_s;
+    figures["repeats"] = repeats;
+    const auto file = std::filesystem::path(out) / "bench_inprocess.json";
+    std::ofstream json(file);
+    json << figures.dump(2) << '\n';
+    if (!json) {
+      std::fprintf(stderr, "cannot write %s\n", file.c_str());
+      return 1;
+    }
   }
   return 0;
 }

@@ -43,3 +43,8 @@ mrlc_unit_test(dds_trace_tests TEST_PREFIX dds.)
 add_executable(dds_peers_tests peers_test.cc)
 target_link_libraries(dds_peers_tests PRIVATE mrlc_dds_peers GTest::gtest_main mrlc_warnings)
 mrlc_unit_test(dds_peers_tests TEST_PREFIX dds.)
+
+# dds_pingpong's statistics and --json report (no DDS): percentiles, members, exact doubles.
+add_executable(dds_rtt_report_tests rtt_report_test.cc)
+target_link_libraries(dds_rtt_report_tests PRIVATE mrlc_bench_rtt_report GTest::gtest_main mrlc_warnings)
+mrlc_unit_test(dds_rtt_report_tests TEST_PREFIX dds.)

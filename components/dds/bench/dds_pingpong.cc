@@ -24,13 +24,11 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <cmath>
 #include <condition_variable>
 #include <cstdint>
 #include <cstdio>
 #include <fstream>
 #include <mutex>
-#include <numeric>
 #include <string>
 #include <thread>
 #include <vector>
@@ -44,6 +42,8 @@
 #include <mrlc_bench_idl/benchTypeObject.h>
 #include <mrlc_idl/mrlcPubSubTypes.h>
 #include <mrlc_idl/mrlcTypeObject.h>
+
+#include "rtt_report.h"
 
 namespace {
 
@@ -170,37 +170,6 @@ int run_pong(const Options& o) {
 }
 
 // ------------------------------------------------------------------- ping
-struct Stats {
-  std::size_t n = 0;
-  double min = 0, p50 = 0, p90 = 0, p99 = 0, p999 = 0, max = 0, mean = 0;
-};
-
-/// Nearest-rank percentile of sorted values.
-double percentile(const std::vector<double>& sorted, double p) {
-  if (sorted.empty()) {
-    return 0.0;
-  }
-  const auto rank = static_cast<std::size_t>(std::ceil(p / 100.0 * static_cast<double>(sorted.size())));
-  return sorted[std::min(sorted.size() - 1, rank == 0 ? 0 : rank - 1)];
-}
-
-Stats compute_stats(std::vector<double> v) {
-  Stats s;
-  std::sort(v.begin(), v.end());
-  s.n = v.size();
-  if (v.empty()) {
-    return s;
-  }
-  s.min = v.front();
-  s.max = v.back();
-  s.mean = std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
-  s.p50 = percentile(v, 50);
-  s.p90 = percentile(v, 90);
-  s.p99 = percentile(v, 99);
-  s.p999 = percentile(v, 99.9);
-  return s;
-}
-
 template <class PubSubT>
 int run_ping(const Options& o) {
   using Sample = typename PubSubT::type;
@@ -306,7 +275,7 @@ int run_ping(const Options& o) {
       static_cast<std::uint64_t>(std::count_if(rtt_us.begin(), rtt_us.end(),
                                                [&](double rtt) { return rtt > static_cast<double>(o.interval_us); })) +
       lost;
-  const Stats st = compute_stats(rtt_us);
+  const mrlc::bench::RttStats st = mrlc::bench::rtt_stats(rtt_us);
   std::uint64_t stale_count = 0;
   {
     std::lock_guard<std::mutex> lock(m);
@@ -327,21 +296,18 @@ int run_ping(const Options& o) {
   }
 
   if (!o.json.empty()) {
+    mrlc::bench::PingReport report;
+    report.profile = o.profile;
+    report.type = o.type;
+    report.transport = o.transport;
+    report.data_sharing = o.data_sharing;
+    report.secured = !o.keystore.empty();
+    report.rtt = st;
+    report.lost = lost;
+    report.interval_us = o.interval_us;
+    report.over_interval = over_interval;
     std::ofstream f(o.json);
-    f << "{\n"
-      << "  \"profile\": \"" << o.profile << "\",\n"
-      << "  \"type\": \"" << o.type << "\",\n"
-      << "  \"transport\": \"" << o.transport << "\",\n"
-      << "  \"data_sharing\": \"" << o.data_sharing << "\",\n"
-      << "  \"secured\": " << (o.keystore.empty() ? "false" : "true") << ",\n"
-      << "  \"samples\": " << st.n << ",\n"
-      << "  \"lost\": " << lost << ",\n"
-      << "  \"interval_us\": " << o.interval_us << ",\n"
-      << "  \"over_interval\": " << (o.interval_us > 0 ? over_interval : 0) << ",\n"
-      << "  \"rtt_us\": {\"median\": " << st.p50 << ", \"p90\": " << st.p90 << ", \"p99\": " << st.p99
-      << ", \"p999\": " << st.p999 << ", \"min\": " << st.min << ", \"max\": " << st.max << ", \"mean\": " << st.mean
-      << "}\n"
-      << "}\n";
+    f << mrlc::bench::report_json(report).dump(2) << '\n';
     if (!f) {
       std::fprintf(stderr, "ping: cannot write %s\n", o.json.c_str());
       return 1;
