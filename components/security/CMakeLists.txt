@@ -8,4 +8,5 @@ target_link_libraries(mrlc_security_documents PRIVATE mrlc_warnings)
 
 add_executable(mrlc_keys src/keys_main.cc)
 target_include_directories(mrlc_keys PRIVATE "${PROJECT_SOURCE_DIR}/components/dds/include")
-target_link_libraries(mrlc_keys PRIVATE mrlc_security_documents CLI11::CLI11 mrlc_warnings)
+# mrlc_launcher: --deployment reads the roles with mrlc_launch's own loader and validation.
+target_link_libraries(mrlc_keys PRIVATE mrlc_security_documents mrlc_launcher CLI11::CLI11 mrlc_warnings)

@@ -115,6 +115,26 @@ printf 'roles:\n  servo: {command: mrlc_servo}\n  gripper: {command: my_gripper}
 status=0; "$src/deploy/keys" init "$tmp/unknown" --deployment "$tmp/unknown.yaml" >"$tmp/unknown.log" 2>&1 || status=$?
 [ "$status" = 2 ] && grep -q "gripper" "$tmp/unknown.log" || { logs+=("$tmp/unknown.log"); fail "an unknown role: exit $status"; }
 [ ! -e "$tmp/unknown" ] || fail "a refused init left its directory"
+# The deployment file is read by mrlc_launch's loader (mrlc_keys --deployment), not by a pattern: a flow
+# mapping is a deployment too, and a file the launcher refuses is refused with its message (file: key.path).
+printf 'roles: {plant: {command: mrlc_plant}, servo: {command: mrlc_servo, args: []}}\n' >"$tmp/flow.yaml"
+logs+=("$tmp/flow.log")
+"$keys_bin" documents --out "$tmp/flow" --deployment "$tmp/flow.yaml" --not-before 2024-01-01T00:00:00 \
+  --not-after 2034-01-01T00:00:00 >"$tmp/flow.log" 2>&1 || fail "mrlc_keys --deployment of a flow mapping exited $?"
+[ "$(cd "$tmp/flow/enclaves" && find . -name permissions.xml | sort | tr '\n' ' ')" = \
+  "./observer/permissions.xml ./robot0/plant/permissions.xml ./robot0/servo/permissions.xml " ] ||
+  fail "mrlc_keys --deployment: not the enclaves of plant and servo"
+printf 'roles:\n  servo: {comand: mrlc_servo}\n' >"$tmp/typo.yaml"
+status=0; "$src/deploy/keys" init "$tmp/typo" --deployment "$tmp/typo.yaml" >"$tmp/typo.log" 2>&1 || status=$?
+[ "$status" = 2 ] && grep -q "^mrlc_keys: $tmp/typo.yaml: roles\.servo\.comand: " "$tmp/typo.log" ||
+  { logs+=("$tmp/typo.log"); fail "a misspelt key: exit $status, or not the launcher's message"; }
+[ ! -e "$tmp/typo" ] || fail "a refused init left its directory"
+status=0; "$src/deploy/keys" init "$tmp/none" --deployment "$tmp/missing.yaml" >"$tmp/none.log" 2>&1 || status=$?
+[ "$status" = 2 ] && grep -q "missing.yaml: deployment file not found" "$tmp/none.log" ||
+  { logs+=("$tmp/none.log"); fail "a missing deployment file: exit $status"; }
+status=0; "$keys_bin" documents --out "$tmp/both" --deployment "$tmp/flow.yaml" --roles servo --not-before \
+  2024-01-01T00:00:00 --not-after 2034-01-01T00:00:00 >"$tmp/both.log" 2>&1 || status=$?
+[ "$status" = 2 ] || { logs+=("$tmp/both.log"); fail "--deployment with --roles: exit $status, not 2"; }
 chmod 0644 "$tmp/ds/enclaves/robot0/servo/key.pem"
 status=0; "$src/deploy/keys" check "$tmp/ds" >"$tmp/dscheck.log" 2>&1 || status=$?
 [ "$status" = 1 ] && grep -q "key.pem is mode 644" "$tmp/dscheck.log" || { logs+=("$tmp/dscheck.log"); fail "check missed a 0644 key"; }

@@ -1,11 +1,14 @@
 // mrlc_keys: the DDS Security documents of an MRLC deployment, from the role table (mrlc/dds/roles.h).
 //
-//   mrlc_keys documents --out DIR --robots N [--roles plant,servo,...] [--domain D]
+//   mrlc_keys documents --out DIR --robots N [--roles plant,servo,... | --deployment FILE] [--domain D]
 //                       --not-before YYYY-MM-DDTHH:MM:SS --not-after YYYY-MM-DDTHH:MM:SS [--subject-base O=MRLC]
 //
 // writes the unsigned XML (governance.xml, enclaves/<enclave>/permissions.xml) and each enclave's certificate
 // subject (enclaves/<enclave>/subject); deploy/keys makes the keys and certificates and signs the documents.
-// It touches no key. Exit status: 0 written, 1 a file could not be written, 2 bad command line.
+// --deployment: the roles are the `roles:` of a deployment file, read and validated by mrlc_launch's own
+// loader (components/launcher/deployment.h: a refused file is "<file>: <key.path>: <reason>"); a role that
+// is not a DDS participant (discovery_server) gets no enclave, with a note on stdout.
+// It touches no key. Exit status: 0 written, 1 a file could not be written, 2 bad command line or file.
 
 #include <cstdint>
 #include <filesystem>
@@ -16,6 +19,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "deployment.h"
 #include "mrlc/dds/roles.h"
 #include "mrlc/security/documents.h"
 
@@ -31,6 +35,26 @@ std::string joined(const std::vector<std::string>& items) {
   std::string out;
   for (const std::string& item : items) out += (out.empty() ? "" : ",") + item;
   return out;
+}
+
+/// The roles of a deployment file that get an enclave, in file order. Throws mrlc::launch::DeploymentError
+/// for a file the launcher refuses, a role that is not in the role table, or no role left.
+std::vector<std::string> deployment_roles(const std::string& file) {
+  const mrlc::launch::Deployment deployment = mrlc::launch::load_deployment(file);
+  std::vector<std::string> roles;
+  for (const mrlc::launch::RoleSpec& role : deployment.roles) {
+    if (role.name == mrlc::launch::kDiscoveryServerRole) {
+      std::cout << "mrlc_keys: note: role '" << role.name << "' of " << file
+                << " is not a participant of the role table: no enclave\n";
+      continue;
+    }
+    if (mrlc::dds::find_role(role.name) == nullptr)
+      throw mrlc::launch::DeploymentError(file, "roles." + role.name,
+                                          "not a role of the role table (" + joined(table_roles()) + ")");
+    roles.push_back(role.name);
+  }
+  if (roles.empty()) throw mrlc::launch::DeploymentError(file, "roles", "no role that is a DDS participant");
+  return roles;
 }
 
 }  // namespace
@@ -55,9 +79,17 @@ int main(int argc, char** argv) {
       "documents are replaced.");
   documents->add_option("--out", out, "Directory of the documents (made if missing)")->required();
   documents->add_option("--robots", robots, "Robots 0..N-1")->check(CLI::Range(1u, 1000u));
+  std::string deployment_file;
+  CLI::Option* roles_option =
+      documents
+          ->add_option("--roles", roles,
+                       "Comma-separated roles of the table (default: all: " + joined(table_roles()) + ")")
+          ->delimiter(',');
   documents
-      ->add_option("--roles", roles, "Comma-separated roles of the table (default: all: " + joined(table_roles()) + ")")
-      ->delimiter(',');
+      ->add_option("--deployment", deployment_file,
+                   "The roles of this deployment file's roles: instead (read and validated as mrlc_launch reads "
+                   "it; discovery_server gets no enclave)")
+      ->excludes(roles_option);
   documents
       ->add_option("--domain", domain,
                    "The one DDS domain the documents allow (default: every domain, 0.." +
@@ -84,6 +116,15 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     const int status = app.exit(e);
     return status == 0 ? 0 : 2;
+  }
+
+  if (!deployment_file.empty()) {
+    try {
+      roles = deployment_roles(deployment_file);
+    } catch (const mrlc::launch::DeploymentError& e) {
+      std::cerr << "mrlc_keys: " << e.what() << '\n';
+      return 2;
+    }
   }
 
   mrlc::security::DocumentOptions options;
