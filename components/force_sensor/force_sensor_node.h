@@ -44,7 +44,7 @@ class ForceSensorNode {
 
   bool wait_for_peers() {
     // force_trace: learner and logger (force has no required reader).
-    return node_.wait_for_peers({{&trace_writer_, 2}, {&plant_trace_reader_, 1}});
+    return node_.wait_for_peers({&trace_writer_, &plant_trace_reader_});
   }
 
   /// The common main of every force-sensor executable.

@@ -72,24 +72,22 @@ class LearnerNode {
             dds::topics::kForceTrace, [this](const msg::ForceTrace& chunk, const auto&) {
               add(chunk, [&] { return dds::add_chunk(chunk, kernel_.assembler()); });
             })) {
-    for (const char* role : {"plant", "servo", "force_sensor", "logger"}) {
-      status_readers_.push_back(node.status_reader(role, [this](const msg::ComponentStatus& s, const auto&) {
-        std::lock_guard<std::mutex> lock(mutex_);
-        peer_state_[s.role().to_string()] = s.state();
-        if (s.role().to_string() == "logger") logger_done_ = static_cast<int>(s.trial());
-        wake_.notify_all();
-      }));
+    for (std::string_view role : status_roles_) {
+      status_readers_.push_back(
+          node.status_reader(std::string(role), [this](const msg::ComponentStatus& s, const auto&) {
+            std::lock_guard<std::mutex> lock(mutex_);
+            peer_state_[s.role().to_string()] = s.state();
+            if (s.role().to_string() == dds::roles::kLogger) logger_done_ = static_cast<int>(s.trial());
+            wake_.notify_all();
+          }));
     }
   }
 
   int run() {
-    std::vector<std::pair<const dds::Endpoint*, int>> needs = {{&profile_writer_, 2},
-                                                               {&control_writer_, 2},
-                                                               {&summary_writer_, 1},
-                                                               {&plant_trace_reader_, 1},
-                                                               {&force_trace_reader_, 1}};
-    for (const auto& reader : status_readers_) needs.push_back({&reader, 1});
-    if (!node_.wait_for_peers(needs)) return 0;
+    std::vector<const dds::Endpoint*> endpoints = {&profile_writer_, &control_writer_, &summary_writer_,
+                                                   &plant_trace_reader_, &force_trace_reader_};
+    for (const auto& reader : status_readers_) endpoints.push_back(&reader);
+    if (!node_.wait_for_peers(endpoints)) return 0;
     if (!wait_until_peers_ready()) return component::stop_requested() ? 0 : 1;
 
     const fs::path run_dir(node_.options().run_dir);
@@ -184,13 +182,13 @@ class LearnerNode {
     std::unique_lock<std::mutex> lock(mutex_);
     while (!component::stop_requested()) {
       std::string waiting;
-      for (const char* role : {"plant", "servo", "force_sensor", "logger"}) {
+      for (std::string_view role : status_roles_) {
         // RUNNING comes only after READY: a role that already works on samples (a forged identity's, before
         // trial 0) has its peers, and what it makes of the samples is its own check's to stop on.
-        const auto it = peer_state_.find(role);
+        const auto it = peer_state_.find(std::string(role));
         const bool ready =
             it != peer_state_.end() && (it->second == msg::COMPONENT_READY || it->second == msg::COMPONENT_RUNNING);
-        if (!ready) waiting += std::string(" ") + role;
+        if (!ready) waiting += " " + std::string(role);
       }
       if (waiting.empty()) return true;
       if (std::chrono::steady_clock::now() > deadline) {
@@ -313,6 +311,8 @@ class LearnerNode {
   dds::Writer<msg::TrialSummaryPubSubType> summary_writer_;
   dds::Reader<msg::PlantTracePubSubType> plant_trace_reader_;
   dds::Reader<msg::ForceTracePubSubType> force_trace_reader_;
+  /// The heartbeats the learner reads (the role table's): it starts trial 0 once they all say READY.
+  const std::vector<std::string_view> status_roles_ = dds::status_roles_read_by(dds::roles::kLearner);
   std::vector<dds::Reader<msg::ComponentStatusPubSubType>> status_readers_;
   int logger_done_ = 0;  // trials the logger has written or given up (its heartbeat's trial)
 };

@@ -81,8 +81,18 @@ constexpr auto kLearnerConfirm = std::chrono::seconds(5);
 /// At a stop, how long a trial with its summary may still take to complete (the launcher's stop timeout
 /// before SIGKILL is 2 s by default).
 constexpr auto kDrainAtStop = std::chrono::milliseconds(800);
-/// The roles whose heartbeats the logger reads (and records), in McapChannel order.
-constexpr const char* kStatusRoles[] = {"plant", "servo", "force_sensor", "learner"};
+/// The roles whose heartbeats the logger reads (and records): the role table's, in its order, which is the
+/// order of McapChannel's status channels.
+inline const std::vector<std::string_view>& status_roles() {
+  static const std::vector<std::string_view> roles = [] {
+    std::vector<std::string_view> read = dds::status_roles_read_by(dds::roles::kLogger);
+    if (read.size() != kMcapChannels - static_cast<std::size_t>(McapChannel::kStatusPlant))
+      throw std::logic_error("the logger reads " + std::to_string(read.size()) +
+                             " heartbeats in the role table, but run.mcap has a channel for 4");
+    return read;
+  }();
+  return roles;
+}
 
 /// UTC now, to the millisecond: 2026-12-15T15:02:03.123Z.
 inline std::string utc_now() {
@@ -332,8 +342,8 @@ inline std::vector<RunRecording::ChannelSpec> recording_channels(dds::Node& node
   robot_topic(dds::topics::kFeedforward, msg::FeedforwardProfilePubSubType().getName());
   robot_topic(dds::topics::kTrialSummary, msg::TrialSummaryPubSubType().getName());
   robot_topic(dds::topics::kTrialControl, msg::TrialControlPubSubType().getName());
-  for (const char* role : kStatusRoles)
-    add(std::string("status/") + role, dds::status_topic_name(node.robot_id(), role),
+  for (std::string_view role : status_roles())
+    add("status/" + std::string(role), dds::status_topic_name(node.robot_id(), std::string(role)),
         msg::ComponentStatusPubSubType().getName(), dds::topics::kStatus.writer_profile);
   return specs;
 }
@@ -388,15 +398,15 @@ class Recorder {
               record<msg::TrialControlPubSubType>(McapChannel::kControl, c, info);
               on_control(c);
             })) {
-    for (std::size_t r = 0; r < std::size(kStatusRoles); ++r) {
-      const char* role = kStatusRoles[r];
+    for (std::size_t r = 0; r < status_roles().size(); ++r) {
+      const std::string role(status_roles()[r]);
       const auto channel = static_cast<McapChannel>(static_cast<std::size_t>(McapChannel::kStatusPlant) + r);
       status_readers_.push_back(
           node.status_reader(role, [this, role, channel](const msg::ComponentStatus& st, const auto& info) {
             record<msg::ComponentStatusPubSubType>(channel, st, info);
             std::lock_guard<std::mutex> lock(mutex_);
             report_.rejected_by_role[role] = st.samples_rejected();
-            if (std::string_view(role) == "learner" && st.state() == msg::COMPONENT_STOPPING &&
+            if (role == dds::roles::kLearner && st.state() == msg::COMPONENT_STOPPING &&
                 static_cast<int>(st.trial()) >= trials_) {
               learner_done_ = true;
               wake_.notify_all();
@@ -411,11 +421,8 @@ class Recorder {
   int run() {
     node_.counters().trial = static_cast<std::uint32_t>(kernel_.next_trial());  // READY says where it resumes
     // Each topic has exactly one writer.
-    if (!node_.wait_for_peers({{&plant_trace_reader_, 1},
-                               {&force_trace_reader_, 1},
-                               {&feedforward_reader_, 1},
-                               {&summary_reader_, 1},
-                               {&control_reader_, 1}})) {
+    if (!node_.wait_for_peers(
+            {&plant_trace_reader_, &force_trace_reader_, &feedforward_reader_, &summary_reader_, &control_reader_})) {
       spdlog::info("stopped before every peer matched; nothing recorded");
       report_.status = "stopped before every peer matched";
       return 0;

@@ -78,9 +78,8 @@ class PlantNode {
   void flush() { dds::flush_at_stop(joint_state_writer_, plant_state_writer_, trace_writer_); }
 
   bool wait_for_peers() {
-    // joint_state: servo; plant_trace: force sensor, learner, logger (plant_state has no required reader).
-    return node_.wait_for_peers(
-        {{&joint_state_writer_, 1}, {&trace_writer_, 3}, {&command_reader_, 1}, {&control_reader_, 1}});
+    // plant_state has no required reader: a tap for tools.
+    return node_.wait_for_peers({&joint_state_writer_, &trace_writer_, &command_reader_, &control_reader_});
   }
 
  private:

@@ -53,7 +53,7 @@ class ServoNode {
 
   bool wait_for_peers() {
     // servo_command: the plant.
-    return node_.wait_for_peers({{&command_writer_, 1}, {&joint_state_reader_, 1}, {&profile_reader_, 1}});
+    return node_.wait_for_peers({&command_writer_, &joint_state_reader_, &profile_reader_});
   }
 
  private:

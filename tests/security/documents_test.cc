@@ -102,6 +102,23 @@ TEST(RoleTable, EveryTopicHasExactlyOnePublisherAndEveryReadTopicOne) {
   }
 }
 
+TEST(RoleTable, GivesEachEndpointThePeersItWaitsFor) {
+  using mrlc::dds::expected_peers;
+  const std::vector<std::pair<std::string_view, int>> writers = {
+      {"plant_trace", 3},   {"force_trace", 2},   {"feedforward", 2},  {"trial_control", 2}, {"trial_summary", 1},
+      {"joint_state", 1},   {"servo_command", 1}, {"plant_state", 0},  {"force", 0},         {"status/learner", 1},
+      {"status/logger", 1}, {"status/plant", 2},  {"no_such_topic", 0}};
+  for (const auto& [leaf, readers] : writers) EXPECT_EQ(expected_peers(leaf, true), readers) << "writer " << leaf;
+  for (std::string_view leaf : {"plant_trace", "servo_command", "status/servo"})
+    EXPECT_EQ(expected_peers(leaf, false), 1) << "reader " << leaf << ": its one writer";
+  EXPECT_EQ(expected_peers("no_such_topic", false), 0);
+  using V = std::vector<std::string_view>;
+  EXPECT_EQ(mrlc::dds::status_roles_read_by("learner"), (V{"plant", "servo", "force_sensor", "logger"}));
+  EXPECT_EQ(mrlc::dds::status_roles_read_by("logger"), (V{"plant", "servo", "force_sensor", "learner"}));
+  EXPECT_EQ(mrlc::dds::status_roles_read_by("plant"), V{});
+  EXPECT_EQ(mrlc::dds::status_roles_read_by("nobody"), V{});
+}
+
 TEST(SecurityDocuments, EachRoleGrantsExactlyItsTopicsOfItsRobot) {
   for (const auto& grants : mrlc::dds::role_grants()) {
     for (std::uint32_t robot : {0u, 3u}) {

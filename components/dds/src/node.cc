@@ -118,7 +118,10 @@ void Node::reject_intruder(const std::string& topic, const eprosima::fastrtps::r
     spdlog::warn("{} samples of writers that are not this run's own rejected so far", n);
 }
 
-bool Node::wait_for_peers(const std::vector<std::pair<const Endpoint*, int>>& needs) {
+bool Node::wait_for_peers(const std::vector<const Endpoint*>& endpoints) {
+  std::vector<std::pair<const Endpoint*, int>> needs;
+  for (const Endpoint* endpoint : endpoints)
+    needs.emplace_back(endpoint, expected_peers(topic_leaf(endpoint->topic()), endpoint->is_writer()));
   using Clock = std::chrono::steady_clock;
   const auto deadline = Clock::now() + std::chrono::milliseconds(static_cast<long>(options_.peer_timeout_s * 1000));
   int matched_before = -1;

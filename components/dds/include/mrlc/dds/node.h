@@ -157,10 +157,11 @@ class Node {
                                                        std::move(on_sample), {});
   }
 
-  /// Waits until each endpoint has at least its count of matched peers (this run's processes of the roles
-  /// that write or read the topic, peers.h: a stranger does not count); throws DdsError naming the missing
-  /// ones after the peer timeout, or returns false if a stop was requested meanwhile. Then reports READY.
-  bool wait_for_peers(const std::vector<std::pair<const Endpoint*, int>>& needs);
+  /// Waits until each endpoint has matched the peers the role table gives it (roles.h expected_peers: a
+  /// writer, this run's process of every role that reads its topic; a reader, the one that writes it; peers.h:
+  /// a stranger does not count); throws DdsError naming the missing ones after the peer timeout, or returns
+  /// false if a stop was requested meanwhile. Then reports READY.
+  bool wait_for_peers(const std::vector<const Endpoint*>& endpoints);
   /// STARTING, READY, RUNNING, STOPPING; FAILED only through fail(), and never left.
   void set_state(msg::ComponentState state) {
     if (state_ != msg::COMPONENT_FAILED) state_ = state;

@@ -17,6 +17,15 @@
 
 namespace mrlc::dds {
 
+/// The five roles of a deployment, by name: the one spelling of each, for the table below and the code.
+namespace roles {
+inline constexpr std::string_view kPlant = "plant";
+inline constexpr std::string_view kServo = "servo";
+inline constexpr std::string_view kForceSensor = "force_sensor";
+inline constexpr std::string_view kLearner = "learner";
+inline constexpr std::string_view kLogger = "logger";
+}  // namespace roles
+
 struct RoleGrants {
   std::string_view role;
   std::vector<std::string_view> publish;    ///< topic leaves this role writes (its status heartbeat included)
@@ -27,13 +36,15 @@ struct RoleGrants {
 /// reads every topic of every robot and writes none.
 inline const std::vector<RoleGrants>& role_grants() {
   static const std::vector<RoleGrants> table = {
-      {"plant", {"joint_state", "plant_state", "plant_trace", "status/plant"}, {"servo_command", "trial_control"}},
-      {"servo", {"servo_command", "status/servo"}, {"joint_state", "feedforward"}},
-      {"force_sensor", {"force", "force_trace", "status/force_sensor"}, {"plant_trace"}},
-      {"learner",
+      {roles::kPlant,
+       {"joint_state", "plant_state", "plant_trace", "status/plant"},
+       {"servo_command", "trial_control"}},
+      {roles::kServo, {"servo_command", "status/servo"}, {"joint_state", "feedforward"}},
+      {roles::kForceSensor, {"force", "force_trace", "status/force_sensor"}, {"plant_trace"}},
+      {roles::kLearner,
        {"feedforward", "trial_control", "trial_summary", "status/learner"},
        {"plant_trace", "force_trace", "status/plant", "status/servo", "status/force_sensor", "status/logger"}},
-      {"logger",
+      {roles::kLogger,
        {"status/logger"},
        {"plant_trace", "force_trace", "feedforward", "trial_control", "trial_summary", "status/plant", "status/servo",
         "status/force_sensor", "status/learner"}},
@@ -56,6 +67,27 @@ inline std::optional<std::string_view> writer_role(std::string_view leaf) {
     for (std::string_view published : grants.publish)
       if (published == leaf) return grants.role;
   return std::nullopt;
+}
+
+/// How many of the deployment's processes a role's endpoint on `leaf` waits for before READY: a writer, every
+/// role that reads the leaf; a reader, the one role that writes it (0 for a leaf nobody reads or writes).
+inline int expected_peers(std::string_view leaf, bool writer) {
+  if (!writer) return writer_role(leaf) ? 1 : 0;
+  int readers = 0;
+  for (const RoleGrants& grants : role_grants())
+    for (std::string_view read : grants.subscribe)
+      if (read == leaf) ++readers;
+  return readers;
+}
+
+/// The roles whose heartbeat (status/<role>) `role` reads, in the table's order; empty for an unknown role.
+inline std::vector<std::string_view> status_roles_read_by(std::string_view role) {
+  constexpr std::string_view kStatus = "status/";
+  std::vector<std::string_view> roles;
+  if (const RoleGrants* grants = find_role(role))
+    for (std::string_view leaf : grants->subscribe)
+      if (leaf.substr(0, kStatus.size()) == kStatus) roles.push_back(leaf.substr(kStatus.size()));
+  return roles;
 }
 
 /// "mrlc/robot<R>/<leaf>" -> <leaf>; empty when the name is not an MRLC topic.
