@@ -6,6 +6,10 @@ target_link_libraries(mrlc_stop PRIVATE mrlc_warnings)
 find_package(Threads REQUIRED)
 target_link_libraries(mrlc_stop PUBLIC Threads::Threads)
 
+# The launcher/DDS environment contract (environment.h): header only, for the launcher, the DDS layer, tools.
+add_library(mrlc_environment INTERFACE)
+target_include_directories(mrlc_environment INTERFACE include)
+
 add_library(mrlc_component src/component.cc)
 target_include_directories(mrlc_component PUBLIC include)
 target_link_libraries(mrlc_component PUBLIC mrlc_stop mrlc_config CLI11::CLI11 spdlog::spdlog PRIVATE mrlc_warnings)

@@ -14,11 +14,11 @@ target_link_libraries(mrlc_dds_trace PUBLIC mrlc_idl_types mrlc_core PRIVATE mrl
 # with discovery callbacks made by hand.
 add_library(mrlc_dds_peers STATIC src/peers.cc)
 target_include_directories(mrlc_dds_peers PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")
-target_link_libraries(mrlc_dds_peers PUBLIC fastrtps PRIVATE spdlog::spdlog mrlc_warnings)
+target_link_libraries(mrlc_dds_peers PUBLIC fastrtps PRIVATE mrlc_environment spdlog::spdlog mrlc_warnings)
 # DDS Security files of a keystore as participant properties; Fast DDS only, so mrlc_topic links it too.
 add_library(mrlc_dds_security STATIC src/security.cc)
 target_include_directories(mrlc_dds_security PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")
-target_link_libraries(mrlc_dds_security PUBLIC fastrtps PRIVATE mrlc_warnings)
+target_link_libraries(mrlc_dds_security PUBLIC fastrtps PRIVATE mrlc_environment mrlc_warnings)
 
 target_include_directories(mrlc_dds PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}/include")
 target_link_libraries(mrlc_dds PUBLIC mrlc_dds_peers mrlc_dds_security mrlc_dds_trace mrlc_idl mrlc_component mrlc_core fastrtps fastcdr PRIVATE mrlc_warnings)

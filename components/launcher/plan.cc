@@ -4,6 +4,8 @@
 #include <set>
 #include <sstream>
 
+#include "mrlc/environment.h"
+
 namespace mrlc::launch {
 
 std::vector<std::string> common_arguments(const CommonArguments& common, const std::string& role) {
@@ -161,13 +163,17 @@ void check_network_and_security(const Deployment& deployment, int robot_id) {
 
 std::vector<std::string> role_environment(const Deployment& deployment) {
   std::vector<std::string> environment;
-  if (effective_transport(deployment) == TransportMode::kUdp) environment.push_back("MRLC_DDS_TRANSPORT=udp");
-  if (effective_network(deployment) == NetworkMode::kHost) environment.push_back("MRLC_DDS_NETWORK=host");
+  if (effective_transport(deployment) == TransportMode::kUdp)
+    environment.push_back(mrlc::environment::assignment(mrlc::environment::kTransport, "udp"));
+  if (effective_network(deployment) == NetworkMode::kHost)
+    environment.push_back(mrlc::environment::assignment(mrlc::environment::kNetwork, "host"));
   if (deployment.security.mode == SecurityMode::kKeystore)
-    environment.push_back("MRLC_DDS_KEYSTORE=" + deployment.security.keystore.string());
+    environment.push_back(
+        mrlc::environment::assignment(mrlc::environment::kKeystore, deployment.security.keystore.string()));
   if (deployment.discovery.mode == DiscoveryMode::kServer)
-    environment.push_back("MRLC_DDS_DISCOVERY_SERVER=" + deployment.discovery.address + ":" +
-                          std::to_string(deployment.discovery.port));
+    environment.push_back(
+        mrlc::environment::assignment(mrlc::environment::kDiscoveryServer,
+                                      deployment.discovery.address + ":" + std::to_string(deployment.discovery.port)));
   return environment;
 }
 
@@ -218,7 +224,8 @@ std::vector<RolePlan> plan_roles(const Deployment& deployment, const SearchPaths
     plans.push_back(discovery_server_plan(deployment, search, common, programs));
   }
   std::vector<std::string> environment = role_environment(deployment);
-  if (!common.run_token.empty()) environment.push_back("MRLC_RUN_TOKEN=" + common.run_token);
+  if (!common.run_token.empty())
+    environment.push_back(mrlc::environment::assignment(mrlc::environment::kRunToken, common.run_token));
   for (const auto& role : deployment.roles) {
     check_host(deployment, role);
     check_host_program(deployment, "roles." + role.name + ".host", role.host, programs);

@@ -10,12 +10,9 @@
 // relative paths mean the same there; -tt: a pseudo-terminal, so that the remote process gets SIGHUP when the
 // connection ends, its stderr then arriving on stdout).
 //
-// Environment of every role (set by the launcher; for ssh through `env` on the remote side):
-//   MRLC_DDS_TRANSPORT=udp                 UDPv4 only (transport udp, or auto with roles on several hosts)
-//   MRLC_DDS_DISCOVERY_SERVER=IPv4:port    discovery mode server: each participant is a client of that server
-//   MRLC_DDS_NETWORK=host                  network host: shared memory and loopback only
-//   MRLC_DDS_KEYSTORE=DIR                  security: the keystore; each role takes its enclave robot<R>/<role>
-//   MRLC_RUN_TOKEN=<hex>                   this launch's random token, announced by every role (peers.h)
+// Environment of every role (set by the launcher; for ssh through `env` on the remote side): the contract of
+// mrlc/environment.h (components/common), which the DDS layer reads: the transport, the discovery server,
+// the network, the keystore, and this launch's run token.
 #pragma once
 
 #include <filesystem>

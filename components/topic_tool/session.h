@@ -32,6 +32,7 @@
 #include "discovery.h"
 #include "mrlc/dds/roles.h"
 #include "mrlc/dds/security.h"
+#include "mrlc/environment.h"
 #include "mrlc/stop.h"
 
 namespace mrlc::topic_tool {
@@ -88,11 +89,12 @@ struct Options {
 /// $MRLC_DDS_DISCOVERY_SERVER=IPv4:port[;...]: the domain discovers through Fast DDS Discovery Servers,
 /// not multicast. A super client, because a plain client hears only of the topics it uses itself.
 inline void use_discovery_server_if_set(fdds::DomainParticipantQos& qos) {
-  const char* env = std::getenv("MRLC_DDS_DISCOVERY_SERVER");
-  if (env == nullptr || *env == '\0') return;
+  const char* env = environment::value(environment::kDiscoveryServer);
+  if (env == nullptr) return;
   eprosima::fastdds::rtps::RemoteServerList_t servers;
   if (!eprosima::fastdds::rtps::load_environment_server_info(env, servers) || servers.empty()) {
-    fail(2, std::string("MRLC_DDS_DISCOVERY_SERVER='") + env + "': expected IPv4:port of a Fast DDS Discovery Server");
+    fail(2, std::string(environment::kDiscoveryServer) + "='" + env +
+                "': expected IPv4:port of a Fast DDS Discovery Server");
   }
   auto& discovery = qos.wire_protocol().builtin.discovery_config;
   discovery.discoveryProtocol = eprosima::fastrtps::rtps::DiscoveryProtocol_t::SUPER_CLIENT;

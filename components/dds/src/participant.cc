@@ -1,5 +1,6 @@
 // participant.cc -- see mrlc/dds/participant.h.
 #include "mrlc/dds/participant.h"
+#include "mrlc/environment.h"
 
 #include <cstdlib>
 #include <iostream>
@@ -62,7 +63,7 @@ std::string to_string(const ReturnCode_t& rc) {
 }
 
 std::string default_profiles_file() {
-  if (const char* env = std::getenv("MRLC_DDS_PROFILES"); env != nullptr && *env != '\0') {
+  if (const char* env = environment::value(environment::kProfiles)) {
     return env;
   }
   return MRLC_DDS_PROFILES_DEFAULT;
@@ -264,13 +265,13 @@ fdds::DomainParticipantQos profile_qos(fdds::DomainParticipantFactory& factory, 
 /// MRLC_DDS_TRANSPORT=udp: UDPv4 only (shared memory does not cross hosts or network namespaces); builtin
 /// or unset: the profile's. It changes only a participant whose transport comes from the profile.
 Transport transport_from_environment(Transport transport) {
-  if (const char* env = std::getenv("MRLC_DDS_TRANSPORT");
-      transport == Transport::Profile && env != nullptr && *env != '\0') {
+  if (const char* env = environment::value(environment::kTransport);
+      transport == Transport::Profile && env != nullptr) {
     const std::string value = env;
     if (value == "udp") {
       transport = Transport::UdpOnly;
     } else if (value != "builtin") {
-      throw DdsError("MRLC_DDS_TRANSPORT='" + value + "': expected udp or builtin");
+      throw DdsError(std::string(environment::kTransport) + "='" + value + "': expected udp or builtin");
     }
   }
   return transport;
@@ -279,10 +280,10 @@ Transport transport_from_environment(Transport transport) {
 /// MRLC_DDS_DISCOVERY_SERVER=IPv4:port: discovery as a client of that Fast DDS Discovery Server (started
 /// as fast-discovery-server -i 0), not multicast.
 void use_discovery_server_from_environment(fdds::DomainParticipantQos& qos) {
-  if (const char* env = std::getenv("MRLC_DDS_DISCOVERY_SERVER"); env != nullptr && *env != '\0') {
+  if (const char* env = environment::value(environment::kDiscoveryServer)) {
     eprosima::fastdds::rtps::RemoteServerList_t servers;
     if (!eprosima::fastdds::rtps::load_environment_server_info(env, servers) || servers.empty()) {
-      throw DdsError("MRLC_DDS_DISCOVERY_SERVER='" + std::string(env) +
+      throw DdsError(std::string(environment::kDiscoveryServer) + "='" + std::string(env) +
                      "': expected the IPv4:port of a Fast DDS Discovery Server");
     }
     auto& discovery = qos.wire_protocol().builtin.discovery_config;
@@ -293,12 +294,12 @@ void use_discovery_server_from_environment(fdds::DomainParticipantQos& qos) {
 
 /// MRLC_DDS_NETWORK=host: loopback and shared memory only; any or unset: the options'.
 Network network_from_environment(Network network) {
-  if (const char* env = std::getenv("MRLC_DDS_NETWORK"); env != nullptr && *env != '\0') {
+  if (const char* env = environment::value(environment::kNetwork)) {
     const std::string value = env;
     if (value == "host") {
       network = Network::Host;
     } else if (value != "any") {
-      throw DdsError("MRLC_DDS_NETWORK='" + value + "': expected host or any");
+      throw DdsError(std::string(environment::kNetwork) + "='" + value + "': expected host or any");
     }
   }
   return network;

@@ -1,5 +1,6 @@
 // peers.cc -- see mrlc/dds/peers.h.
 #include "mrlc/dds/peers.h"
+#include "mrlc/environment.h"
 
 #include <fastdds/rtps/participant/ParticipantDiscoveryInfo.h>
 #include <fastrtps/utils/IPLocator.h>
@@ -46,7 +47,7 @@ std::optional<PeerAnnouncement> parse_peer_user_data(std::string_view text) {
 }
 
 std::string run_token_from_environment() {
-  const char* env = std::getenv("MRLC_RUN_TOKEN");
+  const char* env = environment::value(environment::kRunToken);
   return env != nullptr ? std::string(env) : std::string();
 }
 

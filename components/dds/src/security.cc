@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "mrlc/dds/roles.h"
+#include "mrlc/environment.h"
 
 namespace mrlc::dds {
 
@@ -59,7 +60,7 @@ void apply_security(const SecurityFiles& files, eprosima::fastdds::dds::DomainPa
 }
 
 std::string keystore_from_environment() {
-  const char* env = std::getenv("MRLC_DDS_KEYSTORE");
+  const char* env = environment::value(environment::kKeystore);
   return env != nullptr ? std::string(env) : std::string();
 }
 
