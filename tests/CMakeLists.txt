@@ -114,6 +114,11 @@ add_test(NAME e2e.intrusion.role
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/intrusion_test.sh $<TARGET_FILE_DIR:mrlc_launch>
                  ${PROJECT_SOURCE_DIR} role 167)
 set_tests_properties(e2e.intrusion.role PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
+# A stranger that reads and leaves mid-run (SIGKILL) does not delay the end (issue 21, D2; domain 168).
+add_test(NAME e2e.intrusion.leaver
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/intrusion_test.sh $<TARGET_FILE_DIR:mrlc_launch>
+                 ${PROJECT_SOURCE_DIR} leaver 168)
+set_tests_properties(e2e.intrusion.leaver PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
 # The stranger of another vendor: the Cyclone DDS forger (tests/interop/cyclone_forger.c).
 add_test(NAME e2e.intrusion.cyclone
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/intrusion_test.sh $<TARGET_FILE_DIR:mrlc_launch>

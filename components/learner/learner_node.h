@@ -143,9 +143,10 @@ class LearnerNode {
            << YAML::Value << trials_s << YAML::Key << "logger_wait_s" << YAML::Value << logger_wait_s << YAML::EndMap;
     write_text_file(run_dir / "learner_timing.yaml", std::string(timing.c_str()) + "\n");
     spdlog::info("{:.1f} s simulated in {:.2f} s ({:.0f}x real time)", simulated_s, wall_s, simulated_s / wall_s);
-    // Let the logger and the plant acknowledge the last samples before the participant goes away.
-    summary_writer_.wait_for_acknowledgments(std::chrono::seconds(5));
-    control_writer_.wait_for_acknowledgments(std::chrono::seconds(5));
+    // Let the logger and the plant acknowledge the last samples before the participant goes away (not a
+    // stranger that read them: dds::Node::flush_to_peers).
+    node_.flush_to_peers(summary_writer_, std::chrono::seconds(5));
+    node_.flush_to_peers(control_writer_, std::chrono::seconds(5));
     spdlog::info("{} trials done; {} samples rejected", config_.experiment.trials, node_.counters().rejected.load());
     return 0;
   }

@@ -13,6 +13,9 @@
 #       role      it announces this launch's token (read from launch.yaml) but the role logger, which owns
 #                 none of the topics it forges: only the role compare of the peer check stands in its way
 #       cyclone   the Cyclone DDS forger (servo_command only, no USER_DATA) starts before the launch, 10 trials
+#       leaver    a stranger that only reads (trial_summary among its reliable readers) is SIGKILLed once trial 2
+#                 is recorded: it stays matched until its lease ends, and the learner must not wait for its
+#                 acknowledgements at the end (it waited 5 s): its log says so
 # The Fast DDS stranger also races the run (mrlc_intruder --race): it answers each joint state, command and
 # trace chunk at once with a forgery of the next one, far from the real values, so that a role that used a
 # single forged sample would change the run: the data check below then fails (with forgeries stamped
@@ -55,6 +58,12 @@ start_cyclone_forger() {
 }
 
 case "$case" in
+  leaver)
+    "$bin/mrlc_intruder" --domain "$domain" --duration 100 >"$tmp/intruder.out" 2>"$tmp/intruder.log" &
+    intruder_pid=$!
+    pids+=("$intruder_pid")
+    sleep 1
+    ;;
   before) start_intruder; sleep 1 ;;
   announce) start_intruder --announce servo; sleep 1 ;;
   cyclone) start_cyclone_forger; sleep 1 ;;
@@ -65,13 +74,13 @@ esac
 "$bin/mrlc_launch" --deployment "$src/deploy/local.yaml" --config "$robot" --domain "$domain" --trials "$trials" --out "$tmp/run" >"$tmp/launch.log" 2>&1 &
 launcher_pid=$!
 pids+=("$launcher_pid")
-if [ "$case" = during ]; then
+if [ "$case" = during ] || [ "$case" = leaver ]; then
   for _ in $(seq 300); do
     [ "$( { [ -f "$tmp/run/summary.csv" ] && wc -l <"$tmp/run/summary.csv"; } || echo 0)" -ge 3 ] && break
     kill -0 "$launcher_pid" 2>/dev/null || break
     sleep 0.1
   done
-  start_intruder
+  if [ "$case" = leaver ]; then kill -KILL "$intruder_pid"; else start_intruder; fi
 fi
 if [ "$case" = role ]; then
   # As soon as the token is known (launch.yaml is written when the roles start): on the domain for the whole run.
@@ -104,6 +113,13 @@ cmp <(cut -d, -f1-"$cols" "$tmp/reference/summary.csv") <(cut -d, -f1-"$cols" "$
   fail "summary.csv differs from the in-process run"
 
 meta="$tmp/run/metadata.yaml"
+if [ "$case" = leaver ]; then
+  check "the learner did not wait for the acknowledgements of the stranger that left"
+  grep -q "trial_summary: 1 reader(s) not of this run have not acknowledged the last samples; not waited for" \
+    "$tmp/run/logs/learner.log" || fail "the learner's log does not say it left the stranger's reader out"
+  echo "PASS [$case]: a reader that left mid-run did not hold up the end"
+  exit 0
+fi
 if [ "$case" = cyclone ]; then
   check "the Cyclone forger exited 0, wrote forged servo commands and read the run's joint states"
   [ "$intruder_status" -eq 0 ] || fail "mrlc_cyclone_forger exited $intruder_status"

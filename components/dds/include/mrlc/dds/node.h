@@ -162,6 +162,24 @@ class Node {
   /// a stranger does not count); throws DdsError naming the missing ones after the peer timeout, or returns
   /// false if a stop was requested meanwhile. Then reports READY.
   bool wait_for_peers(const std::vector<const Endpoint*>& endpoints);
+  /// At the end of a run: waits up to `timeout` for the readers of `writer` to acknowledge what it sent. When
+  /// some of its matched readers are not this run's peers (a stranger that read the topic and left without a
+  /// goodbye stays matched until its lease ends), they are waited for kStrangerGrace only: the run's own
+  /// readers acknowledge in milliseconds, a stranger's silence must not delay the end. Returns whether all
+  /// acknowledged.
+  template <class PubSubT>
+  bool flush_to_peers(Writer<PubSubT>& writer, std::chrono::milliseconds timeout) {
+    if (writer.wait_for_acknowledgments(std::min(timeout, kStrangerGrace))) return true;
+    const int strangers = writer.matched_count() - peers_matched(writer);
+    if (strangers > 0) {
+      spdlog::info("{}: {} reader(s) not of this run have not acknowledged the last samples; not waited for",
+                   writer.topic(), strangers);
+      return false;
+    }
+    return writer.wait_for_acknowledgments(timeout - std::min(timeout, kStrangerGrace));
+  }
+  static constexpr std::chrono::milliseconds kStrangerGrace{200};
+
   /// STARTING, READY, RUNNING, STOPPING; FAILED only through fail(), and never left.
   void set_state(msg::ComponentState state) {
     if (state_ != msg::COMPONENT_FAILED) state_ = state;
