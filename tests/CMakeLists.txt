@@ -47,6 +47,10 @@ find_program(MRLC_CLANG_FORMAT clang-format REQUIRED)
 add_test(NAME format.clang
          COMMAND bash -c "git -C '${PROJECT_SOURCE_DIR}' ls-files -z '*.cc' '*.h' | (cd '${PROJECT_SOURCE_DIR}' && xargs -0 '${MRLC_CLANG_FORMAT}' --dry-run --Werror)")
 
+# The mutation check's list follows the code: every mutant's text is in its file exactly once (the check
+# itself, tests/mutation/run, is not part of ctest: it takes long).
+add_test(NAME mutation.list COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/mutation/run --list)
+
 # The components' shared lifecycle: realtime helpers.
 add_executable(component_tests common/keep_cpus_awake_test.cc)
 target_link_libraries(component_tests PRIVATE mrlc_component GTest::gtest_main mrlc_warnings)
