@@ -67,6 +67,8 @@ add_subdirectory(dds)
 add_subdirectory(security)
 # A recorded run's readings played by mrlc_force_replay --recording (unit tests).
 add_subdirectory(force_sensor)
+# The role adapters driven over a private domain, in one process.
+add_subdirectory(plant)
 
 # End to end: the five real processes over Fast DDS, each case on its own private domain, one at a time
 # (five processes each on a 2-core machine).

@@ -2,6 +2,7 @@
 // The role's ports, state and behaviour: plant_node.h (and README.md); here, its lifecycle.
 #include <spdlog/spdlog.h>
 
+#include "mrlc/run_files.h"
 #include "plant_node.h"
 
 int main(int argc, char** argv) {
