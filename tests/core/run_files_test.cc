@@ -630,6 +630,35 @@ TEST_F(RunRecovery, AWriteErrorLeavesTheTrialsBeforeWholeAndTheRunGoesOnAfterIt)
   EXPECT_EQ(read_file(dir_ / "summary.csv"), read_file(dir_ / "reference" / "summary.csv"));
 }
 
+TEST_F(RunRecovery, ASummaryRowThatCannotBeWrittenTakesItsTrialsStepsBackOut) {
+  // The steps of trial 1 reach the disk, then its summary row does not: steps.csv is cut back to trial 0.
+  {
+    mrlc::TrialFiles files(dir_, {}, true, false);
+    files.write(first_, summary_of(first_));
+  }
+  // summary.csv made the larger file (rows appended after its header are not read back when appending), so
+  // that a size limit between the two lets trial 1's steps in and stops its summary row.
+  {
+    std::ofstream pad(dir_ / "summary.csv", std::ios::app);
+    pad << std::string(read_file(dir_ / "steps.csv").size() * 3, '#') << "\n";
+  }
+  const std::string steps_after_first = read_file(dir_ / "steps.csv");
+  const std::string summary_before = read_file(dir_ / "summary.csv");
+  ASSERT_GT(summary_before.size(), 2 * steps_after_first.size());
+  {
+    mrlc::TrialFiles files(dir_, {}, true, true);
+    FileSizeLimit full(summary_before.size() + 10);  // room for all of trial 1's steps, not for a summary row
+    try {
+      files.write(second_, summary_of(second_));
+      FAIL() << "the write should have failed";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("summary.csv"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_EQ(read_file(dir_ / "steps.csv"), steps_after_first) << "trial 1's steps without its summary row";
+  EXPECT_EQ(read_file(dir_ / "summary.csv"), summary_before);
+}
+
 TEST_F(RunRecovery, WriteTextFileKeepsTheOldTextWhenTheNewCannotBeWritten) {
   const fs::path path = dir_ / "metadata.yaml";
   mrlc::write_text_file(path, "status: running\n");
