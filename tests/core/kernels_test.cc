@@ -76,12 +76,14 @@ TEST(PlantKernel, TheLockstepProtocolTakesOnlyTheStartItCanFollow) {
   EXPECT_EQ(kernel.output().trial, 1);
   EXPECT_EQ(kernel.start(2, N), PlantRefusal::kStartDuringTrial);
   for (std::uint32_t j = 0; j < N; ++j) {
-    ASSERT_EQ(kernel.command(1, j, command_at(static_cast<int>(j)), Vec3::Zero()), PlantRefusal::kNone);
+    ASSERT_EQ(kernel.command(1, j, command_at(static_cast<int>(j)), Vec3::Constant(0.5)), PlantRefusal::kNone);
     kernel.advance();
   }
   EXPECT_EQ(kernel.start(1, N), PlantRefusal::kStartNotAfterLast);
   EXPECT_EQ(kernel.start(0, N), PlantRefusal::kStartNotAfterLast);
   EXPECT_EQ(kernel.start(4, N), PlantRefusal::kNone) << "the last configured trial";
+  EXPECT_EQ(kernel.held_command(), Vec3::Zero()) << "a trial starts with no command of the last one held";
+  EXPECT_EQ(kernel.held_feedforward(), Vec3::Zero());
   EXPECT_STREQ(to_string(PlantRefusal::kStartNotAfterLast), "START of a trial not after the last one");
 }
 
