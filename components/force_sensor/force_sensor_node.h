@@ -68,10 +68,11 @@ class ForceSensorNode {
     const int k = static_cast<int>(chunk.trial()), first = static_cast<int>(chunk.step());
     const int states = dds::chunk_states(first, steps_);
     for (int r = 0; r < states; ++r) f_true_[static_cast<std::size_t>(r)] = dds::true_force(chunk, r);
-    if (const char* why = kernel_.measure(k, first, f_true_.data(), states, f_hat_.data())) {
-      node_.reject(why);
+    if (const ForceSensorRefusal why = kernel_.measure(k, first, f_true_.data(), states, f_hat_.data());
+        why != ForceSensorRefusal::kNone) {
+      node_.reject(to_string(why));
       // Nothing more is measured, and the role stops with the reason (exit 1).
-      if (why == ForceSensorKernel<NoiseModel>::kIntegrityError && !node_.failed())
+      if (why == ForceSensorRefusal::kIntegrityError && !node_.failed())
         node_.fail("integrity error: plant_trace: " + kernel_.integrity_error() +
                    " (two writers of one topic: stopping, nothing more is measured)");
       return;

@@ -352,6 +352,8 @@ TEST(LearnerKernel, ANonFiniteSummaryFromFiniteSamplesIsRefusedNotPublished) {
 
 // ---- The force-sensor kernel.
 
+using R = ForceSensorRefusal;
+
 TEST(ForceSensorKernel, ChunksOfAnySizeGiveTheInProcessMeasuredForces) {
   // `paper` has force noise: the measured forces are the true ones plus seeded streams, drawn in step order.
   const Config config = short_paper();
@@ -363,7 +365,7 @@ TEST(ForceSensorKernel, ChunksOfAnySizeGiveTheInProcessMeasuredForces) {
   std::vector<Vec3> measured(kSteps + 1);
   for (int first = 0; first <= kSteps; first += 16) {  // chunks of 16 steps, the last one shorter
     const int count = std::min(16, kSteps + 1 - first);
-    ASSERT_EQ(sensor.measure(2, first, &record.force_true[first], count, &measured[first]), nullptr) << first;
+    ASSERT_EQ(sensor.measure(2, first, &record.force_true[first], count, &measured[first]), R::kNone) << first;
   }
   EXPECT_EQ(measured, record.force_measured);
   EXPECT_EQ(sensor.next_step(), kSteps + 1);
@@ -374,23 +376,31 @@ TEST(ForceSensorKernel, RefusesStepsOutOfOrderAndRestartsItsStreamsAtStepZero) {
   ForceSensorKernel<ConfiguredForceNoise> sensor(ConfiguredForceNoise(config), kSteps);
   const std::vector<Vec3> f(kSteps + 1, Vec3(3.0, 0.5, -0.2));
   std::vector<Vec3> first_run(kSteps + 1), again(kSteps + 1), other(kSteps + 1);
-  EXPECT_STREQ(sensor.measure(0, 8, f.data(), 8, first_run.data()), "plant trace chunk out of order")
+  EXPECT_EQ(sensor.measure(0, 8, f.data(), 8, first_run.data()), R::kOutOfOrder)
       << "no trial has started: only step 0 starts one";
-  ASSERT_EQ(sensor.measure(1, 0, f.data(), 8, first_run.data()), nullptr);
-  EXPECT_STREQ(sensor.measure(1, 16, f.data(), 8, first_run.data() + 16), "plant trace chunk out of order")
-      << "steps 8-15 are missing";
-  EXPECT_STREQ(sensor.measure(2, 8, f.data(), 8, other.data()), "plant trace chunk out of order") << "another trial";
-  ASSERT_EQ(sensor.measure(1, 8, f.data(), kSteps - 7, first_run.data() + 8), nullptr);
-  EXPECT_STREQ(sensor.measure(1, kSteps, f.data(), 2, other.data()), "steps beyond the trial");
-  EXPECT_STREQ(sensor.measure(1, 0, f.data(), kSteps + 1, again.data()), "a repeat of steps already measured")
+  ASSERT_EQ(sensor.measure(1, 0, f.data(), 8, first_run.data()), R::kNone);
+  EXPECT_EQ(sensor.measure(1, 16, f.data(), 8, first_run.data() + 16), R::kOutOfOrder) << "steps 8-15 are missing";
+  EXPECT_EQ(sensor.measure(2, 8, f.data(), 8, other.data()), R::kOutOfOrder) << "another trial";
+  ASSERT_EQ(sensor.measure(1, 8, f.data(), kSteps - 7, first_run.data() + 8), R::kNone);
+  EXPECT_EQ(sensor.measure(1, kSteps, f.data(), 2, other.data()), R::kBeyondTrial);
+  EXPECT_EQ(sensor.measure(1, 0, f.data(), kSteps + 1, again.data()), R::kRepeat)
       << "the same chunk again is not measured twice";
-  ASSERT_EQ(sensor.measure(2, 0, f.data(), kSteps + 1, other.data()), nullptr);
+  ASSERT_EQ(sensor.measure(2, 0, f.data(), kSteps + 1, other.data()), R::kNone);
   EXPECT_NE(other, first_run) << "each trial has streams of its own";
   EXPECT_TRUE(sensor.integrity_error().empty());
   // A sensor made afresh (a resumed run) measuring trial 1 again draws trial 1's streams again.
   ForceSensorKernel<ConfiguredForceNoise> fresh(ConfiguredForceNoise(config), kSteps);
-  ASSERT_EQ(fresh.measure(1, 0, f.data(), kSteps + 1, again.data()), nullptr);
+  ASSERT_EQ(fresh.measure(1, 0, f.data(), kSteps + 1, again.data()), R::kNone);
   EXPECT_EQ(again, first_run) << "the streams restart with the trial";
+}
+
+// The texts the DDS sensor counts refusals under (metadata.yaml, the e2e tests grep them): unchanged.
+TEST(ForceSensorKernel, EachRefusalHasItsText) {
+  EXPECT_STREQ(to_string(R::kNone), "accepted");
+  EXPECT_STREQ(to_string(R::kBeyondTrial), "steps beyond the trial");
+  EXPECT_STREQ(to_string(R::kRepeat), "a repeat of steps already measured");
+  EXPECT_STREQ(to_string(R::kOutOfOrder), "plant trace chunk out of order");
+  EXPECT_STREQ(to_string(R::kIntegrityError), "integrity error");
 }
 
 // A second writer of plant_trace (a forged identity with the run's token): steps measured already coming again
@@ -403,29 +413,29 @@ TEST(ForceSensorKernel, ASecondWriterOfThePlantTraceIsAnIntegrityError) {
   std::vector<Vec3> out(kSteps + 1);
   {
     Kernel sensor(ConfiguredForceNoise(config), kSteps);
-    ASSERT_EQ(sensor.measure(0, 0, f.data(), 16, out.data()), nullptr);
-    EXPECT_STREQ(sensor.measure(0, 0, forged.data(), 16, out.data()), Kernel::kIntegrityError);
+    ASSERT_EQ(sensor.measure(0, 0, f.data(), 16, out.data()), R::kNone);
+    EXPECT_EQ(sensor.measure(0, 0, forged.data(), 16, out.data()), R::kIntegrityError);
     EXPECT_EQ(sensor.integrity_error(), "trial 0, step 0: a true force other than the one already measured");
-    EXPECT_STREQ(sensor.measure(0, 16, f.data(), 16, out.data()), Kernel::kIntegrityError) << "nothing more";
+    EXPECT_EQ(sensor.measure(0, 16, f.data(), 16, out.data()), R::kIntegrityError) << "nothing more";
   }
   {
     Kernel sensor(ConfiguredForceNoise(config), kSteps);
-    ASSERT_EQ(sensor.measure(0, 0, f.data(), 16, out.data()), nullptr);
-    EXPECT_STREQ(sensor.measure(25, 0, forged.data(), 16, out.data()), Kernel::kIntegrityError);
+    ASSERT_EQ(sensor.measure(0, 0, f.data(), 16, out.data()), R::kNone);
+    EXPECT_EQ(sensor.measure(25, 0, forged.data(), 16, out.data()), R::kIntegrityError);
     EXPECT_EQ(sensor.integrity_error(), "trial 25 begins while trial 0 is at step 16");
   }
   {
     // The forged chunk first: the run's own trial then begins while the forged one is under way.
     Kernel sensor(ConfiguredForceNoise(config), kSteps);
-    ASSERT_EQ(sensor.measure(25, 0, forged.data(), 16, out.data()), nullptr);
-    EXPECT_STREQ(sensor.measure(0, 0, f.data(), 16, out.data()), Kernel::kIntegrityError);
+    ASSERT_EQ(sensor.measure(25, 0, forged.data(), 16, out.data()), R::kNone);
+    EXPECT_EQ(sensor.measure(0, 0, f.data(), 16, out.data()), R::kIntegrityError);
     EXPECT_EQ(sensor.integrity_error(), "trial 0 begins while trial 25 is at step 16");
   }
   {
     // After a whole trial the next may be any (a run resumed elsewhere is a new sensor; trials need not be k + 1).
     Kernel sensor(ConfiguredForceNoise(config), kSteps);
-    ASSERT_EQ(sensor.measure(3, 0, f.data(), kSteps + 1, out.data()), nullptr);
-    EXPECT_EQ(sensor.measure(7, 0, f.data(), 16, out.data()), nullptr);
+    ASSERT_EQ(sensor.measure(3, 0, f.data(), kSteps + 1, out.data()), R::kNone);
+    EXPECT_EQ(sensor.measure(7, 0, f.data(), 16, out.data()), R::kNone);
     EXPECT_TRUE(sensor.integrity_error().empty());
   }
 }
