@@ -92,7 +92,7 @@ class InProcessRecording {
   /// Trial k ran and was learned from: its traces and summary in, then the trial the kernel hands out is
   /// written (steps.csv rows on disk before the summary row).
   void end(const mrlc::TrialRecord& record, const mrlc::LearnerOutcome& outcome, const std::vector<double>& extra) {
-    if (direct_ || !outcome.refused.empty()) {
+    if (direct_ || outcome.refused) {
       direct_ = true;
       return write(record, outcome.summary, extra);
     }
@@ -161,8 +161,8 @@ int run_trials(const mrlc::LoadedConfig& loaded, const Options& options, const s
     recording.begin(k, m);
     experiment.run_trial(k, m, record);
     const mrlc::LearnerOutcome outcome = learner.finish_trial(record);
-    if (!outcome.refused.empty() && refused++ == 0)
-      spdlog::warn("{}: recorded all the same (the DDS learner stops on this)", outcome.refused);
+    if (outcome.refused && refused++ == 0)
+      spdlog::warn("{}: recorded all the same (the DDS learner stops on this)", outcome.refused.message());
     std::vector<double> extra_values;
     if (config.analysis.lifted_each_trial) {
       const auto after = mrlc::analyse_convergence(experiment, record, config.analysis);

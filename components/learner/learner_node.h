@@ -117,8 +117,8 @@ class LearnerNode {
         std::lock_guard<std::mutex> lock(mutex_);  // late repeats of the trial's chunks still arrive
         outcome = kernel_.finish_trial();
       }
-      if (!outcome.refused.empty())
-        throw std::runtime_error(outcome.refused + ": stopping; neither is published or saved");
+      if (outcome.refused)
+        throw std::runtime_error(outcome.refused.message() + ": stopping; neither is published or saved");
       LearnerState{k + 1, *outcome.next}.save_pending(run_dir);  // committed once the logger has recorded trial k
       publish_summary(outcome.summary);
       publish_control(k, msg::TRIAL_END, "");

@@ -225,7 +225,9 @@ TEST(LearnerKernel, RunsTheTrialsInOrderAndRefusesOutOfSequenceCalls) {
     feed_reversed_twice(kernel, record);
     EXPECT_EQ(kernel.missing(), 0);
     const LearnerOutcome outcome = kernel.finish_trial();
-    EXPECT_TRUE(outcome.refused.empty()) << outcome.refused;
+    EXPECT_EQ(outcome.refused.why, LearnerRefusal::Why::kNone) << outcome.refused.message();
+    EXPECT_FALSE(outcome.refused);
+    EXPECT_EQ(outcome.refused.message(), "");
     EXPECT_EQ(outcome.summary.trial, k);
     EXPECT_EQ(kernel.next_trial(), k + 1);
     EXPECT_EQ(outcome.next, &kernel.profile());
@@ -328,9 +330,20 @@ TEST(LearnerKernel, ANonFiniteUpdateIsRefusedNotPassedOn) {
   experiment.run_trial(0, kernel.start_trial(), record);
   record.measured[5][3] = 1e5;
   const LearnerOutcome outcome = kernel.finish_trial(record);
-  EXPECT_NE(outcome.refused.find("trial 0: the learning update produced a non-finite value"), std::string::npos)
-      << outcome.refused;
-  EXPECT_NE(outcome.refused.find("m_1"), std::string::npos);
+  EXPECT_EQ(outcome.refused.why, LearnerRefusal::Why::kNonFiniteUpdate) << outcome.refused.message();
+  EXPECT_TRUE(outcome.refused);
+  EXPECT_EQ(outcome.refused.trial, 0);
+  EXPECT_EQ(outcome.refused.message(), "trial 0: the learning update produced a non-finite value (nan or inf) in m_1");
+}
+
+// The texts the learners log and stop with, for a trial other than 0: k and k + 1 in their places.
+TEST(LearnerKernel, ARefusalSaysWhichTrialAndWhatWasFound) {
+  using Why = LearnerRefusal::Why;
+  EXPECT_EQ(LearnerRefusal({Why::kNonFiniteUpdate, 3, "an inf"}).message(),
+            "trial 3: the learning update produced an inf in m_4");
+  EXPECT_EQ(LearnerRefusal({Why::kNonFiniteSummary, 3, "a nan"}).message(),
+            "trial 3: its summary holds a nan, computed from finite samples");
+  EXPECT_FALSE(LearnerRefusal{}) << "none by default";
 }
 
 TEST(LearnerKernel, ANonFiniteSummaryFromFiniteSamplesIsRefusedNotPublished) {
@@ -346,8 +359,9 @@ TEST(LearnerKernel, ANonFiniteSummaryFromFiniteSamplesIsRefusedNotPublished) {
   const LearnerOutcome outcome = kernel.finish_trial(record);
   EXPECT_FALSE(std::isfinite(outcome.summary.w_true_inf[0])) << "the case this test is about";
   EXPECT_TRUE(outcome.summary.w_inf.allFinite());
-  EXPECT_NE(outcome.refused.find("trial 0: its summary holds a non-finite value"), std::string::npos)
-      << "refused: '" << outcome.refused << "'";
+  EXPECT_EQ(outcome.refused.why, LearnerRefusal::Why::kNonFiniteSummary) << outcome.refused.message();
+  EXPECT_EQ(outcome.refused.message(),
+            "trial 0: its summary holds a non-finite value (nan or inf), computed from finite samples");
 }
 
 // ---- The force-sensor kernel.

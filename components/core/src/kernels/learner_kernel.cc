@@ -22,6 +22,19 @@ std::vector<Vec6> reference_states(const TaskConfig& task) {
 
 }  // namespace
 
+std::string LearnerRefusal::message() const {
+  const std::string k = std::to_string(trial);
+  switch (why) {
+    case Why::kNone:
+      return "";
+    case Why::kNonFiniteSummary:
+      return "trial " + k + ": its summary holds " + found + ", computed from finite samples";
+    case Why::kNonFiniteUpdate:
+      return "trial " + k + ": the learning update produced " + found + " in m_" + std::to_string(trial + 1);
+  }
+  return "?";
+}
+
 LearnerKernel::LearnerKernel(const Config& config)
     : config_(config),
       steps_(config.task.steps),
@@ -84,10 +97,9 @@ LearnerOutcome LearnerKernel::finish_trial(TrialRecord& record) {
   outcome.summary = summarise(record);
   learn(record, m_, next_);
   if (const char* why = checks_.summary(outcome.summary))
-    outcome.refused = "trial " + std::to_string(k) + ": its summary holds " + why + ", computed from finite samples";
+    outcome.refused = {LearnerRefusal::Why::kNonFiniteSummary, k, why};
   else if (const char* bad = checks_.profile(next_))
-    outcome.refused =
-        "trial " + std::to_string(k) + ": the learning update produced " + bad + " in m_" + std::to_string(k + 1);
+    outcome.refused = {LearnerRefusal::Why::kNonFiniteUpdate, k, bad};
   m_.swap(next_);
   next_trial_ = k + 1;
   in_trial_ = false;

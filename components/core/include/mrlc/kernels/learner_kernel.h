@@ -30,12 +30,28 @@
 
 namespace mrlc {
 
+/// Why neither the summary nor m_{k+1} of trial k may be published or saved: the DDS learner stops on it;
+/// the in-process runner records the trial and warns.
+struct LearnerRefusal {
+  enum class Why {
+    kNone,
+    kNonFiniteSummary,  ///< a figure of the summary, computed from finite samples
+    kNonFiniteUpdate,   ///< m_{k+1}, by the learning update
+  };
+  Why why = Why::kNone;
+  int trial = -1;          ///< k
+  const char* found = "";  ///< what the sample checks found ("a non-finite value (nan or inf)")
+
+  explicit operator bool() const { return why != Why::kNone; }
+  /// "trial 3: its summary holds ..., computed from finite samples", "trial 3: the learning update produced
+  /// ... in m_4"; empty for kNone.
+  std::string message() const;
+};
+
 struct LearnerOutcome {
   TrialSummary summary;
   const FeedforwardProfile* next = nullptr;  ///< m_{k+1}: the profile of the next trial
-  /// Empty, or why neither the summary nor m_{k+1} may be published or saved ("trial 3: ..."): the DDS
-  /// learner stops on it; the in-process runner records the trial and warns.
-  std::string refused;
+  LearnerRefusal refused;                    ///< Why::kNone, or why neither may leave this process
 };
 
 class LearnerKernel {
