@@ -66,6 +66,7 @@
 #include "mrlc/sample_checks.h"
 #include "mrlc/table.h"
 #include "run_recording.h"
+#include "run_status.h"
 
 namespace mrlc::logger {
 
@@ -115,7 +116,7 @@ inline std::string executable_path(const char* argv0) {
 
 /// What the run recorded, for metadata.yaml: the kernel's counts and trials, and what only the DDS node knows.
 struct Report {
-  std::string status = "running";  ///< completed, stopped, failed, ...
+  RunStatus status;  ///< running until the run ends
   RecorderReport recorded;
   std::uint64_t intruder_samples = 0;  ///< this logger's samples from writers not of this run (dds/peers.h)
   std::map<std::string, std::uint64_t> rejected_by_role;  ///< the other roles' heartbeats: samples rejected
@@ -148,7 +149,7 @@ class Metadata {
     out << YAML::BeginMap;
     common(out);
     out << YAML::Key << "end_time_utc" << YAML::Value << YAML::DoubleQuoted << utc_now();
-    out << YAML::Key << "status" << YAML::Value << YAML::DoubleQuoted << report.status;
+    out << YAML::Key << "status" << YAML::Value << YAML::DoubleQuoted << to_string(report.status);
     out << YAML::Key << "trials_written" << YAML::Value << report.recorded.trials_written;
     out << YAML::Key << "samples" << YAML::Value << YAML::BeginMap;
     for (std::size_t t = 0; t < kRecordedTopics; ++t)
@@ -424,7 +425,7 @@ class Recorder {
     if (!node_.wait_for_peers(
             {&plant_trace_reader_, &force_trace_reader_, &feedforward_reader_, &summary_reader_, &control_reader_})) {
       spdlog::info("stopped before every peer matched; nothing recorded");
-      report_.status = "stopped before every peer matched";
+      report_.status = {RunStatus::Kind::kStoppedBeforePeers, 0, ""};
       return 0;
     }
     const auto start = Clock::now();
@@ -468,14 +469,14 @@ class Recorder {
     log_summary(wall);
     const std::size_t incomplete = report_.recorded.incomplete.size();
     if (kernel_.next_trial() < trials_) {  // interrupted: whatever was complete is written
-      report_.status = "stopped at trial " + std::to_string(kernel_.next_trial());
+      report_.status = {RunStatus::Kind::kStoppedAtTrial, kernel_.next_trial(), ""};
       return 0;
     }
     if (incomplete > 0) {
-      report_.status = "completed with " + std::to_string(incomplete) + " trial(s) not recorded";
+      report_.status = {RunStatus::Kind::kCompletedWithGaps, static_cast<long long>(incomplete), ""};
       return 1;
     }
-    report_.status = "completed";
+    report_.status = {RunStatus::Kind::kCompleted, 0, ""};
     return 0;
   }
 

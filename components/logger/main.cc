@@ -28,7 +28,7 @@ int main(int argc, char** argv) {
     if (!recording) return;
     recording->close({{"robot_id", std::to_string(options.robot_id)},
                       {"domain", std::to_string(options.domain)},
-                      {"status", report.status},
+                      {"status", to_string(report.status)},
                       {"trials_written", std::to_string(report.recorded.trials_written)}});
     report.mcap = recording->report();
   };
@@ -53,7 +53,7 @@ int main(int argc, char** argv) {
         mrlc::logger::Recorder recorder(loaded.config, node, files, report, start.first_trial, recording.get());
         return recorder.run();
       } catch (const std::exception& e) {
-        report.status = std::string("failed: ") + e.what();
+        report.status = mrlc::logger::RunStatus::failed(e.what());
         throw;  // run_role: logged, FAILED in the heartbeat, exit 1
       }
     });  // readers gone: the report is no longer touched
@@ -63,7 +63,7 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     try {
-      report.status = std::string("failed: ") + e.what();
+      report.status = mrlc::logger::RunStatus::failed(e.what());
       close_recording();
       if (metadata) metadata->write_end(report);
     } catch (const std::exception& again) {
