@@ -91,6 +91,7 @@ case "$case" in
     check "the run directory has its metadata"
     for f in config.yaml metadata.yaml launch.yaml learner_state.csv; do [ -s "$tmp/run/$f" ] || fail "no $f"; done
     grep -q "outcome: complete" "$tmp/run/launch.yaml" || fail "launch.yaml does not say complete"
+    grep -qx 'status: "completed"' "$tmp/run/metadata.yaml" || fail "metadata.yaml: the logger's status is not completed"
     ;;
 
   swap)

@@ -75,6 +75,8 @@ if [ "$case" = conflict ]; then
   [ "$status" -eq 1 ] || fail "mrlc_launch exited $status"
   grep -q "integrity error: force_trace: trial 25" "$tmp/launch.log" || fail "no integrity error naming force_trace trial 25"
   [ "$(($(wc -l <"$tmp/run/summary.csv") - 1))" -eq 25 ] || fail "summary.csv does not hold trials 0-24"
+  grep -q '^status: "failed: integrity error: force_trace: trial 25' "$tmp/run/metadata.yaml" ||
+    fail "metadata.yaml: the logger's status is not its integrity error"
   check_first_trials 25
   echo "PASS [$case]"
   exit 0
