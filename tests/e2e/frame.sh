@@ -26,3 +26,17 @@ fail() {
 }
 check() { echo "check [$case]: $*"; }
 skip() { echo "SKIP [$case]: $*"; exit 77; }
+# The run token of a launch as soon as its launch.yaml holds it (written when the roles start), at most 15 s
+# or until the launcher (pid $2) ends; fails the test without it. A forger that starts then is on the domain
+# for the whole run.
+run_token_of() {  # run_token_of RUN_DIR LAUNCHER_PID
+  local token="" _
+  for _ in $(seq 300); do
+    token=$(grep -so 'MRLC_RUN_TOKEN=[0-9a-f]*' "$1/launch.yaml" | head -1 | cut -d= -f2 || true)
+    [ -n "$token" ] && break
+    kill -0 "$2" 2>/dev/null || break
+    sleep 0.05
+  done
+  [ -n "$token" ] || fail "no run token in $1/launch.yaml"
+  echo "$token"
+}

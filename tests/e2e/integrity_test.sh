@@ -39,16 +39,8 @@ robot="$src/config/seiko_tt3000.yaml"
   --stop-timeout-s 10 --out "$tmp/run" >"$tmp/launch.log" 2>&1 &
 launcher=$!
 pids+=("$launcher")
-# The forgers start as soon as the run's token is known (launch.yaml is written when the roles start), so
-# that they are on the domain for the whole run.
-token=""
-for _ in $(seq 300); do
-  token=$(grep -so 'MRLC_RUN_TOKEN=[0-9a-f]*' "$tmp/run/launch.yaml" | head -1 | cut -d= -f2 || true)
-  [ -n "$token" ] && break
-  kill -0 "$launcher" 2>/dev/null || break
-  sleep 0.05
-done
-[ -n "$token" ] || fail "no run token in launch.yaml"
+# The forgers start as soon as the run's token is known, so that they are on the domain for the whole run.
+token=$(run_token_of "$tmp/run" "$launcher") || exit 1
 forge() {  # forge NAME ROLE [intruder options...] TOPIC...
   local name=$1 role=$2 args=() a; shift 2
   for a in "$@"; do case "$a" in --*) args+=("$a") ;; *) args+=(--forge "$a") ;; esac; done

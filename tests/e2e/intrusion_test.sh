@@ -83,15 +83,7 @@ if [ "$case" = during ] || [ "$case" = leaver ]; then
   if [ "$case" = leaver ]; then kill -KILL "$intruder_pid"; else start_intruder; fi
 fi
 if [ "$case" = role ]; then
-  # As soon as the token is known (launch.yaml is written when the roles start): on the domain for the whole run.
-  token=""
-  for _ in $(seq 300); do
-    token=$(grep -so 'MRLC_RUN_TOKEN=[0-9a-f]*' "$tmp/run/launch.yaml" | head -1 | cut -d= -f2 || true)
-    [ -n "$token" ] && break
-    kill -0 "$launcher_pid" 2>/dev/null || break
-    sleep 0.05
-  done
-  [ -n "$token" ] || fail "no run token in launch.yaml"
+  token=$(run_token_of "$tmp/run" "$launcher_pid") || exit 1
   start_intruder --announce logger --token "$token"
 fi
 status=0
