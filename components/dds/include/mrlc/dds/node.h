@@ -164,9 +164,9 @@ class Node {
   bool wait_for_peers(const std::vector<const Endpoint*>& endpoints);
   /// At the end of a run: waits up to `timeout` for the readers of `writer` to acknowledge what it sent. When
   /// some of its matched readers are not this run's peers (a stranger that read the topic and left without a
-  /// goodbye stays matched until its lease ends), they are waited for kStrangerGrace only: the run's own
-  /// readers acknowledge in milliseconds, a stranger's silence must not delay the end. Returns whether all
-  /// acknowledged.
+  /// goodbye stays matched until its lease ends), they are waited for kStrangerGrace only: a live reader,
+  /// ours or a tool's, acknowledges within a heartbeat or two (100 ms each, config/dds_profiles.xml), a dead
+  /// one never, and its silence must not hold up the end. Returns whether all acknowledged.
   template <class PubSubT>
   bool flush_to_peers(Writer<PubSubT>& writer, std::chrono::milliseconds timeout) {
     if (writer.wait_for_acknowledgments(std::min(timeout, kStrangerGrace))) return true;
@@ -178,7 +178,7 @@ class Node {
     }
     return writer.wait_for_acknowledgments(timeout - std::min(timeout, kStrangerGrace));
   }
-  static constexpr std::chrono::milliseconds kStrangerGrace{200};
+  static constexpr std::chrono::milliseconds kStrangerGrace{1000};
 
   /// STARTING, READY, RUNNING, STOPPING; FAILED only through fail(), and never left.
   void set_state(msg::ComponentState state) {
