@@ -13,7 +13,7 @@
 #       role      it announces this launch's token (read from launch.yaml) but the role logger, which owns
 #                 none of the topics it forges: only the role compare of the peer check stands in its way
 #       cyclone   the Cyclone DDS forger (servo_command only, no USER_DATA) starts before the launch, 10 trials
-#       leaver    a stranger that only reads (trial_summary among its reliable readers) is SIGKILLed once trial 2
+#       leaver    a stranger that only reads, trial_summary (a reliable reader), is SIGKILLed once trial 2
 #                 is recorded: it stays matched until its lease ends, and the learner must not wait for its
 #                 acknowledgements at the end (it waited 5 s): its log says so
 # The Fast DDS stranger also races the run (mrlc_intruder --race): it answers each joint state, command and
@@ -59,7 +59,10 @@ start_cyclone_forger() {
 
 case "$case" in
   leaver)
-    "$bin/mrlc_intruder" --domain "$domain" --duration 100 >"$tmp/intruder.out" 2>"$tmp/intruder.log" &
+    # trial_summary only: a dead reliable reader of the plant's topics can make Fast DDS 2.9.1 spin when the
+    # plant deletes its writers (see start_intruder), which is not what this case is about.
+    "$bin/mrlc_intruder" --domain "$domain" --read trial_summary --duration 100 >"$tmp/intruder.out" \
+      2>"$tmp/intruder.log" &
     intruder_pid=$!
     pids+=("$intruder_pid")
     sleep 1
@@ -80,7 +83,18 @@ if [ "$case" = during ] || [ "$case" = leaver ]; then
     kill -0 "$launcher_pid" 2>/dev/null || break
     sleep 0.1
   done
-  if [ "$case" = leaver ]; then kill -KILL "$intruder_pid"; else start_intruder; fi
+  if [ "$case" = leaver ]; then
+    # Killed once it really reads the summaries (matched and received one), so that it leaves a dead reader.
+    for _ in $(seq 300); do
+      grep -q "first sample on mrlc/robot0/trial_summary" "$tmp/intruder.log" && break
+      sleep 0.1
+    done
+    grep -q "first sample on mrlc/robot0/trial_summary" "$tmp/intruder.log" ||
+      fail "the stranger read no trial_summary in 30 s"
+    kill -KILL "$intruder_pid"
+  else
+    start_intruder
+  fi
 fi
 if [ "$case" = role ]; then
   token=$(run_token_of "$tmp/run" "$launcher_pid") || exit 1

@@ -23,9 +23,10 @@
 //                 theirs), shaped for --steps N (default 720). A role that used any of them would change the run.
 // --keystore DIR --enclave NAME  authenticate with that enclave's identity (e.g. robot0/logger): a valid
 //                 participant of another role; a writer its permissions refuse is reported, not fatal.
-// Prints, at the end: `forged <topic> <n>` per topic (or `refused <topic>` when the writer could not be
-// created) and `received <n>` (samples of the robot's topics it read), after --duration or at SIGINT/SIGTERM.
-// Exit status: 0, 2 bad command line, 1 when the participant could not be created.
+// Prints `first sample on <topic>` on stderr when it first reads a topic, and at the end: `forged <topic> <n>` per
+// topic (or `refused <topic>` when the writer could not be created) and `received <n>` (samples of the robot's topics
+// it read), after --duration or at SIGINT/SIGTERM. Exit status: 0, 2 bad command line, 1 when the participant could not
+// be created.
 #include <mrlc_idl/mrlcPubSubTypes.h>
 #include <mrlc_idl/mrlcTypeObject.h>
 #include <CLI/CLI.hpp>
@@ -95,11 +96,17 @@ std::unique_ptr<Forger> make_forger(mdds::Participant& participant, const std::s
 template <class PubSubT>
 mdds::Reader<PubSubT> listen(mdds::Participant& participant, const std::string& topic, const char* profile,
                              std::function<void(const typename PubSubT::type&)> seen = {}) {
-  return participant.create_reader<PubSubT>(topic, profile, [seen](const typename PubSubT::type& s, const auto& info) {
-    if (info.sample_identity.writer_guid().guidPrefix == g_own_prefix) return;
-    ++g_received;
-    if (seen) seen(s);
-  });
+  auto first = std::make_shared<std::atomic<bool>>(true);
+  return participant.create_reader<PubSubT>(topic, profile,
+                                            [seen, topic, first](const typename PubSubT::type& s, const auto& info) {
+                                              if (info.sample_identity.writer_guid().guidPrefix == g_own_prefix) return;
+                                              ++g_received;
+                                              // On stderr at once, for a test that waits until the stranger really
+                                              // reads a topic.
+                                              if (first->exchange(false))
+                                                std::cerr << "first sample on " << topic << std::endl;
+                                              if (seen) seen(s);
+                                            });
 }
 
 /// The rows a trace chunk starting at `first` holds in a trial of `steps` steps: states, commands.
@@ -230,6 +237,10 @@ int main(int argc, char** argv) {
   app.add_option("--value", value,
                  "forge this value instead of large ones (e.g. 1e-3: in range, it passes every value check)");
   app.add_flag("--no-read", no_read, "read nothing (forged samples then carry trial 0, step 0)");
+  std::vector<std::string> read_only;
+  app.add_option("--read", read_only, "read only this topic leaf (repeatable; default: every one it knows)")
+      ->check(CLI::IsMember(
+          {"joint_state", "servo_command", "plant_state", "plant_trace", "feedforward", "trial_summary"}));
   app.add_option("--trial", trial, "stamp forged samples with this trial (with --no-read; default 0)");
   app.add_flag("--race", race, "forge each next command, state and trace chunk the moment the run's own is seen");
   app.add_option("--steps", steps, "the run's steps per trial (--race: the shape of the last trace chunk)")
@@ -268,17 +279,26 @@ int main(int argc, char** argv) {
   // What it can read of the run (every topic of the robot); joint_state tells where the run is.
   std::vector<std::shared_ptr<void>> readers;
   auto keep = [&readers](auto reader) { readers.push_back(std::make_shared<decltype(reader)>(std::move(reader))); };
+  auto reads = [&read_only](const char* leaf) {
+    return read_only.empty() || std::find(read_only.begin(), read_only.end(), leaf) != read_only.end();
+  };
   if (!no_read) try {
-      keep(listen<msg::JointStatePubSubType>(*participant, name("joint_state"), "lockstep_reader",
-                                             [](const msg::JointState& s) {
-                                               g_trial = s.trial();
-                                               g_step = s.step();
-                                             }));
-      keep(listen<msg::ServoCommandPubSubType>(*participant, name("servo_command"), "lockstep_reader"));
-      keep(listen<msg::PlantStatePubSubType>(*participant, name("plant_state"), "lockstep_reader"));
-      keep(listen<msg::PlantTracePubSubType>(*participant, name("plant_trace"), "trace_reader"));
-      keep(listen<msg::FeedforwardProfilePubSubType>(*participant, name("feedforward"), "feedforward_reader"));
-      keep(listen<msg::TrialSummaryPubSubType>(*participant, name("trial_summary"), "control_reader"));
+      if (reads("joint_state"))
+        keep(listen<msg::JointStatePubSubType>(*participant, name("joint_state"), "lockstep_reader",
+                                               [](const msg::JointState& s) {
+                                                 g_trial = s.trial();
+                                                 g_step = s.step();
+                                               }));
+      if (reads("servo_command"))
+        keep(listen<msg::ServoCommandPubSubType>(*participant, name("servo_command"), "lockstep_reader"));
+      if (reads("plant_state"))
+        keep(listen<msg::PlantStatePubSubType>(*participant, name("plant_state"), "lockstep_reader"));
+      if (reads("plant_trace"))
+        keep(listen<msg::PlantTracePubSubType>(*participant, name("plant_trace"), "trace_reader"));
+      if (reads("feedforward"))
+        keep(listen<msg::FeedforwardProfilePubSubType>(*participant, name("feedforward"), "feedforward_reader"));
+      if (reads("trial_summary"))
+        keep(listen<msg::TrialSummaryPubSubType>(*participant, name("trial_summary"), "control_reader"));
     } catch (const mdds::DdsError& e) {
       std::cerr << "mrlc_intruder: reader refused: " << e.what() << '\n';
     }
