@@ -315,34 +315,21 @@ int main(int argc, char** argv) {
           participant->create_writer<msg::PlantTracePubSubType>(name("plant_trace"), "trace_writer"));
       racer.force_trace = std::make_unique<mdds::Writer<msg::ForceTracePubSubType>>(
           participant->create_writer<msg::ForceTracePubSubType>(name("force_trace"), "trace_writer"));
-      keep(participant->create_reader<msg::JointStatePubSubType>(
-          name("joint_state"), "lockstep_reader",
-          [&racer](const msg::JointState& s, const auto& info) {
-            if (info.sample_identity.writer_guid().guidPrefix != g_own_prefix)
-              racer.queue([&racer, copy = s] { racer.after_state(copy); });
-          },
-          best_effort));
-      keep(participant->create_reader<msg::ServoCommandPubSubType>(
-          name("servo_command"), "lockstep_reader",
-          [&racer](const msg::ServoCommand& c, const auto& info) {
-            if (info.sample_identity.writer_guid().guidPrefix != g_own_prefix)
-              racer.queue([&racer, copy = c] { racer.after_command(copy); });
-          },
-          best_effort));
-      keep(participant->create_reader<msg::PlantTracePubSubType>(
-          name("plant_trace"), "trace_reader",
-          [&racer](const msg::PlantTrace& t, const auto& info) {
-            if (info.sample_identity.writer_guid().guidPrefix != g_own_prefix)
-              racer.queue([&racer, copy = t] { racer.after_plant_chunk(copy); });
-          },
-          best_effort));
-      keep(participant->create_reader<msg::ForceTracePubSubType>(
-          name("force_trace"), "trace_reader",
-          [&racer](const msg::ForceTrace& t, const auto& info) {
-            if (info.sample_identity.writer_guid().guidPrefix != g_own_prefix)
-              racer.queue([&racer, copy = t] { racer.after_force_chunk(copy); });
-          },
-          best_effort));
+      // Each sample of the run's own writers queues the racer's answer to it.
+      const auto answer = [&](auto pub_sub, const char* leaf, const char* profile, auto after) {
+        using PubSubT = decltype(pub_sub);
+        keep(participant->create_reader<PubSubT>(
+            name(leaf), profile,
+            [&racer, after](const typename PubSubT::type& sample, const auto& info) {
+              if (info.sample_identity.writer_guid().guidPrefix != g_own_prefix)
+                racer.queue([&racer, after, copy = sample] { (racer.*after)(copy); });
+            },
+            best_effort));
+      };
+      answer(msg::JointStatePubSubType(), "joint_state", "lockstep_reader", &Racer::after_state);
+      answer(msg::ServoCommandPubSubType(), "servo_command", "lockstep_reader", &Racer::after_command);
+      answer(msg::PlantTracePubSubType(), "plant_trace", "trace_reader", &Racer::after_plant_chunk);
+      answer(msg::ForceTracePubSubType(), "force_trace", "trace_reader", &Racer::after_force_chunk);
       racer.start();
     } catch (const mdds::DdsError& e) {
       std::cerr << "mrlc_intruder: --race: " << e.what() << '\n';
