@@ -19,6 +19,7 @@ MRLC_PACKAGES=(
   tshark   # tests/interop: the RTPS traffic named by topic (installed noninteractively: no debconf question)
   openssl   # deploy/keys: the keys, certificates and signed documents of a secured deployment
   jq   # deploy/bench: builds and reads its JSON
+  libmujoco-dev   # components/mujoco: the plant's second physics engine (plant.engine: mujoco)
   libzstd-dev liblz4-dev   # components/mcap: the chunk compressions of mrlc_topic record
   zlib1g-dev   # components/mcap: CRC-32 (zlib's, 13x a byte-wise table)
   nodejs $(command -v npm >/dev/null || echo npm)   # tests/mcap: Foxglove's readers (a nodejs that bundles npm conflicts with Debian's npm)
