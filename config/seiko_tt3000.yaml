@@ -29,6 +29,9 @@ reference_model:                   # target impedance (45), discretised into G_m
   discretisation: euler            # euler (49) | zoh (exact zero-order hold)
 
 plant:                             # SCARA rigid-body model (38)-(40) plus the parts the paper leaves out
+  engine: analytic                 # analytic (our RK4 over (38)-(40)) | mujoco (MuJoCo, from an MJCF of this section)
+  mujoco:
+    contact: hertz                 # hertz (the surface law below, as a passive force) | native (MuJoCo's soft contact)
   link_mass_kg: [6.0, 4.0, 2.0]    # m1 (vertical carriage), m2, m3 as point masses of (40) [kg]
   link2_length_m: 0.35             # a2 [m]
   link3_length_m: 0.30             # a3 [m]

@@ -25,6 +25,7 @@
 #include "mrlc/kernels/recorder_kernel.h"
 #include "mrlc/run_files.h"
 #include "mrlc/table.h"
+#include "physics_engines.h"
 
 namespace {
 
@@ -148,7 +149,11 @@ int run_trials(const mrlc::LoadedConfig& loaded, const Options& options, const s
   // The plant, force noise and servo kernels run the trial (Experiment::run_trial); the learner kernel
   // starts it and learns from it, as the DDS learner does; the recorder kernel records it, as the DDS
   // logger's does.
-  mrlc::Experiment experiment(config);
+  mrlc::Experiment experiment(config, mrlc::make_physics_engine(config));
+  if (const std::string model = mrlc::physics_engine_model(config); !model.empty())
+    mrlc::write_text_file(dir / mrlc::kPhysicsEngineModelFile, model);  // the run, reproducible in the engine's viewer
+  if (config.plant.engine != mrlc::PlantConfig::Engine::kAnalytic)
+    spdlog::info("plant engine: {}", experiment.engine().name());
   mrlc::LearnerKernel& learner = experiment.learner();
   const auto start = std::chrono::steady_clock::now();
   InProcessRecording recording(config, files, start);
@@ -222,6 +227,10 @@ int main(int argc, char** argv) {
     return 2;
   } catch (const std::exception& e) {
     spdlog::error("configuration refused: {}", e.what());
+    return 2;
+  }
+  if (const std::string refused = mrlc::check_physics_engine(loaded.config); !refused.empty()) {
+    spdlog::error("configuration refused: {}", refused);
     return 2;
   }
   std::filesystem::path dir;

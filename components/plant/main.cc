@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include "mrlc/run_files.h"
+#include "physics_engines.h"
 #include "plant_node.h"
 
 int main(int argc, char** argv) {
@@ -12,7 +13,9 @@ int main(int argc, char** argv) {
   const mrlc::component::KeepCpusAwake awake(loaded.config.timing);  // before SCHED_FIFO: never inherits it
   mrlc::component::use_realtime_scheduling(loaded.config.timing);
   return mrlc::dds::run_role(options, [&](mrlc::dds::Node& node) {
-    mrlc::PlantNode plant(loaded.config, node);
+    mrlc::PlantNode plant(loaded.config, node, mrlc::make_physics_engine(loaded.config));
+    if (const std::string model = mrlc::physics_engine_model(loaded.config); !model.empty())
+      mrlc::write_text_file(std::filesystem::path(options.run_dir) / mrlc::kPhysicsEngineModelFile, model);
     if (!plant.wait_for_peers()) return 0;
     if (loaded.config.timing.mode == mrlc::TimingConfig::Mode::kRealtime) {
       spdlog::info("realtime: {} steps per second of wall clock", loaded.config.timing.realtime_rate_Hz);

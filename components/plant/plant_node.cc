@@ -13,10 +13,10 @@
 
 namespace mrlc {
 
-PlantNode::PlantNode(const Config& config, dds::Node& node)
+PlantNode::PlantNode(const Config& config, dds::Node& node, std::unique_ptr<PhysicsEngine> engine)
     : checks_(config.plant),
       node_(node),
-      kernel_(config),
+      kernel_(config, std::move(engine)),
       realtime_(config.timing.mode == TimingConfig::Mode::kRealtime),
       rate_Hz_(config.timing.realtime_rate_Hz),
       slow_deliveries_(config.timing, "command"),
@@ -84,9 +84,12 @@ void PlantNode::on_command(const msg::ServoCommand& command) {
 void PlantNode::advance(bool held) {
   dds::append_command(trace_, kernel_.held_command(), kernel_.held_feedforward(), held);
   const PlantOutput& out = kernel_.advance();
-  if (const char* why = kernel_.non_finite()) {
-    failure_ = "trial " + std::to_string(out.trial) + " step " + std::to_string(out.step - 1) +
-               ": the integration of the plant produced " + why + "; stopping, nothing of it published";
+  const std::string fault = kernel_.engine_fault();
+  if (const char* why = kernel_.non_finite(); why != nullptr || !fault.empty()) {
+    failure_ = "trial " + std::to_string(out.trial) + " step " + std::to_string(out.step - 1) + ": " +
+               (why != nullptr ? std::string("the integration of the plant produced ") + why
+                               : std::string("the ") + kernel_.engine().name() + " engine: " + fault) +
+               "; stopping, nothing of it published";
     node_.fail(failure_);
     return;
   }

@@ -27,6 +27,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -41,7 +42,8 @@ namespace mrlc {
 
 class PlantNode {
  public:
-  PlantNode(const Config& config, dds::Node& node);
+  /// The plant of `config` over `engine` (make_physics_engine(config): the engine plant.engine names).
+  PlantNode(const Config& config, dds::Node& node, std::unique_ptr<PhysicsEngine> engine);
 
   /// At a stop: lets the readers receive the last states and chunks (dds::flush_at_stop).
   void flush() { dds::flush_at_stop(joint_state_writer_, plant_state_writer_, trace_writer_); }

@@ -24,6 +24,7 @@
 #include "mrlc/dds/peers.h"
 #include "mrlc/dds/topics.h"
 #include "mrlc/kernels/plant_kernel.h"
+#include "mrlc/plant.h"
 #include "plant_node.h"
 
 // After Eigen (through the headers above): the generated TypeObject code makes Eigen's enum compares ambiguous.
@@ -94,7 +95,8 @@ class PlantNodeTest : public ::testing::Test {
     options.domain = domain();
     options.run_dir = run_dir_.string();
     node_ = std::make_unique<dds::Node>(options);
-    plant_ = std::make_unique<PlantNode>(config_, *node_);
+    plant_ = std::make_unique<PlantNode>(
+        config_, *node_, std::make_unique<Plant>(config_.plant, config_.surface, config_.task.control_period_s()));
     learner_ = participant("test_learner", "learner");
     servo_ = participant("test_servo", "servo");
     stranger_ = participant("test_stranger", "");

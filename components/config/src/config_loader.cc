@@ -689,6 +689,12 @@ void read_reference_model(Section& s, ReferenceModelConfig& c) {
 }
 
 void read_plant(Section& s, PlantConfig& c) {
+  using E = PlantConfig::Engine;
+  s.choice("engine", c.engine, {{"analytic", E::kAnalytic}, {"mujoco", E::kMujoco}});
+  s.map("mujoco", [&](Section& t) {
+    using C = MujocoConfig::Contact;
+    t.choice("contact", c.mujoco.contact, {{"hertz", C::kHertz}, {"native", C::kNative}});
+  });
   s.vec3("link_mass_kg", c.link_mass_kg, left_open(0.0, 1000.0));  // an arm's links: kilograms to hundreds
   s.number("link2_length_m", c.link2_length_m, left_open(0.0, 10.0));
   s.number("link3_length_m", c.link3_length_m, left_open(0.0, 10.0));

@@ -413,7 +413,12 @@ ConvergenceAnalysis analyse_convergence(const Experiment& experiment, const Tria
 }
 
 ConvergenceAnalysis check_before_trials(const Config& config) {
-  Experiment experiment(nominal(config));
+  // On the learner's model, (38)-(40) integrated by our own engine, whatever engine runs the trials: what the
+  // learner can know before trial 0. Under another engine's contact (plant.mujoco.contact: native) the
+  // prediction is of the model, not of that plant.
+  Config model = nominal(config);
+  model.plant.engine = PlantConfig::Engine::kAnalytic;
+  Experiment experiment(model);
   TrialRecord record;
   experiment.run_trial(0, experiment.learning_law().initial_profile(), record);
   return analyse_convergence(experiment, record, config.analysis);

@@ -19,7 +19,16 @@ void TrialRecord::resize(int steps) {
 
 Experiment::Experiment(const Config& config)
     : config_(config),
+      model_(config.plant, config.surface, config.task.control_period_s()),
       plant_(config),
+      force_sensor_(ConfiguredForceNoise(config), config.task.steps),
+      servo_(config),
+      learner_(config) {}
+
+Experiment::Experiment(const Config& config, std::unique_ptr<PhysicsEngine> engine)
+    : config_(config),
+      model_(config.plant, config.surface, config.task.control_period_s()),
+      plant_(config, std::move(engine)),
       force_sensor_(ConfiguredForceNoise(config), config.task.steps),
       servo_(config),
       learner_(config) {}
@@ -53,6 +62,9 @@ void Experiment::run_trial(int trial, const FeedforwardProfile& feedforward, Tri
       throw std::logic_error("trial " + std::to_string(trial) + " step " + std::to_string(j) +
                              ": the plant refuses the servo's command: " + to_string(why));
     out = &plant_.advance();
+    if (const std::string fault = plant_.engine_fault(); !fault.empty())
+      throw EngineFault("trial " + std::to_string(trial) + " step " + std::to_string(j + 1) + ": the " +
+                        plant_.engine().name() + " engine: " + fault);
   }
   compute_impedance_error(record);
 }

@@ -40,8 +40,23 @@ struct ReferenceModelConfig {
   Discretisation discretisation = Discretisation::kEuler;  ///< (49) or exact zero-order hold.
 };
 
+/// The MuJoCo engine's own choices (plant.engine: mujoco, components/mujoco).
+struct MujocoConfig {
+  enum class Contact {
+    kHertz,   ///< the configured surface law f = k d^e + lambda d^e d_dot, as a passive force: the same physics
+    kNative,  ///< MuJoCo's own soft contact of the tool with a plane, solref/solimp derived from the surface
+  };
+  Contact contact = Contact::kHertz;
+};
+
 /// SCARA rigid-body model (38)-(40) plus the parts of a real arm the paper leaves out.
 struct PlantConfig {
+  enum class Engine {
+    kAnalytic,  ///< our RK4 over (38)-(40) with the Hertz-like surface (plant.h)
+    kMujoco,    ///< MuJoCo, from an MJCF generated from this section and the surface (components/mujoco)
+  };
+  Engine engine = Engine::kAnalytic;  ///< who integrates the arm; the learner's model is always (38)-(40)
+  MujocoConfig mujoco;
   Vec3 link_mass_kg = Vec3(6.0, 4.0, 2.0);       ///< m1 (vertical carriage), m2, m3 as point masses of (40) [kg].
   double link2_length_m = 0.35;                  ///< a2 [m].
   double link3_length_m = 0.30;                  ///< a3 [m].

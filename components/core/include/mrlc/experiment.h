@@ -5,6 +5,8 @@
 // their results equal bit for bit.
 #pragma once
 
+#include <memory>
+#include <stdexcept>
 #include <vector>
 
 #include "mrlc/config.h"
@@ -24,11 +26,20 @@
 
 namespace mrlc {
 
+/// The engine stopped a trial (its warning, e.g. an unstable step): what it said, with the trial and step.
+struct EngineFault : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
 class Experiment {
  public:
+  /// Over the analytic engine (plant.engine: analytic; else std::invalid_argument, see PlantKernel).
   explicit Experiment(const Config& config);
+  /// Over the given engine (make_physics_engine, components/plant/physics_engines.h).
+  Experiment(const Config& config, std::unique_ptr<PhysicsEngine> engine);
 
-  /// Runs trial k under feedforward m_k and fills the record, including w_hat (48).
+  /// Runs trial k under feedforward m_k and fills the record, including w_hat (48). Throws EngineFault when
+  /// the engine reports a fault (MuJoCo's warnings): the trial is not recorded.
   void run_trial(int trial, const FeedforwardProfile& feedforward, TrialRecord& record);
   /// The learner's computations between trials (LearnerKernel): w_hat (48), the summary, m_{k+1}.
   void compute_impedance_error(TrialRecord& record) const { learner_.compute_impedance_error(record); }
@@ -42,7 +53,9 @@ class Experiment {
   /// x^0: the reference's initial state theta_d(0), at rest.
   Vec6 nominal_initial_state() const { return desired().front(); }
   const Config& config() const { return config_; }
-  const Plant& plant() const { return plant_.plant(); }
+  /// The analytic plant (38)-(40): the model the convergence analysis linearises, whatever the engine.
+  const Plant& plant() const { return model_; }
+  const PhysicsEngine& engine() const { return plant_.engine(); }
   const ServoLaw& servo() const { return servo_.law(); }
   const ReferenceModel& reference_model() const { return learner_.reference_model(); }
   const LearningLaw& learning_law() const { return learner_.learning_law(); }
@@ -51,6 +64,7 @@ class Experiment {
 
  private:
   Config config_;
+  Plant model_;
   PlantKernel plant_;
   ForceSensorKernel<ConfiguredForceNoise> force_sensor_;
   ServoKernel servo_;

@@ -6,6 +6,7 @@
 // the MuJoCo engine (components/mujoco). plant.engine in the configuration selects one.
 #pragma once
 
+#include <memory>
 #include <string>
 
 #include "mrlc/types.h"
@@ -28,6 +29,8 @@ class PhysicsEngine {
   virtual std::string fault() const { return {}; }
   /// "analytic" or "mujoco": for logs and metadata.
   virtual const char* name() const = 0;
+  /// A copy in the same state (a PlantKernel copy runs on from where the original is).
+  virtual std::unique_ptr<PhysicsEngine> clone() const = 0;
 };
 
 }  // namespace mrlc

@@ -7,24 +7,28 @@
 
 #include "mrlc/config.h"
 #include "mrlc/contact.h"
+#include "mrlc/physics_engine.h"
 #include "mrlc/scara.h"
 #include "mrlc/types.h"
 
 namespace mrlc {
 
-class Plant {
+/// The analytic engine (plant.engine: analytic), and the model the learner's analysis linearises.
+class Plant final : public PhysicsEngine {
  public:
   Plant(const PlantConfig& plant, const SurfaceConfig& surface, double dt);
 
   /// Starts a trial: state x^0 + sigma_k (7), surface at the given height [m].
-  void reset(const Vec6& x0, double surface_height);
+  void reset(const Vec6& x0, double surface_height) override;
   /// Advances one control period under the held command u(j) plus fluctuation d_k(j).
-  void step(const Vec3& command, const Vec3& fluctuation);
+  void step(const Vec3& command, const Vec3& fluctuation) override;
 
-  const Vec6& state() const { return x_; }
+  const Vec6& state() const override { return x_; }
   double surface_height() const { return surface_height_; }
   /// True contact force on the robot at the current state [N].
-  Vec3 contact_force() const { return contact_.force(position(x_), velocity(x_), surface_height_); }
+  Vec3 contact_force() const override { return contact_.force(position(x_), velocity(x_), surface_height_); }
+  const char* name() const override { return "analytic"; }
+  std::unique_ptr<PhysicsEngine> clone() const override { return std::make_unique<Plant>(*this); }
 
   /// The one-period map x(j+1) = F(x(j), u(j) + d(j)) for a surface height: pure, for linearisation.
   Vec6 advance(const Vec6& x, const Vec3& command, double surface_height) const;

@@ -2,18 +2,48 @@
 
 #include <stdexcept>
 
+#include "mrlc/plant.h"
 #include "mrlc/reference_trajectory.h"
 #include "mrlc/sample_checks.h"
 
 namespace mrlc {
 
-PlantKernel::PlantKernel(const Config& config)
+namespace {
+
+std::unique_ptr<PhysicsEngine> analytic_engine(const Config& config) {
+  if (config.plant.engine != PlantConfig::Engine::kAnalytic)
+    throw std::invalid_argument("plant.engine is not analytic: the engine comes from make_physics_engine");
+  return std::make_unique<Plant>(config.plant, config.surface, config.task.control_period_s());
+}
+
+}  // namespace
+
+PlantKernel::PlantKernel(const Config& config) : PlantKernel(config, analytic_engine(config)) {}
+
+PlantKernel::PlantKernel(const Config& config, std::unique_ptr<PhysicsEngine> engine)
     : config_(config),
       steps_(config.task.steps),
       x0_(ReferenceTrajectory(config.task).at_step(0).state()),
-      plant_(config.plant, config.surface, config.task.control_period_s()),
+      dt_(config.task.control_period_s()),
+      engine_(std::move(engine)),
       encoders_(config.measurement, config.task.control_period_s()),
-      fluctuation_(config.disturbance.fluctuation_bound) {}
+      fluctuation_(config.disturbance.fluctuation_bound) {
+  if (!engine_) throw std::invalid_argument("PlantKernel: no physics engine");
+}
+
+PlantKernel::PlantKernel(const PlantKernel& other)
+    : config_(other.config_),
+      steps_(other.steps_),
+      x0_(other.x0_),
+      dt_(other.dt_),
+      engine_(other.engine_->clone()),
+      encoders_(other.encoders_),
+      fluctuation_(other.fluctuation_),
+      surface_height_(other.surface_height_),
+      output_(other.output_),
+      last_started_(other.last_started_),
+      held_command_(other.held_command_),
+      held_feedforward_(other.held_feedforward_) {}
 
 const char* to_string(PlantRefusal refusal) {
   switch (refusal) {
@@ -54,7 +84,7 @@ PlantRefusal PlantKernel::command(std::uint32_t trial, std::uint32_t step, const
 const PlantOutput& PlantKernel::start_trial(int k) {
   const TrialConditions conditions = draw_trial_conditions(config_, x0_, k);
   surface_height_ = conditions.surface_height;
-  plant_.reset(conditions.initial_state, conditions.surface_height);
+  engine_->reset(conditions.initial_state, conditions.surface_height);
   encoders_.reset();
   fluctuation_.reset(config_.experiment.seed, k);
   output_.trial = k;
@@ -68,18 +98,18 @@ const PlantOutput& PlantKernel::start_trial(int k) {
 
 const PlantOutput& PlantKernel::step(const Vec3& command) {
   if (between_trials()) throw std::logic_error("PlantKernel::step outside a trial");
-  plant_.step(command, fluctuation_.next());
+  engine_->step(command, fluctuation_.next());
   ++output_.step;
   show();
   return output_;
 }
 
-const char* PlantKernel::non_finite() const { return non_finite_error(plant_.state().data(), kState); }
+const char* PlantKernel::non_finite() const { return non_finite_error(engine_->state().data(), kState); }
 
 void PlantKernel::show() {
-  output_.true_state = plant_.state();
-  output_.force_true = plant_.contact_force();
-  output_.measured = encoders_.measure(plant_.state()).state();
+  output_.true_state = engine_->state();
+  output_.force_true = engine_->contact_force();
+  output_.measured = encoders_.measure(engine_->state()).state();
 }
 
 }  // namespace mrlc

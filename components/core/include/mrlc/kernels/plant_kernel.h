@@ -18,11 +18,13 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
+#include <string>
 
 #include "mrlc/config.h"
 #include "mrlc/disturbance.h"
 #include "mrlc/measurement.h"
-#include "mrlc/plant.h"
+#include "mrlc/physics_engine.h"
 #include "mrlc/types.h"
 
 namespace mrlc {
@@ -50,7 +52,14 @@ const char* to_string(PlantRefusal refusal);
 
 class PlantKernel {
  public:
+  /// Over our own engine (plant.h). Throws std::invalid_argument when the configuration names another
+  /// engine: that one comes from make_physics_engine (components/plant/physics_engines.h).
   explicit PlantKernel(const Config& config);
+  /// Over the given engine, which simulates config.plant and config.surface.
+  PlantKernel(const Config& config, std::unique_ptr<PhysicsEngine> engine);
+  /// A copy runs on from the same state, over a clone of the engine.
+  PlantKernel(const PlantKernel& other);
+  PlantKernel& operator=(const PlantKernel&) = delete;
 
   // ---- The lockstep protocol.
   /// START(k) of a trial of `num_steps` steps: the reset of trial k (start_trial), or the refusal.
@@ -75,14 +84,17 @@ class PlantKernel {
   /// Why the state is not finite (the integration diverged), or nullptr: the DDS plant stops on it before
   /// publishing; the in-process runner records it and the analysis reports it (analysis.h).
   const char* non_finite() const;
+  /// What the engine reported of the last step (MuJoCo's warnings), or "": the DDS plant stops on it before
+  /// publishing, as on a non-finite state.
+  std::string engine_fault() const { return engine_->fault(); }
 
   const PlantOutput& output() const { return output_; }
   /// Between trials: no start_trial yet, or step N reached.
   bool between_trials() const { return output_.trial < 0 || output_.step >= steps_; }
   int steps() const { return steps_; }
   double surface_height() const { return surface_height_; }
-  double dt() const { return plant_.dt(); }
-  const Plant& plant() const { return plant_; }
+  double dt() const { return dt_; }
+  const PhysicsEngine& engine() const { return *engine_; }
 
  private:
   void show();
@@ -90,7 +102,8 @@ class PlantKernel {
   const Config config_;
   const int steps_;
   const Vec6 x0_;
-  Plant plant_;
+  const double dt_;
+  std::unique_ptr<PhysicsEngine> engine_;
   JointSensor encoders_;
   Fluctuation fluctuation_;
   double surface_height_ = 0.0;
