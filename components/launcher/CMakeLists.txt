@@ -15,7 +15,7 @@ target_include_directories(mrlc_launcher PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(mrlc_launcher PUBLIC spdlog::spdlog mrlc_config PRIVATE mrlc_environment yaml-cpp mrlc_warnings)
 
 add_executable(mrlc_launch main.cc)
-target_link_libraries(mrlc_launch PRIVATE mrlc_launcher mrlc_config mrlc_run_files CLI11::CLI11 spdlog::spdlog mrlc_warnings)
+target_link_libraries(mrlc_launch PRIVATE mrlc_launcher mrlc_config mrlc_physics_engines mrlc_run_files CLI11::CLI11 spdlog::spdlog mrlc_warnings)
 target_compile_definitions(mrlc_launch PRIVATE MRLC_VERSION="${PROJECT_VERSION}")
 
 # mrlc_discovery_server: the Fast DDS Discovery Server that mrlc_launch starts (discovery mode server); it

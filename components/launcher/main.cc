@@ -26,6 +26,7 @@
 #include "logging.h"
 #include "mrlc/config_loader.h"
 #include "mrlc/run_files.h"
+#include "physics_engines.h"
 #include "plan.h"
 #include "process.h"
 #include "supervisor.h"
@@ -146,7 +147,11 @@ std::string check_options(const Options& options) {
   std::vector<std::string> overrides = options.overrides;
   if (options.trials) overrides.push_back("experiment.trials=" + std::to_string(*options.trials));
   try {
-    mrlc::load_config(options.configs, overrides);
+    const mrlc::LoadedConfig loaded = mrlc::load_config(options.configs, overrides);
+    // The plant's engine builds its model now (MuJoCo compiles its MJCF): a refusal names the key and the
+    // engine's own message before any process starts.
+    if (const std::string refused = mrlc::check_physics_engine(loaded.config); !refused.empty())
+      return "configuration refused: " + refused + "; nothing was started";
   } catch (const mrlc::ConfigError& e) {
     return std::string("configuration refused: ") + e.what() + "; nothing was started";
   }
