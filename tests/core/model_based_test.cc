@@ -298,6 +298,30 @@ TEST(ModelBasedLaw, StiffContactPutsAZeroOfTheImpedanceErrorOutsideTheUnitCircle
   std::printf("largest |zero| of w_1 in contact: stiff-surface %.4f, default %.4f\n", stiff, soft);
 }
 
+TEST(ModelBasedLaw, AtTheStiffestSurfaceTheControlPeriodSetsWhatCanBeLearned) {
+  // k = 1e7 N/m^1.5 at Delta = 5 / f_s: an impact is over within one control period, so holding w_1 at zero
+  // through it is far from minimum phase (|z| ~ 1.45): the model's own inverse diverges, and within the drive's
+  // effort limits no m reaches much below m_0's error (the law stalls, x1.7). Controlling at Delta = 1 / f_s
+  // (the same task, 3600 steps) brings the zero back to the unit circle and the law learns as at k = 1e6.
+  const std::vector<std::string> stiffest = {"learning.law=model_based", "surface.stiffness=1e7"};
+  std::vector<std::string> faster = stiffest;
+  faster.insert(faster.end(), {"task.control_period_samples=1", "task.steps=3600"});
+  EXPECT_GT(largest_zero_in_contact(testing::load_scenario("", stiffest)), 1.3);
+  const Config config = testing::load_scenario("", faster);
+  EXPECT_LT(largest_zero_in_contact(config), 1.02);
+  Experiment experiment(config);
+  FeedforwardProfile m = experiment.learning_law().initial_profile(), next;
+  TrialRecord record;
+  std::vector<double> w1;
+  for (int k = 0; k < 12; ++k) {  // trial 1 bounces (w1 x10), then every trial lower
+    experiment.run_trial(k, m, record);
+    w1.push_back(experiment.summarise(record).w_true_inf[0]);
+    experiment.learn(record, m, next);
+    m.swap(next);
+  }
+  EXPECT_LT(w1.back(), w1.front() / 100.0) << "joint 1 " << w1.front() << " -> " << w1.back();
+}
+
 TEST(ModelBasedLaw, CheckPredictsNoGrowthOnTheStiffSurface) {
   const ConvergenceAnalysis analysis =
       check_before_trials(testing::load_scenario("stiff-surface", {"learning.law=model_based"}));
