@@ -85,6 +85,11 @@ foreach(case equals swap shutdown dead resume realtime)
   set_tests_properties(e2e.${case} PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
   math(EXPR mrlc_e2e_domain "${mrlc_e2e_domain} + 1")
 endforeach()
+# The MuJoCo plant over DDS (domain 209): each contact mode gives the in-process run with the same engine.
+add_test(NAME e2e.mujoco
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/distributed_test.sh $<TARGET_FILE_DIR:mrlc_launch>
+                 ${PROJECT_SOURCE_DIR} mujoco 209)
+set_tests_properties(e2e.mujoco PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
 # The model-based law over DDS (domain 229): the learner's update gives the in-process result.
 add_test(NAME e2e.model_based
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/e2e/distributed_test.sh $<TARGET_FILE_DIR:mrlc_launch>

@@ -11,6 +11,8 @@
 #       resume     SIGKILL to the learner, then mrlc_launch --resume: the same result as an uninterrupted run
 #       model_based  the model-based law (learning.law: model_based) on stiff-surface: the learner's update
 #                  gives the in-process steps.csv, byte for byte
+#       mujoco     the MuJoCo engine (plant.engine: mujoco), each contact mode: the plant process over DDS gives
+#                  the in-process steps.csv and plant.xml, byte for byte
 #       realtime   the wall-clock mode, too fast to keep up: late commands held, counted and logged; then at
 #                  1 kHz with the servo stopped for 200 ms: the gap is held and reported by the DDS deadline QoS
 # Everything it starts is stopped and its temporary directory removed on exit, pass or fail.
@@ -213,6 +215,28 @@ stopped_by: self"
       fail "mrlc_launch exited $?"
     check "steps.csv equals the in-process run's, byte for byte"
     cmp "$tmp/reference/steps.csv" "$tmp/run/steps.csv" || fail "steps.csv differs from the in-process run"
+    ;;
+
+  mujoco)
+    for contact in hertz native; do
+      engine=(--set plant.engine=mujoco --set plant.mujoco.contact=$contact)
+      in_process "$tmp/reference-$contact" --trials 3 "${engine[@]}"
+      check "3 trials of ideal over DDS with the MuJoCo plant, contact $contact"
+      launch_background "$tmp/run-$contact" --trials 3 "${engine[@]}"
+      wait "$launcher_pid" || fail "mrlc_launch exited $?"
+      launcher_pid=""
+      check "steps.csv and plant.xml equal the in-process run's, byte for byte ($contact)"
+      cmp "$tmp/reference-$contact/steps.csv" "$tmp/run-$contact/steps.csv" || fail "steps.csv differs ($contact)"
+      cmp "$tmp/reference-$contact/plant.xml" "$tmp/run-$contact/plant.xml" || fail "plant.xml differs ($contact)"
+    done
+    cmp -s "$tmp/run-hertz/steps.csv" "$tmp/run-native/steps.csv" && fail "the contact modes gave the same run"
+    check "a model MuJoCo refuses: exit 2 before anything starts, naming the key and MuJoCo's message"
+    status=0
+    "$bin/mrlc_launch" --deployment "$src/deploy/local.yaml" --config "$robot" --config "$ideal" --domain "$domain" \
+      --out "$tmp/refused" --set plant.engine=mujoco --set plant.mujoco.contact=native \
+      --set surface.stiffness=1e-300 >"$tmp/refused.log" 2>&1 || status=$?
+    [ "$status" -eq 2 ] || fail "a model MuJoCo refuses: exit $status, not 2 ($(tail -2 "$tmp/refused.log"))"
+    [ ! -e "$tmp/refused" ] || fail "the refused launch left $tmp/refused behind"
     ;;
 
   realtime)

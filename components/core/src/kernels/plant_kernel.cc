@@ -104,7 +104,11 @@ const PlantOutput& PlantKernel::step(const Vec3& command) {
   return output_;
 }
 
-const char* PlantKernel::non_finite() const { return non_finite_error(engine_->state().data(), kState); }
+const char* PlantKernel::non_finite() const {
+  // The encoders read the true state, so it and the engine's force are what can go wrong.
+  if (const char* why = non_finite_error(output_.true_state.data(), kState)) return why;
+  return non_finite_error(output_.force_true.data(), kJoints);
+}
 
 void PlantKernel::show() {
   output_.true_state = engine_->state();

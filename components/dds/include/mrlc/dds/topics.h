@@ -23,20 +23,21 @@ struct TopicSpec {
 
 namespace topics {
 
-// Lockstep samples of the closed loop (RELIABLE, VOLATILE, KEEP_LAST 32).
+// Each topic's QoS is its profile's in config/dds_profiles.xml, the one place it is stated.
+// Lockstep samples of the closed loop.
 inline constexpr TopicSpec kJointState{"joint_state", "lockstep_writer", "lockstep_reader"};
 inline constexpr TopicSpec kPlantState{"plant_state", "lockstep_writer", "lockstep_reader"};
 inline constexpr TopicSpec kForce{"force", "lockstep_writer", "lockstep_reader"};
 inline constexpr TopicSpec kServoCommand{"servo_command", "lockstep_writer", "lockstep_reader"};
-// A trial's per-step signals in chunks (RELIABLE, VOLATILE, KEEP_LAST 64), for learner and logger.
+// A trial's per-step signals in chunks, for learner and logger.
 inline constexpr TopicSpec kPlantTrace{"plant_trace", "trace_writer", "trace_reader"};
 inline constexpr TopicSpec kForceTrace{"force_trace", "trace_writer", "trace_reader"};
-// Learned feedforward m_k (RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1).
+// Learned feedforward m_k (transient-local: a late joiner gets the current one).
 inline constexpr TopicSpec kFeedforward{"feedforward", "feedforward_writer", "feedforward_reader"};
-// Trial events (RELIABLE, VOLATILE, KEEP_LAST 32).
+// Trial events.
 inline constexpr TopicSpec kTrialControl{"trial_control", "control_writer", "control_reader"};
 inline constexpr TopicSpec kTrialSummary{"trial_summary", "control_writer", "control_reader"};
-// Heartbeats (BEST_EFFORT, KEEP_LAST 1, DEADLINE 1 s); leaf is "status/<role>".
+// Heartbeats; leaf is "status/<role>".
 inline constexpr TopicSpec kStatus{"status", "status_writer", "status_reader"};
 
 }  // namespace topics
