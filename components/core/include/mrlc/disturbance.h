@@ -16,8 +16,21 @@ struct TrialConditions {
   double surface_height;  ///< x_s of trial k [m]
 };
 
+/// What the draws of a trial depend on: the run's seed, the disturbance and the surface sections.
+struct TrialConditionsConfig {
+  std::uint64_t seed = 1;  ///< experiment.seed
+  DisturbanceConfig disturbance;
+  SurfaceConfig surface;
+  static TrialConditionsConfig of(const Config& config) {
+    return {config.experiment.seed, config.disturbance, config.surface};
+  }
+};
+
 /// Draws the initial state and the surface height of trial k.
-TrialConditions draw_trial_conditions(const Config& config, const Vec6& x0, int trial);
+TrialConditions draw_trial_conditions(const TrialConditionsConfig& config, const Vec6& x0, int trial);
+inline TrialConditions draw_trial_conditions(const Config& config, const Vec6& x0, int trial) {
+  return draw_trial_conditions(TrialConditionsConfig::of(config), x0, trial);
+}
 
 /// d_k(j): uniform in +-epsilon_d per joint, one draw per control step.
 class Fluctuation {

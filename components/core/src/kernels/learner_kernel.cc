@@ -36,7 +36,8 @@ std::string LearnerRefusal::message() const {
 }
 
 LearnerKernel::LearnerKernel(const Config& config)
-    : config_(config),
+    : law_(config.learning.law),
+      model_based_(law_ == LearningConfig::Law::kModelBased ? std::make_shared<const ModelBasedLaw>(config) : nullptr),
       steps_(config.task.steps),
       trials_(config.experiment.trials),
       checks_(config.plant),
@@ -135,7 +136,7 @@ TrialSummary LearnerKernel::summarise(const TrialRecord& record) const {
 
 void LearnerKernel::learn(const TrialRecord& record, const FeedforwardProfile& current,
                           FeedforwardProfile& next) const {
-  switch (config_.learning.law) {
+  switch (law_) {
     case LearningConfig::Law::kModelReference:
       learning_.update(record.measured, record.impedance_error, current, next);
       break;
@@ -153,7 +154,7 @@ void LearnerKernel::learn(const TrialRecord& record, const FeedforwardProfile& c
     case LearningConfig::Law::kModelBased:
       // The learner's own model of the closed loop chooses m_{k+1} (model_based_law.h); if it finds no
       // finite update, m stays as it is.
-      if (!ModelBasedLaw(config_).update(record, current, next)) next = current;
+      if (!model_based_->update(record, current, next)) next = current;
       break;
   }
 }

@@ -20,22 +20,27 @@ std::unique_ptr<PhysicsEngine> analytic_engine(const Config& config) {
 
 PlantKernel::PlantKernel(const Config& config) : PlantKernel(config, analytic_engine(config)) {}
 
+PlantKernel::Parameters PlantKernel::Parameters::of(const Config& config) {
+  Parameters p;
+  p.trials = config.experiment.trials;
+  p.steps = config.task.steps;
+  p.dt = config.task.control_period_s();
+  p.x0 = ReferenceTrajectory(config.task).at_step(0).state();
+  p.conditions = TrialConditionsConfig::of(config);
+  p.measurement = config.measurement;
+  return p;
+}
+
 PlantKernel::PlantKernel(const Config& config, std::unique_ptr<PhysicsEngine> engine)
-    : config_(config),
-      steps_(config.task.steps),
-      x0_(ReferenceTrajectory(config.task).at_step(0).state()),
-      dt_(config.task.control_period_s()),
+    : parameters_(Parameters::of(config)),
       engine_(std::move(engine)),
-      encoders_(config.measurement, config.task.control_period_s()),
-      fluctuation_(config.disturbance.fluctuation_bound) {
+      encoders_(parameters_.measurement, parameters_.dt),
+      fluctuation_(parameters_.conditions.disturbance.fluctuation_bound) {
   if (!engine_) throw std::invalid_argument("PlantKernel: no physics engine");
 }
 
 PlantKernel::PlantKernel(const PlantKernel& other)
-    : config_(other.config_),
-      steps_(other.steps_),
-      x0_(other.x0_),
-      dt_(other.dt_),
+    : parameters_(other.parameters_),
       engine_(other.engine_->clone()),
       encoders_(other.encoders_),
       fluctuation_(other.fluctuation_),
@@ -65,8 +70,8 @@ const char* to_string(PlantRefusal refusal) {
 
 PlantRefusal PlantKernel::start(std::uint32_t trial, std::uint32_t num_steps) {
   // Only the START the plant can follow: the next trial, between trials, of the configured length.
-  if (trial >= static_cast<std::uint32_t>(config_.experiment.trials)) return PlantRefusal::kStartBeyondTrials;
-  if (num_steps != static_cast<std::uint32_t>(steps_)) return PlantRefusal::kStartOtherLength;
+  if (trial >= static_cast<std::uint32_t>(parameters_.trials)) return PlantRefusal::kStartBeyondTrials;
+  if (num_steps != static_cast<std::uint32_t>(parameters_.steps)) return PlantRefusal::kStartOtherLength;
   if (!between_trials()) return PlantRefusal::kStartDuringTrial;
   if (last_started_ >= 0 && static_cast<int>(trial) <= last_started_) return PlantRefusal::kStartNotAfterLast;
   start_trial(static_cast<int>(trial));
@@ -82,11 +87,11 @@ PlantRefusal PlantKernel::command(std::uint32_t trial, std::uint32_t step, const
 }
 
 const PlantOutput& PlantKernel::start_trial(int k) {
-  const TrialConditions conditions = draw_trial_conditions(config_, x0_, k);
+  const TrialConditions conditions = draw_trial_conditions(parameters_.conditions, parameters_.x0, k);
   surface_height_ = conditions.surface_height;
   engine_->reset(conditions.initial_state, conditions.surface_height);
   encoders_.reset();
-  fluctuation_.reset(config_.experiment.seed, k);
+  fluctuation_.reset(parameters_.conditions.seed, k);
   output_.trial = k;
   output_.step = 0;
   last_started_ = k;

@@ -17,11 +17,13 @@
 // contact columns only.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "mrlc/config.h"
 #include "mrlc/learning.h"
+#include "mrlc/model_based_law.h"
 #include "mrlc/reference_model.h"
 #include "mrlc/sample_checks.h"
 #include "mrlc/trial_assembly.h"
@@ -101,7 +103,8 @@ class LearnerKernel {
   int trials() const { return trials_; }
 
  private:
-  const Config config_;
+  const LearningConfig::Law law_;
+  std::shared_ptr<const ModelBasedLaw> model_based_;  // learning.law: model_based only (pure: copies share it)
   const int steps_;
   const int trials_;
   const SampleChecks checks_;

@@ -52,6 +52,17 @@ const char* to_string(PlantRefusal refusal);
 
 class PlantKernel {
  public:
+  /// The configuration the kernel needs, and no more (the engine has the plant and surface sections).
+  struct Parameters {
+    int trials = 0;                    ///< experiment.trials: a START beyond them is refused
+    int steps = 0;                     ///< task.steps, N
+    double dt = 0;                     ///< task.control_period_s(), Delta
+    Vec6 x0 = Vec6::Zero();            ///< x^0: theta_d(0) at rest
+    TrialConditionsConfig conditions;  ///< sigma_k (7) and x_s of trial k
+    MeasurementConfig measurement;     ///< the encoders (A6)
+    static Parameters of(const Config& config);
+  };
+
   /// Over our own engine (plant.h). Throws std::invalid_argument when the configuration names another
   /// engine: that one comes from make_physics_engine (components/plant/physics_engines.h).
   explicit PlantKernel(const Config& config);
@@ -90,19 +101,16 @@ class PlantKernel {
 
   const PlantOutput& output() const { return output_; }
   /// Between trials: no start_trial yet, or step N reached.
-  bool between_trials() const { return output_.trial < 0 || output_.step >= steps_; }
-  int steps() const { return steps_; }
+  bool between_trials() const { return output_.trial < 0 || output_.step >= parameters_.steps; }
+  int steps() const { return parameters_.steps; }
   double surface_height() const { return surface_height_; }
-  double dt() const { return dt_; }
+  double dt() const { return parameters_.dt; }
   const PhysicsEngine& engine() const { return *engine_; }
 
  private:
   void show();
 
-  const Config config_;
-  const int steps_;
-  const Vec6 x0_;
-  const double dt_;
+  const Parameters parameters_;
   std::unique_ptr<PhysicsEngine> engine_;
   JointSensor encoders_;
   Fluctuation fluctuation_;
