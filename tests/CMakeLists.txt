@@ -70,9 +70,13 @@ mrlc_unit_test(logger_tests TEST_PREFIX logger.)
 add_subdirectory(launcher)
 add_subdirectory(dds)
 add_subdirectory(security)
+# The role adapters' tests share common/adapter_test.h: the test domain, peers and strangers, sample queues.
+add_library(mrlc_adapter_test INTERFACE)
+target_include_directories(mrlc_adapter_test INTERFACE "${CMAKE_CURRENT_SOURCE_DIR}/common")
+target_link_libraries(mrlc_adapter_test INTERFACE mrlc_dds)
 # A recorded run's readings played by mrlc_force_replay --recording (unit tests).
 add_subdirectory(force_sensor)
-# The role adapters driven over a private domain, in one process.
+# The role adapters, each driven over a private domain in one process: the plant's (domain 173).
 add_subdirectory(plant)
 
 # End to end: the five real processes over Fast DDS, each case on its own private domain, one at a time

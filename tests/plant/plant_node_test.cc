@@ -6,13 +6,10 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
-#include <condition_variable>
 #include <cstdlib>
-#include <deque>
 #include <filesystem>
 #include <limits>
 #include <memory>
-#include <mutex>
 #include <optional>
 #include <string>
 #include <thread>
@@ -20,27 +17,22 @@
 #include "mrlc/config_loader.h"
 #include "mrlc/dds/convert.h"
 #include "mrlc/dds/node.h"
-#include "mrlc/dds/participant.h"
-#include "mrlc/dds/peers.h"
 #include "mrlc/dds/topics.h"
 #include "mrlc/kernels/plant_kernel.h"
 #include "plant_node.h"
 
-// After Eigen (through the headers above): the generated TypeObject code makes Eigen's enum compares ambiguous.
-#include <mrlc_idl/mrlcPubSubTypes.h>
-#include <mrlc_idl/mrlcTypeObject.h>
+// Last (common/adapter_test.h): after Eigen, through the headers above.
+#include "adapter_test.h"
 
 namespace mrlc {
 namespace {
 
 using namespace std::chrono_literals;
+using adapter_test::eventually;
 constexpr const char* kToken = "plant-node-test-token";
 constexpr int kSteps = 20;
 
-int domain() {
-  const char* text = std::getenv("MRLC_TEST_DOMAIN");
-  return text != nullptr ? std::atoi(text) : 173;
-}
+int domain() { return adapter_test::domain(173); }
 
 Config config() {
   Config c = load_config({std::string(MRLC_SOURCE_DIR) + "/config/seiko_tt3000.yaml"},
@@ -51,37 +43,8 @@ Config config() {
 
 /// A participant of the test, announcing `role` with the run's token (or nothing: a stranger).
 std::unique_ptr<dds::Participant> participant(const std::string& name, const std::string& role) {
-  dds::ParticipantOptions options;
-  options.domain_id = static_cast<std::uint32_t>(domain());
-  options.profiles_file = dds::default_profiles_file();
-  options.name = name;
-  options.type_object_registrars = {&registermrlcTypes};
-  if (!role.empty()) options.user_data = dds::peer_user_data({kToken, role, 0});
-  return std::make_unique<dds::Participant>(options);
+  return adapter_test::participant(domain(), name, role);
 }
-
-/// The joint states the plant publishes, as they arrive.
-class States {
- public:
-  void add(const msg::JointState& s) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    states_.push_back(s);
-    arrived_.notify_all();
-  }
-  /// The next state, or nothing within `timeout`.
-  std::optional<msg::JointState> next(std::chrono::milliseconds timeout) {
-    std::unique_lock<std::mutex> lock(mutex_);
-    if (!arrived_.wait_for(lock, timeout, [this] { return !states_.empty(); })) return std::nullopt;
-    msg::JointState s = states_.front();
-    states_.pop_front();
-    return s;
-  }
-
- private:
-  std::mutex mutex_;
-  std::condition_variable arrived_;
-  std::deque<msg::JointState> states_;
-};
 
 class PlantNodeTest : public ::testing::Test {
  protected:
@@ -140,13 +103,7 @@ class PlantNodeTest : public ::testing::Test {
   }
   /// Waits until the plant has counted `n` rejections, at most 5 s.
   bool rejected_reaches(std::uint64_t n) {
-    const auto deadline = std::chrono::steady_clock::now() + 5s;
-    while (node_->counters().rejected.load() < n)
-      if (std::chrono::steady_clock::now() > deadline)
-        return false;
-      else
-        std::this_thread::sleep_for(5ms);
-    return true;
+    return eventually([&] { return node_->counters().rejected.load() >= n; });
   }
 
   const Config config_ = config();
@@ -157,7 +114,7 @@ class PlantNodeTest : public ::testing::Test {
   std::optional<dds::Writer<msg::TrialControlPubSubType>> control_;
   std::optional<dds::Writer<msg::ServoCommandPubSubType>> command_, forged_;
   std::optional<dds::Reader<msg::JointStatePubSubType>> joint_states_;
-  States states_;
+  adapter_test::Arrivals<msg::JointState> states_;
 };
 
 TEST_F(PlantNodeTest, PublishesItsKernelsStepsAndTakesOnlyTheCommandItWaitsForFromTheServo) {
@@ -173,8 +130,7 @@ TEST_F(PlantNodeTest, PublishesItsKernelsStepsAndTakesOnlyTheCommandItWaitsForFr
   ASSERT_TRUE(command_->write(command(0, 1, u)));  // a step early
   ASSERT_TRUE(rejected_reaches(1)) << "the early command was not counted as rejected";
   ASSERT_TRUE(forged_->write(command(0, 0, Vec3::Constant(1e3))));  // the awaited step, from a stranger
-  const auto deadline = std::chrono::steady_clock::now() + 5s;
-  while (node_->intruder_samples() < 1 && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(5ms);
+  eventually([&] { return node_->intruder_samples() >= 1; });
   EXPECT_EQ(node_->intruder_samples(), 1u) << "the stranger's command";
   Vec3 nan = u;
   nan[1] = std::numeric_limits<double>::quiet_NaN();

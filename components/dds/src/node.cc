@@ -177,6 +177,12 @@ std::uint64_t Node::count_rejected(const char* why) {
   return n;
 }
 
+std::uint64_t Node::rejected_for(const std::string& why) const {
+  std::lock_guard<std::mutex> lock(reject_mutex_);
+  const auto it = rejected_by_reason_.find(why);
+  return it == rejected_by_reason_.end() ? 0 : it->second;
+}
+
 void Node::heartbeat_loop() {
   msg::ComponentStatus status;
   status.robot_id(robot_id_);

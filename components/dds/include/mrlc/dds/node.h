@@ -212,6 +212,8 @@ class Node {
   /// Counts it without logging (the caller logs, with more detail, when component::worth_logging says so);
   /// returns how many samples were rejected for that reason so far.
   std::uint64_t count_rejected(const char* why);
+  /// How many samples were rejected for that reason so far (the adapters' tests read it).
+  std::uint64_t rejected_for(const std::string& why) const;
 
   Participant& participant() { return participant_; }
   Counters& counters() { return counters_; }
@@ -262,7 +264,7 @@ class Node {
   Writer<msg::ComponentStatusPubSubType> status_writer_;
   std::atomic<bool> stopping_{false};
   std::thread heartbeat_;
-  std::mutex reject_mutex_;
+  mutable std::mutex reject_mutex_;
   std::map<std::string, std::uint64_t> rejected_by_reason_;  // under reject_mutex_
   std::mutex intruder_mutex_;
   std::vector<eprosima::fastrtps::rtps::GUID_t> intruders_;  // writers already logged
