@@ -78,6 +78,8 @@ target_link_libraries(mrlc_adapter_test INTERFACE mrlc_dds)
 add_subdirectory(force_sensor)
 # The role adapters, each driven over a private domain in one process: the plant's (domain 173).
 add_subdirectory(plant)
+# The servo's adapter (domain 205): its kernel's commands, a state waiting for its profile, rejected inputs.
+add_subdirectory(servo)
 
 # End to end: the five real processes over Fast DDS, each case on its own private domain, one at a time
 # (five processes each on a 2-core machine).
