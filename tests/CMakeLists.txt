@@ -74,7 +74,8 @@ add_subdirectory(security)
 add_library(mrlc_adapter_test INTERFACE)
 target_include_directories(mrlc_adapter_test INTERFACE "${CMAKE_CURRENT_SOURCE_DIR}/common")
 target_link_libraries(mrlc_adapter_test INTERFACE mrlc_dds)
-# A recorded run's readings played by mrlc_force_replay --recording (unit tests).
+# A recorded run's readings played by mrlc_force_replay --recording (unit tests), and the force sensor's
+# adapter (force_sensor_node.*, domain 206): its kernel's forces for two noise sources, rejected chunks.
 add_subdirectory(force_sensor)
 # The role adapters, each driven over a private domain in one process: the plant's (domain 173).
 add_subdirectory(plant)

@@ -4,7 +4,7 @@
 //   mrlc_force_replay --recording RUN.mcap [common options] f_hat = the recorded run's f_hat
 //
 // --trace: CSV with the header n1,n2,n3 and one row of noise [N] per sample. Sample j of trial k adds row
-// (k (N + 1) + j) mod rows, so a trace of one trial's N + 1 rows repeats every trial.
+// (k (N + 1) + j) mod rows, so a trace of one trial's N + 1 rows repeats every trial (replayed_noise.h).
 // --recording: the measured forces of another run (its mrlc/robot<R>/force_trace: the logger's run.mcap, or
 // an mrlc_topic record file); sample (k, j) reads the recorded f_hat_k(j) whatever the new true force, paced
 // by the new run's plant_trace (recorded_readings.h). At the end it logs at how many steps the new true
@@ -13,49 +13,14 @@
 // start (exit 2) with its file and reason.
 #include <spdlog/spdlog.h>
 
-#include <cstdlib>
-#include <fstream>
 #include <memory>
-#include <sstream>
 #include <stdexcept>
-#include <vector>
+#include <string>
+#include <utility>
 
 #include "force_sensor_node.h"
 #include "recorded_readings.h"
-
-namespace {
-
-class ReplayedNoise {
- public:
-  ReplayedNoise(const std::string& path, int steps) : samples_per_trial_(steps + 1) {
-    std::ifstream in(path);
-    if (!in) throw std::runtime_error(path + ": cannot read the noise trace");
-    std::string line;
-    if (!std::getline(in, line) || line.rfind("n1,n2,n3", 0) != 0)
-      throw std::runtime_error(path + ":1: expected the header n1,n2,n3");
-    for (int number = 2; std::getline(in, line); ++number) {
-      if (line.empty()) continue;
-      std::istringstream fields(line);
-      mrlc::Vec3 n;
-      char comma = 0;
-      if (!(fields >> n[0] >> comma >> n[1] >> comma >> n[2]) || !n.allFinite())
-        throw std::runtime_error(path + ":" + std::to_string(number) + ": expected three numbers n1,n2,n3");
-      trace_.push_back(n);
-    }
-    if (trace_.empty()) throw std::runtime_error(path + ": the trace has no samples");
-  }
-  void start_trial(int) {}
-  mrlc::Vec3 measure(const mrlc::Vec3& f, int k, int j) {
-    const auto index = (static_cast<std::size_t>(k) * samples_per_trial_ + static_cast<std::size_t>(j)) % trace_.size();
-    return f + trace_[index];
-  }
-
- private:
-  std::size_t samples_per_trial_;
-  std::vector<mrlc::Vec3> trace_;
-};
-
-}  // namespace
+#include "replayed_noise.h"
 
 int main(int argc, char** argv) {
   std::string trace, recording;
@@ -97,8 +62,8 @@ int main(int argc, char** argv) {
     return status;
   }
   try {
-    ReplayedNoise noise(trace, config.task.steps);
-    return mrlc::ForceSensorNode<ReplayedNoise>::run(options, config, std::move(noise));
+    mrlc::force_replay::ReplayedNoise noise(trace, config.task.steps);
+    return mrlc::ForceSensorNode<mrlc::force_replay::ReplayedNoise>::run(options, config, std::move(noise));
   } catch (const std::runtime_error& e) {
     spdlog::error("{}", e.what());
     return 2;
