@@ -81,6 +81,8 @@ add_subdirectory(force_sensor)
 add_subdirectory(plant)
 # The servo's adapter (domain 205): its kernel's commands, a state waiting for its profile, rejected inputs.
 add_subdirectory(servo)
+# The learner's adapter (domain 207): START, forged or incomplete traces rejected, its kernel's next profile.
+add_subdirectory(learner)
 
 # End to end: the five real processes over Fast DDS, each case on its own private domain, one at a time
 # (five processes each on a 2-core machine).
