@@ -70,10 +70,19 @@ mrlc_unit_test(logger_tests TEST_PREFIX logger.)
 add_subdirectory(launcher)
 add_subdirectory(dds)
 add_subdirectory(security)
-# A recorded run's readings played by mrlc_force_replay --recording (unit tests).
+# The role adapters' tests share common/adapter_test.h: the test domain, peers and strangers, sample queues.
+add_library(mrlc_adapter_test INTERFACE)
+target_include_directories(mrlc_adapter_test INTERFACE "${CMAKE_CURRENT_SOURCE_DIR}/common")
+target_link_libraries(mrlc_adapter_test INTERFACE mrlc_dds)
+# A recorded run's readings played by mrlc_force_replay --recording (unit tests), and the force sensor's
+# adapter (force_sensor_node.*, domain 206): its kernel's forces for two noise sources, rejected chunks.
 add_subdirectory(force_sensor)
-# The role adapters driven over a private domain, in one process.
+# The role adapters, each driven over a private domain in one process: the plant's (domain 173).
 add_subdirectory(plant)
+# The servo's adapter (domain 205): its kernel's commands, a state waiting for its profile, rejected inputs.
+add_subdirectory(servo)
+# The learner's adapter (domain 207): START, forged or incomplete traces rejected, its kernel's next profile.
+add_subdirectory(learner)
 
 # End to end: the five real processes over Fast DDS, each case on its own private domain, one at a time
 # (five processes each on a 2-core machine).
