@@ -20,7 +20,7 @@ add_executable(core_tests
   core/model_based_test.cc
   core/plant_test.cc
   core/reference_model_test.cc
-  core/recorder_kernel_test.cc
+  core/logger_kernel_test.cc
   core/reference_trajectory_test.cc
   core/run_files_test.cc
   core/sample_checks_test.cc

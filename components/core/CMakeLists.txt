@@ -6,7 +6,7 @@ add_library(mrlc_core
   src/experiment.cc
   src/kernels/learner_kernel.cc
   src/kernels/plant_kernel.cc
-  src/kernels/recorder_kernel.cc
+  src/kernels/logger_kernel.cc
   src/kernels/servo_kernel.cc
   src/learner_model.cc
   src/learning.cc

@@ -22,7 +22,7 @@
 #include "mrlc/analysis.h"
 #include "mrlc/config_loader.h"
 #include "mrlc/experiment.h"
-#include "mrlc/kernels/recorder_kernel.h"
+#include "mrlc/kernels/logger_kernel.h"
 #include "mrlc/run_files.h"
 #include "mrlc/table.h"
 
@@ -74,13 +74,13 @@ std::filesystem::path prepare_run_directory(const mrlc::LoadedConfig& loaded, co
   return dir;
 }
 
-/// The logger's path in process: the recorder kernel takes what the DDS logger would receive of trial k
+/// The logger's path in process: the logger kernel takes what the DDS logger would receive of trial k
 /// (START, m_k, the traces, the summary) and hands out what is written, as the logger's does. Once a trial
 /// holds what the DDS learner stops on (a non-finite summary or m_{k+1}), the rest is written directly:
 /// the in-process run records a diverging run to its end (deploy/study draws them).
 class InProcessRecording {
  public:
-  InProcessRecording(const mrlc::Config& config, mrlc::TrialFiles& files, mrlc::RecorderKernel::Time now)
+  InProcessRecording(const mrlc::Config& config, mrlc::TrialFiles& files, mrlc::LoggerKernel::Time now)
       : kernel_(config, 0, std::chrono::hours(1), now), files_(files), now_(now), steps_(config.task.steps) {}
 
   /// Trial k starts under m_k: what the learner publishes first.
@@ -99,11 +99,11 @@ class InProcessRecording {
     const int k = record.trial;
     check(kernel_.take_traces(record, now_), "traces", k);
     check(kernel_.summary(outcome.summary, 0, now_), "summary", k);
-    if (kernel_.poll(now_).kind != mrlc::RecorderKernel::Action::kWrite)
+    if (kernel_.poll(now_).kind != mrlc::LoggerKernel::Action::kWrite)
       throw std::logic_error("trial " + std::to_string(k) + ": the recorder does not hand it out whole (" +
                              kernel_.describe_missing(k) + " missing)");
-    mrlc::RecorderKernel::Slot& slot = kernel_.begin_write();
-    const mrlc::RecorderKernel::Written written = kernel_.prepare(slot);
+    mrlc::LoggerKernel::Slot& slot = kernel_.begin_write();
+    const mrlc::LoggerKernel::Written written = kernel_.prepare(slot);
     write(*written.record, written.summary, extra);
     kernel_.end_write(slot, written);
   }
@@ -125,9 +125,9 @@ class InProcessRecording {
     }
   }
 
-  mrlc::RecorderKernel kernel_;
+  mrlc::LoggerKernel kernel_;
   mrlc::TrialFiles& files_;
-  const mrlc::RecorderKernel::Time now_;  // every sample is in when it is asked for: no timeouts run
+  const mrlc::LoggerKernel::Time now_;  // every sample is in when it is asked for: no timeouts run
   const int steps_;
   bool direct_ = false;
 };
@@ -146,7 +146,7 @@ int run_trials(const mrlc::LoadedConfig& loaded, const Options& options, const s
   mrlc::TrialFiles files(dir, extra, /*steps=*/!options.no_steps, /*append=*/false);
 
   // The plant, force noise and servo kernels run the trial (Experiment::run_trial); the learner kernel
-  // starts it and learns from it, as the DDS learner does; the recorder kernel records it, as the DDS
+  // starts it and learns from it, as the DDS learner does; the logger kernel records it, as the DDS
   // logger's does.
   mrlc::Experiment experiment(config);
   mrlc::LearnerKernel& learner = experiment.learner();

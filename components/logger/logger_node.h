@@ -30,7 +30,7 @@
 //                  as it travelled, for Foxglove Studio and the MCAP tools (run_recording.h); metadata.yaml's
 //                  mcap block counts its messages per topic
 //
-// The role's DDS node binds the recorder kernel (mrlc/kernels/recorder_kernel.h: the slots, the assembly,
+// The role's DDS node binds the logger kernel (mrlc/kernels/logger_kernel.h: the slots, the assembly,
 // the give-up policy, what is written) to its readers, and adds the clock, the files, the table and the
 // heartbeat. main.cc runs it (dds::run_role).
 #pragma once
@@ -61,7 +61,7 @@
 #include "mrlc/dds/convert.h"
 #include "mrlc/dds/node.h"
 #include "mrlc/dds/trace.h"
-#include "mrlc/kernels/recorder_kernel.h"
+#include "mrlc/kernels/logger_kernel.h"
 #include "mrlc/run_files.h"
 #include "mrlc/sample_checks.h"
 #include "mrlc/table.h"
@@ -72,7 +72,7 @@ namespace mrlc::logger {
 
 namespace fs = std::filesystem;
 namespace fdds = eprosima::fastdds::dds;
-using Clock = RecorderKernel::Clock;
+using Clock = LoggerKernel::Clock;
 using Topic = RecordedTopic;
 
 /// The launcher prints stdout lines with this prefix bare, as the run's table.
@@ -117,7 +117,7 @@ inline std::string executable_path(const char* argv0) {
 /// What the run recorded, for metadata.yaml: the kernel's counts and trials, and what only the DDS node knows.
 struct Report {
   RunStatus status;  ///< running until the run ends
-  RecorderReport recorded;
+  LoggerKernel::Report recorded;
   std::uint64_t intruder_samples = 0;  ///< this logger's samples from writers not of this run (dds/peers.h)
   std::map<std::string, std::uint64_t> rejected_by_role;  ///< the other roles' heartbeats: samples rejected
   std::optional<McapReport> mcap;                         ///< run.mcap, when recording.mcap is on
@@ -242,7 +242,7 @@ class RunFiles {
   RunFiles(const fs::path& dir, bool append) : files_(dir, {"deadline_misses"}, /*steps=*/true, append) {}
 
   /// The trial's steps.csv rows, then its summary row, on disk; throws (files cut back) on a write error.
-  void write(const RecorderKernel::Written& trial) {
+  void write(const LoggerKernel::Written& trial) {
     try {
       files_.write(*trial.record, trial.summary, {static_cast<double>(trial.deadline_misses)});
     } catch (const std::runtime_error& e) {
@@ -349,7 +349,7 @@ inline std::vector<RunRecording::ChannelSpec> recording_channels(dds::Node& node
   return specs;
 }
 
-/// The DDS binding of the recorder kernel. The callbacks (Fast DDS threads) check a sample, hand it to the
+/// The DDS binding of the logger kernel. The callbacks (Fast DDS threads) check a sample, hand it to the
 /// kernel and wake the main thread; the main thread writes the trials, in order, as the kernel says.
 class Recorder {
  public:
@@ -442,11 +442,11 @@ class Recorder {
         throw std::runtime_error("integrity error: " + kernel_.integrity_error() +
                                  " (two writers of one topic): stopping; the trials recorded before are whole");
       if (const auto gap = pause.poll(); gap > Clock::duration::zero()) kernel_.leave_out(gap);
-      const RecorderKernel::Action action = kernel_.poll(Clock::now());
-      if (action.kind == RecorderKernel::Action::kDone) break;
-      if (action.kind == RecorderKernel::Action::kGaveUp)
+      const LoggerKernel::Action action = kernel_.poll(Clock::now());
+      if (action.kind == LoggerKernel::Action::kDone) break;
+      if (action.kind == LoggerKernel::Action::kGaveUp)
         gave_up(action);
-      else if (action.kind == RecorderKernel::Action::kWait)
+      else if (action.kind == LoggerKernel::Action::kWait)
         wake_.wait_for(lock, std::chrono::milliseconds(100));
     }
     if (kernel_.next_trial() < trials_) {
@@ -578,7 +578,7 @@ class Recorder {
     node_.beat();
   }
 
-  void gave_up(const RecorderKernel::Action& action) {
+  void gave_up(const LoggerKernel::Action& action) {
     spdlog::error("trial {} not recorded: {}", action.trial, action.reason);
     report_progress();
   }
@@ -586,9 +586,9 @@ class Recorder {
   /// Writes trial next_trial(), whose record is complete and whose summary is in. The files are written with
   /// the mutex released: the kernel leaves the slot alone meanwhile and refuses the trial's samples.
   void write(std::unique_lock<std::mutex>& lock) {
-    RecorderKernel::Slot& slot = kernel_.begin_write();
+    LoggerKernel::Slot& slot = kernel_.begin_write();
     lock.unlock();
-    const RecorderKernel::Written written = kernel_.prepare(slot);
+    const LoggerKernel::Written written = kernel_.prepare(slot);
     const int k = written.record->trial;
     if (written.mismatches > 0)
       spdlog::error("trial {}: the servo's feedforward differs from the learner's m_{} at {} of {} steps", k, k,
@@ -608,11 +608,11 @@ class Recorder {
   void write_pending_at_stop(std::unique_lock<std::mutex>& lock) {
     const auto drain_until = Clock::now() + kDrainAtStop;
     for (;;) {
-      const RecorderKernel::Action action = kernel_.poll_at_stop(Clock::now(), drain_until);
-      if (action.kind == RecorderKernel::Action::kDone) break;
-      if (action.kind == RecorderKernel::Action::kWrite)
+      const LoggerKernel::Action action = kernel_.poll_at_stop(Clock::now(), drain_until);
+      if (action.kind == LoggerKernel::Action::kDone) break;
+      if (action.kind == LoggerKernel::Action::kWrite)
         write(lock);
-      else if (action.kind == RecorderKernel::Action::kGaveUp)
+      else if (action.kind == LoggerKernel::Action::kGaveUp)
         gave_up(action);
       else
         wake_.wait_until(lock, drain_until);
@@ -640,7 +640,7 @@ class Recorder {
   RunRecording* recording_;  // run.mcap, or null
   std::mutex mutex_;         // the kernel's inputs come from the DDS callbacks, its outputs go to the main thread
   std::condition_variable wake_;
-  RecorderKernel kernel_;
+  LoggerKernel kernel_;
   FeedforwardProfile profile_;  // a received profile, converted
   bool learner_done_ = false;   // the learner heard that every trial is recorded (its STOPPING heartbeat)
 

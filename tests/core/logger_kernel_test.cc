@@ -1,4 +1,4 @@
-// The recorder kernel (kernels/recorder_kernel.h), what the DDS logger assembles and writes: trials written
+// The logger kernel (kernels/logger_kernel.h), what the DDS logger assembles and writes: trials written
 // in order whatever order their samples come in, duplicates dropped and conflicts reported, the give-up
 // policy on a time axis given by the test (no waiting), a pause left out, a restarted trial, a resumed run,
 // the slots running out, and what is written.
@@ -11,7 +11,7 @@
 
 #include "mrlc/disturbance.h"
 #include "mrlc/experiment.h"
-#include "mrlc/kernels/recorder_kernel.h"
+#include "mrlc/kernels/logger_kernel.h"
 #include "mrlc/learning.h"
 #include "scenario.h"
 
@@ -19,8 +19,8 @@ namespace mrlc {
 namespace {
 
 using namespace std::chrono_literals;
-using Action = RecorderKernel::Action;
-using Clock = RecorderKernel::Clock;
+using Action = LoggerKernel::Action;
+using Clock = LoggerKernel::Clock;
 using Stream = TrialAssembler::Stream;
 using Verdict = TrialAssembler::Verdict;
 
@@ -52,7 +52,7 @@ Trial run(const Config& config, int k) {
 
 /// A plant_trace chunk of steps first .. first + kChunk - 1 (states to N, commands below N), as the DDS
 /// logger's add: checked whole, then added; held: the steps whose command the plant held.
-const char* plant_chunk(RecorderKernel& kernel, const Trial& t, int first, Clock::time_point now,
+const char* plant_chunk(LoggerKernel& kernel, const Trial& t, int first, Clock::time_point now,
                         std::vector<int> held = {}) {
   const int k = t.record.trial;
   return kernel.chunk(
@@ -77,7 +77,7 @@ const char* plant_chunk(RecorderKernel& kernel, const Trial& t, int first, Clock
 }
 
 /// A force_trace chunk; `offset` changes the forces (another writer's).
-const char* force_chunk(RecorderKernel& kernel, const Trial& t, int first, Clock::time_point now, double offset = 0) {
+const char* force_chunk(LoggerKernel& kernel, const Trial& t, int first, Clock::time_point now, double offset = 0) {
   const int k = t.record.trial;
   return kernel.chunk(RecordedTopic::kForceTrace, k, static_cast<std::uint32_t>(first), now,
                       [&](TrialAssembler& a, std::vector<char>&) {
@@ -100,7 +100,7 @@ const char* force_chunk(RecorderKernel& kernel, const Trial& t, int first, Clock
 }
 
 /// Every sample of a trial: START, the profile, the traces from the last chunk to the first, the summary.
-void send_all(RecorderKernel& kernel, const Trial& t, Clock::time_point now, bool with_summary = true) {
+void send_all(LoggerKernel& kernel, const Trial& t, Clock::time_point now, bool with_summary = true) {
   ASSERT_EQ(kernel.start(t.record.trial, kSteps, now), nullptr);
   ASSERT_EQ(kernel.profile(t.record.trial, t.m, now), nullptr);
   for (int first = (kSteps / kChunk) * kChunk; first >= 0; first -= kChunk) {
@@ -113,7 +113,7 @@ void send_all(RecorderKernel& kernel, const Trial& t, Clock::time_point now, boo
 }
 
 /// Every trace chunk of a trial, the last first.
-void send_all_traces(RecorderKernel& kernel, const Trial& t, Clock::time_point now) {
+void send_all_traces(LoggerKernel& kernel, const Trial& t, Clock::time_point now) {
   ASSERT_EQ(kernel.start(t.record.trial, kSteps, now), nullptr);
   for (int first = (kSteps / kChunk) * kChunk; first >= 0; first -= kChunk) {
     ASSERT_EQ(force_chunk(kernel, t, first, now), nullptr) << "step " << first;
@@ -122,16 +122,16 @@ void send_all_traces(RecorderKernel& kernel, const Trial& t, Clock::time_point n
 }
 
 /// Writes trial next_trial() as the DDS logger does; returns what was written.
-RecorderKernel::Written write_next(RecorderKernel& kernel) {
-  RecorderKernel::Slot& slot = kernel.begin_write();
-  RecorderKernel::Written written = kernel.prepare(slot);
+LoggerKernel::Written write_next(LoggerKernel& kernel) {
+  LoggerKernel::Slot& slot = kernel.begin_write();
+  LoggerKernel::Written written = kernel.prepare(slot);
   kernel.end_write(slot, written);
   return written;
 }
 
-TEST(RecorderKernel, WritesTheTrialsInOrderWhateverOrderTheirSamplesComeIn) {
+TEST(LoggerKernel, WritesTheTrialsInOrderWhateverOrderTheirSamplesComeIn) {
   const Config config = short_paper();
-  RecorderKernel kernel(config, 0, kSilence, t0);
+  LoggerKernel kernel(config, 0, kSilence, t0);
   const Trial t0_trial = run(config, 0), t1 = run(config, 1);
   send_all(kernel, t1, t0 + 1s);  // trial 1 complete before trial 0 has begun
   EXPECT_EQ(kernel.poll(t0 + 1s).kind, Action::kWait) << "trial 0 comes first";
@@ -149,11 +149,11 @@ TEST(RecorderKernel, WritesTheTrialsInOrderWhateverOrderTheirSamplesComeIn) {
   EXPECT_STREQ(plant_chunk(kernel, t0_trial, 0, t0 + 3s), "trial already written or given up");
 }
 
-TEST(RecorderKernel, AWholeTrialTakenAtOnceIsWhatItsChunksGive) {
+TEST(LoggerKernel, AWholeTrialTakenAtOnceIsWhatItsChunksGive) {
   // mrlc_inprocess records through take_traces; the DDS logger through the chunks: the same record.
   const Config config = short_paper();
   const Trial t = run(config, 0);
-  RecorderKernel by_chunks(config, 0, kSilence, t0), at_once(config, 0, kSilence, t0);
+  LoggerKernel by_chunks(config, 0, kSilence, t0), at_once(config, 0, kSilence, t0);
   send_all(by_chunks, t, t0);
   ASSERT_EQ(at_once.start(0, kSteps, t0), nullptr);
   ASSERT_EQ(at_once.profile(0, t.m, t0), nullptr);
@@ -161,7 +161,7 @@ TEST(RecorderKernel, AWholeTrialTakenAtOnceIsWhatItsChunksGive) {
   EXPECT_STREQ(at_once.take_traces(t.record, t0), "duplicate step") << "a second time is a duplicate, used nowhere";
   ASSERT_EQ(at_once.summary(t.summary, 0, t0), nullptr);
   ASSERT_EQ(at_once.poll(t0).kind, Action::kWrite);
-  const RecorderKernel::Written a = write_next(by_chunks), b = write_next(at_once);
+  const LoggerKernel::Written a = write_next(by_chunks), b = write_next(at_once);
   EXPECT_EQ(b.record->measured, a.record->measured);
   EXPECT_EQ(b.record->true_state, a.record->true_state);
   EXPECT_EQ(b.record->force_measured, a.record->force_measured);
@@ -173,10 +173,10 @@ TEST(RecorderKernel, AWholeTrialTakenAtOnceIsWhatItsChunksGive) {
   EXPECT_STREQ(at_once.take_traces(t.record, t0), "trial already written or given up");
 }
 
-TEST(RecorderKernel, WritesTheMeasuredRecordWithImpedanceErrorAndTheLearnersProfile) {
+TEST(LoggerKernel, WritesTheMeasuredRecordWithImpedanceErrorAndTheLearnersProfile) {
   const Config config = short_paper();
   Trial t = run(config, 2);
-  RecorderKernel skip(config, 2, kSilence, t0);  // a resumed run at trial 2
+  LoggerKernel skip(config, 2, kSilence, t0);  // a resumed run at trial 2
   // The servo applied m_k(j) except at step 5, which the plant held (the step before's command).
   FeedforwardProfile published = t.m;
   t.record.feedforward[5] = t.m[4];
@@ -189,7 +189,7 @@ TEST(RecorderKernel, WritesTheMeasuredRecordWithImpedanceErrorAndTheLearnersProf
   }
   ASSERT_EQ(skip.summary(t.summary, 3, t0), nullptr);
   ASSERT_TRUE(skip.can_write());
-  const RecorderKernel::Written w = write_next(skip);
+  const LoggerKernel::Written w = write_next(skip);
   const TrialRecord& r = *w.record;
   EXPECT_EQ(r.trial, 2);
   EXPECT_EQ(r.measured, t.record.measured);
@@ -207,9 +207,9 @@ TEST(RecorderKernel, WritesTheMeasuredRecordWithImpedanceErrorAndTheLearnersProf
   EXPECT_STREQ(skip.start(1, kSteps, t0), "trial already written or given up") << "resumed at 2: trial 1 is closed";
 }
 
-TEST(RecorderKernel, RefusesASummaryWithAnyNonFiniteFigureAndASecondProfile) {
+TEST(LoggerKernel, RefusesASummaryWithAnyNonFiniteFigureAndASecondProfile) {
   const Config config = short_paper();
-  RecorderKernel kernel(config, 0, kSilence, t0);
+  LoggerKernel kernel(config, 0, kSilence, t0);
   const Trial t = run(config, 0);
   for (double TrialSummary::*scalar : {&TrialSummary::f_max, &TrialSummary::p_bar}) {
     TrialSummary bad = t.summary;
@@ -229,9 +229,9 @@ TEST(RecorderKernel, RefusesASummaryWithAnyNonFiniteFigureAndASecondProfile) {
   EXPECT_EQ(write_next(kernel).record->feedforward, t.m) << "the first profile is the one recorded";
 }
 
-TEST(RecorderKernel, DropsDuplicatesAndReportsAConflictAsAnIntegrityError) {
+TEST(LoggerKernel, DropsDuplicatesAndReportsAConflictAsAnIntegrityError) {
   const Config config = short_paper();
-  RecorderKernel kernel(config, 0, kSilence, t0);
+  LoggerKernel kernel(config, 0, kSilence, t0);
   const Trial t = run(config, 0);
   ASSERT_EQ(force_chunk(kernel, t, 16, t0), nullptr);
   EXPECT_STREQ(force_chunk(kernel, t, 16, t0), describe(Verdict::kDuplicate));
@@ -252,9 +252,9 @@ TEST(RecorderKernel, DropsDuplicatesAndReportsAConflictAsAnIntegrityError) {
   EXPECT_EQ(counts[static_cast<std::size_t>(RecordedTopic::kSummary)].rejected, 2u);
 }
 
-TEST(RecorderKernel, GivesATrialUpFiveSecondsAfterItsSummaryIfStillIncomplete) {
+TEST(LoggerKernel, GivesATrialUpFiveSecondsAfterItsSummaryIfStillIncomplete) {
   const Config config = short_paper();
-  RecorderKernel kernel(config, 0, kSilence, t0);
+  LoggerKernel kernel(config, 0, kSilence, t0);
   const Trial t = run(config, 0);
   ASSERT_EQ(kernel.start(0, kSteps, t0), nullptr);
   for (int first = 0; first <= kSteps; first += kChunk) ASSERT_EQ(plant_chunk(kernel, t, first, t0), nullptr);
@@ -272,9 +272,9 @@ TEST(RecorderKernel, GivesATrialUpFiveSecondsAfterItsSummaryIfStillIncomplete) {
   EXPECT_EQ(kernel.report().trials_written, 0);
 }
 
-TEST(RecorderKernel, GivesATrialUpWithoutItsSummaryFiveSecondsAfterALaterOne) {
+TEST(LoggerKernel, GivesATrialUpWithoutItsSummaryFiveSecondsAfterALaterOne) {
   const Config config = short_paper();
-  RecorderKernel kernel(config, 0, kSilence, t0);
+  LoggerKernel kernel(config, 0, kSilence, t0);
   const Trial t0_trial = run(config, 0), t1 = run(config, 1);
   send_all(kernel, t0_trial, t0, /*with_summary=*/false);  // trial 0's summary is lost
   send_all(kernel, t1, t0 + 2s);
@@ -286,9 +286,9 @@ TEST(RecorderKernel, GivesATrialUpWithoutItsSummaryFiveSecondsAfterALaterOne) {
   EXPECT_EQ(write_next(kernel).record->trial, 1);
 }
 
-TEST(RecorderKernel, GivesUpAfterTheSilenceLimitAndLeavesItsOwnPauseOut) {
+TEST(LoggerKernel, GivesUpAfterTheSilenceLimitAndLeavesItsOwnPauseOut) {
   const Config config = short_paper();
-  RecorderKernel kernel(config, 0, kSilence, t0);
+  LoggerKernel kernel(config, 0, kSilence, t0);
   const Trial t = run(config, 0);
   ASSERT_EQ(kernel.start(0, kSteps, t0 + 1s), nullptr);
   EXPECT_EQ(kernel.poll(t0 + 31s).kind, Action::kWait);
@@ -303,9 +303,9 @@ TEST(RecorderKernel, GivesUpAfterTheSilenceLimitAndLeavesItsOwnPauseOut) {
   EXPECT_EQ(kernel.poll(t0 + 129s).kind, Action::kWait) << "the silence counts from restart_silence";
 }
 
-TEST(RecorderKernel, AnAbortedTrialIsGivenUpWithTheLearnersReason) {
+TEST(LoggerKernel, AnAbortedTrialIsGivenUpWithTheLearnersReason) {
   const Config config = short_paper();
-  RecorderKernel kernel(config, 0, kSilence, t0);
+  LoggerKernel kernel(config, 0, kSilence, t0);
   const Trial t = run(config, 0);
   ASSERT_EQ(kernel.start(0, kSteps, t0), nullptr);
   ASSERT_EQ(plant_chunk(kernel, t, 0, t0), nullptr);
@@ -318,9 +318,9 @@ TEST(RecorderKernel, AnAbortedTrialIsGivenUpWithTheLearnersReason) {
   EXPECT_EQ(kernel.abort(0, "again", t0 + 8s), nullptr) << "an ABORT of a closed trial is no error";
 }
 
-TEST(RecorderKernel, ASecondStartBeginsTheRecordOver) {
+TEST(LoggerKernel, ASecondStartBeginsTheRecordOver) {
   const Config config = short_paper();
-  RecorderKernel kernel(config, 0, kSilence, t0);
+  LoggerKernel kernel(config, 0, kSilence, t0);
   const Trial t = run(config, 0);
   bool restarted = true;
   ASSERT_EQ(kernel.start(0, kSteps, t0, &restarted), nullptr);
@@ -332,11 +332,11 @@ TEST(RecorderKernel, ASecondStartBeginsTheRecordOver) {
   EXPECT_STREQ(kernel.start(1, kSteps + 1, t0), "START with another number of steps");
 }
 
-TEST(RecorderKernel, RefusesTrialsBeyondTheRunAndWhenEverySlotIsBusy) {
+TEST(LoggerKernel, RefusesTrialsBeyondTheRunAndWhenEverySlotIsBusy) {
   const Config config = short_paper(/*trials=*/8);
-  RecorderKernel kernel(config, 0, kSilence, t0);
+  LoggerKernel kernel(config, 0, kSilence, t0);
   EXPECT_STREQ(kernel.start(8, kSteps, t0), "trial beyond the configured trials");
-  for (int k = 0; k < static_cast<int>(RecorderKernel::kSlots); ++k) ASSERT_EQ(kernel.start(k, kSteps, t0), nullptr);
+  for (int k = 0; k < static_cast<int>(LoggerKernel::kSlots); ++k) ASSERT_EQ(kernel.start(k, kSteps, t0), nullptr);
   EXPECT_STREQ(kernel.start(4, kSteps, t0), "too many trials in flight");
   EXPECT_STREQ(kernel.refused(RecordedTopic::kPlantTrace, "chunk of another robot"), "chunk of another robot");
   const auto& control = kernel.report().counts[static_cast<std::size_t>(RecordedTopic::kControl)];
@@ -349,9 +349,9 @@ TEST(RecorderKernel, RefusesTrialsBeyondTheRunAndWhenEverySlotIsBusy) {
   EXPECT_STREQ(kernel.profile(0, FeedforwardProfile(kSteps - 1, Vec3::Zero()), t0), "profile of the wrong length");
 }
 
-TEST(RecorderKernel, AtAStopWritesWhatIsCompleteAndReportsTheTrialsInFlight) {
+TEST(LoggerKernel, AtAStopWritesWhatIsCompleteAndReportsTheTrialsInFlight) {
   const Config config = short_paper();
-  RecorderKernel kernel(config, 0, kSilence, t0);
+  LoggerKernel kernel(config, 0, kSilence, t0);
   const Trial t0_trial = run(config, 0), t1 = run(config, 1), t2 = run(config, 2), t3 = run(config, 3);
   send_all(kernel, t0_trial, t0);
   ASSERT_EQ(kernel.start(1, kSteps, t0), nullptr);

@@ -46,25 +46,26 @@ constexpr std::size_t kRecordedTopics = 5;
 /// "plant_trace", "force_trace", "feedforward", "trial_summary", "trial_control".
 const char* topic_name(RecordedTopic topic);
 
-struct RecorderReport {
-  struct Counts {
-    std::uint64_t received = 0;
-    std::uint64_t rejected = 0;
-  };
-  struct NotRecorded {
-    int trial = 0;
-    std::string reason;
-  };
-  std::array<Counts, kRecordedTopics> counts{};
-  int trials_written = 0;
-  std::vector<NotRecorded> incomplete;       ///< trials given up or in flight at a stop, in order
-  std::uint64_t feedforward_mismatches = 0;  ///< steps where the servo's m_k(j) differs from the published m_k
-};
-
-class RecorderKernel {
+class LoggerKernel {
  public:
   using Clock = std::chrono::steady_clock;
   using Time = Clock::time_point;
+
+  /// What the kernel received, rejected and wrote (metadata.yaml).
+  struct Report {
+    struct Counts {
+      std::uint64_t received = 0;
+      std::uint64_t rejected = 0;
+    };
+    struct NotRecorded {
+      int trial = 0;
+      std::string reason;
+    };
+    std::array<Counts, kRecordedTopics> counts{};
+    int trials_written = 0;
+    std::vector<NotRecorded> incomplete;       ///< trials given up or in flight at a stop, in order
+    std::uint64_t feedforward_mismatches = 0;  ///< steps where the servo's m_k(j) differs from the published m_k
+  };
 
   /// Trials assembled at the same time (normally two at most: the one being closed and the next).
   static constexpr std::size_t kSlots = 4;
@@ -74,7 +75,7 @@ class RecorderKernel {
 
   /// first_trial: where a resumed run continues (0 for a new run); silence: nothing received on any topic for
   /// this long gives the trial waited for up (the learner's stall timeout is the same); now: the start.
-  RecorderKernel(const Config& config, int first_trial, Clock::duration silence, Time now);
+  LoggerKernel(const Config& config, int first_trial, Clock::duration silence, Time now);
 
   /// One trial being assembled; slots and their buffers are reused from trial to trial.
   struct Slot {
@@ -144,7 +145,7 @@ class RecorderKernel {
   /// in; give up a trial that stands before a complete one; kDone when nothing more can be written.
   Action poll_at_stop(Time now, Time drain_until);
   /// After poll_at_stop's kDone: the trials still in flight, reported as not recorded (also returned).
-  std::vector<RecorderReport::NotRecorded> close_in_flight();
+  std::vector<Report::NotRecorded> close_in_flight();
 
   /// Writing trial next_trial() (poll said kWrite): from begin_write on, its samples are refused and the
   /// inputs do not touch its slot, so prepare() and the file writes may run without the caller's lock.
@@ -163,7 +164,7 @@ class RecorderKernel {
   int trials() const { return trials_; }
   /// What trial k still lacks, e.g. "force 3 of 721, servo_command 720 of 720, the summary".
   std::string describe_missing(int trial) const;
-  const RecorderReport& report() const { return report_; }
+  const Report& report() const { return report_; }
   const std::string& integrity_error() const { return integrity_error_; }
   /// The reason of the latest rejection (for the caller's log).
   const char* last_refusal() const { return last_refusal_; }
@@ -194,7 +195,7 @@ class RecorderKernel {
   Time last_used_{};          ///< the latest sample used, of any topic
   std::string integrity_error_;
   const char* last_refusal_ = nullptr;
-  RecorderReport report_;
+  Report report_;
 };
 
 }  // namespace mrlc

@@ -1,4 +1,4 @@
-#include "mrlc/kernels/recorder_kernel.h"
+#include "mrlc/kernels/logger_kernel.h"
 
 #include <algorithm>
 #include <stdexcept>
@@ -52,7 +52,7 @@ const char* topic_name(RecordedTopic topic) {
   return "?";
 }
 
-RecorderKernel::RecorderKernel(const Config& config, int first_trial, Clock::duration silence, Time now)
+LoggerKernel::LoggerKernel(const Config& config, int first_trial, Clock::duration silence, Time now)
     : config_(config),
       steps_(config.task.steps),
       trials_(config.experiment.trials),
@@ -72,18 +72,18 @@ RecorderKernel::RecorderKernel(const Config& config, int first_trial, Clock::dur
   }
 }
 
-const char* RecorderKernel::reject(RecordedTopic topic, const char* why) {
+const char* LoggerKernel::reject(RecordedTopic topic, const char* why) {
   ++report_.counts[static_cast<std::size_t>(topic)].rejected;
   last_refusal_ = why;
   return why;
 }
 
-const char* RecorderKernel::refused(RecordedTopic topic, const char* why) {
+const char* LoggerKernel::refused(RecordedTopic topic, const char* why) {
   count_received(topic);
   return reject(topic, why);
 }
 
-RecorderKernel::Slot* RecorderKernel::slot_for(RecordedTopic topic, int k) {
+LoggerKernel::Slot* LoggerKernel::slot_for(RecordedTopic topic, int k) {
   if (k < next_) {
     reject(topic, "trial already written or given up");
     return nullptr;
@@ -108,7 +108,7 @@ RecorderKernel::Slot* RecorderKernel::slot_for(RecordedTopic topic, int k) {
   return free_slot;
 }
 
-void RecorderKernel::reset(Slot& slot, int k) {
+void LoggerKernel::reset(Slot& slot, int k) {
   slot.trial = k;
   slot.writing = false;
   slot.assembler->begin(k, desired_, no_feedforward_);
@@ -117,7 +117,7 @@ void RecorderKernel::reset(Slot& slot, int k) {
   slot.abort_reason.clear();
 }
 
-const char* RecorderKernel::take_traces(const TrialRecord& r, Time now) {
+const char* LoggerKernel::take_traces(const TrialRecord& r, Time now) {
   const auto k = static_cast<std::uint32_t>(r.trial);
   const auto states = static_cast<std::uint32_t>(r.steps() + 1), commands = static_cast<std::uint32_t>(r.steps());
   if (const char* why = chunk(RecordedTopic::kPlantTrace, r.trial, 0, now, [&](TrialAssembler& a, std::vector<char>&) {
@@ -143,7 +143,7 @@ const char* RecorderKernel::take_traces(const TrialRecord& r, Time now) {
   });
 }
 
-const char* RecorderKernel::profile(int k, const FeedforwardProfile& m, Time now) {
+const char* LoggerKernel::profile(int k, const FeedforwardProfile& m, Time now) {
   count_received(RecordedTopic::kFeedforward);
   if (static_cast<int>(m.size()) != steps_) return reject(RecordedTopic::kFeedforward, "profile of the wrong length");
   if (const char* why = checks_.profile(m)) return reject(RecordedTopic::kFeedforward, why);
@@ -156,7 +156,7 @@ const char* RecorderKernel::profile(int k, const FeedforwardProfile& m, Time now
   return nullptr;
 }
 
-const char* RecorderKernel::summary(const TrialSummary& s, std::uint32_t deadline_misses, Time now) {
+const char* LoggerKernel::summary(const TrialSummary& s, std::uint32_t deadline_misses, Time now) {
   count_received(RecordedTopic::kSummary);
   if (const char* why = checks_.summary(s)) return reject(RecordedTopic::kSummary, why);
   // Noted even when the summary finds no slot (too many trials in flight): the trials before it must still
@@ -181,7 +181,7 @@ const char* RecorderKernel::summary(const TrialSummary& s, std::uint32_t deadlin
   return nullptr;
 }
 
-const char* RecorderKernel::start(int k, int steps, Time now, bool* restarted) {
+const char* LoggerKernel::start(int k, int steps, Time now, bool* restarted) {
   count_received(RecordedTopic::kControl);
   if (steps != steps_) return reject(RecordedTopic::kControl, "START with another number of steps");
   Slot* slot = slot_for(RecordedTopic::kControl, k);
@@ -193,7 +193,7 @@ const char* RecorderKernel::start(int k, int steps, Time now, bool* restarted) {
   return nullptr;
 }
 
-const char* RecorderKernel::abort(int k, const std::string& reason, Time now) {
+const char* LoggerKernel::abort(int k, const std::string& reason, Time now) {
   count_received(RecordedTopic::kControl);
   if (k < next_) return nullptr;  // already written or given up: nothing to do, nothing wrong
   Slot* slot = slot_for(RecordedTopic::kControl, k);
@@ -204,35 +204,35 @@ const char* RecorderKernel::abort(int k, const std::string& reason, Time now) {
   return nullptr;
 }
 
-void RecorderKernel::leave_out(Clock::duration gap) {
+void LoggerKernel::leave_out(Clock::duration gap) {
   for (Slot& slot : slots_) slot.closing_since += gap;
   latest_summary_at_ += gap;
   last_used_ += gap;
 }
 
-bool RecorderKernel::complete(int k) const {
+bool LoggerKernel::complete(int k) const {
   const Slot* slot = find(k);
   return slot != nullptr && slot->assembler->complete();
 }
 
-RecorderKernel::Slot* RecorderKernel::find(int k) {
+LoggerKernel::Slot* LoggerKernel::find(int k) {
   for (Slot& slot : slots_)
     if (slot.trial == k && !slot.writing) return &slot;
   return nullptr;
 }
 
-const RecorderKernel::Slot* RecorderKernel::find(int k) const {
+const LoggerKernel::Slot* LoggerKernel::find(int k) const {
   for (const Slot& slot : slots_)
     if (slot.trial == k && !slot.writing) return &slot;
   return nullptr;
 }
 
-RecorderKernel::Slot* RecorderKernel::ready(int k) {
+LoggerKernel::Slot* LoggerKernel::ready(int k) {
   Slot* slot = find(k);
   return slot != nullptr && slot->has_summary && slot->assembler->complete() ? slot : nullptr;
 }
 
-std::string RecorderKernel::describe_missing(int k) const {
+std::string LoggerKernel::describe_missing(int k) const {
   const Slot* slot = find(k);
   if (slot == nullptr) return "every sample and the summary";
   std::string text;
@@ -247,13 +247,13 @@ std::string RecorderKernel::describe_missing(int k) const {
   return text.empty() ? "nothing" : text;
 }
 
-void RecorderKernel::note_conflict(RecordedTopic topic, int k, std::uint32_t step) {
+void LoggerKernel::note_conflict(RecordedTopic topic, int k, std::uint32_t step) {
   if (!integrity_error_.empty()) return;
   integrity_error_ = std::string(topic_name(topic)) + ": trial " + std::to_string(k) + " step " + std::to_string(step) +
                      " differs from the sample already received";
 }
 
-std::string RecorderKernel::give_up(int k, const std::string& why) {
+std::string LoggerKernel::give_up(int k, const std::string& why) {
   Slot* slot = find(k);
   std::string reason = why + "; missing " + describe_missing(k);
   if (slot != nullptr && slot->aborted) reason += "; aborted by the learner: " + slot->abort_reason;
@@ -263,12 +263,12 @@ std::string RecorderKernel::give_up(int k, const std::string& why) {
   return reason;
 }
 
-bool RecorderKernel::can_write() const {
+bool LoggerKernel::can_write() const {
   const Slot* slot = find(next_);
   return next_ < trials_ && slot != nullptr && slot->has_summary && slot->assembler->complete();
 }
 
-RecorderKernel::Action RecorderKernel::poll(Time now) {
+LoggerKernel::Action LoggerKernel::poll(Time now) {
   if (next_ >= trials_) return {Action::kDone, next_, {}};
   const int k = next_;
   if (ready(k) != nullptr) return {Action::kWrite, k, {}};
@@ -293,7 +293,7 @@ RecorderKernel::Action RecorderKernel::poll(Time now) {
   return {Action::kGaveUp, k, give_up(k, why)};
 }
 
-RecorderKernel::Action RecorderKernel::poll_at_stop(Time now, Time drain_until) {
+LoggerKernel::Action LoggerKernel::poll_at_stop(Time now, Time drain_until) {
   if (next_ >= trials_) return {Action::kDone, next_, {}};
   const int k = next_;
   if (ready(k) != nullptr) return {Action::kWrite, k, {}};
@@ -306,12 +306,12 @@ RecorderKernel::Action RecorderKernel::poll_at_stop(Time now, Time drain_until) 
   return {Action::kDone, k, {}};
 }
 
-std::vector<RecorderReport::NotRecorded> RecorderKernel::close_in_flight() {
+std::vector<LoggerKernel::Report::NotRecorded> LoggerKernel::close_in_flight() {
   std::vector<int> in_flight;
   for (const Slot& slot : slots_)
     if (slot.trial >= next_) in_flight.push_back(slot.trial);
   std::sort(in_flight.begin(), in_flight.end());
-  std::vector<RecorderReport::NotRecorded> closed;
+  std::vector<Report::NotRecorded> closed;
   for (const int k : in_flight) {
     closed.push_back({k, "in flight when the logger stopped; missing " + describe_missing(k)});
     report_.incomplete.push_back(closed.back());
@@ -320,7 +320,7 @@ std::vector<RecorderReport::NotRecorded> RecorderKernel::close_in_flight() {
   return closed;
 }
 
-RecorderKernel::Slot& RecorderKernel::begin_write() {
+LoggerKernel::Slot& LoggerKernel::begin_write() {
   Slot* slot = ready(next_);
   if (slot == nullptr) throw std::logic_error("trial " + std::to_string(next_) + " is not ready to be written");
   slot->writing = true;
@@ -328,7 +328,7 @@ RecorderKernel::Slot& RecorderKernel::begin_write() {
   return *slot;
 }
 
-RecorderKernel::Written RecorderKernel::prepare(Slot& slot) const {
+LoggerKernel::Written LoggerKernel::prepare(Slot& slot) const {
   Written written;
   TrialRecord& record = slot.assembler->record();
   written.record = &record;
@@ -347,7 +347,7 @@ RecorderKernel::Written RecorderKernel::prepare(Slot& slot) const {
   return written;
 }
 
-void RecorderKernel::end_write(Slot& slot, const Written& written) {
+void LoggerKernel::end_write(Slot& slot, const Written& written) {
   report_.feedforward_mismatches += written.mismatches;
   ++report_.trials_written;
   slot.writing = false;
