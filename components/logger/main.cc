@@ -12,17 +12,17 @@ int main(int argc, char** argv) {
       argc, argv, "logger", "MRLC logger: records every topic of the robot's run into the run directory.");
   const mrlc::LoadedConfig loaded = mrlc::component::load_configuration(options);
   const fs::path dir(options.run_dir);
-  mrlc::logger::RunStart start;
+  mrlc::LoggerStart start;
   try {
-    start = mrlc::logger::prepare_run_directory(dir, loaded);
+    start = mrlc::prepare_logger_directory(dir, loaded);
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return 2;
   }
 
-  std::optional<mrlc::logger::Metadata> metadata;
-  mrlc::logger::Report report;
-  std::unique_ptr<mrlc::logger::RunRecording> recording;  // run.mcap, with recording.mcap: true
+  std::optional<mrlc::LoggerMetadata> metadata;
+  mrlc::LoggerReport report;
+  std::unique_ptr<mrlc::RunRecording> recording;  // run.mcap, with recording.mcap: true
   // Closes run.mcap (the readers are gone by then: nothing is added any more) and reports it.
   const auto close_recording = [&] {
     if (!recording) return;
@@ -34,26 +34,26 @@ int main(int argc, char** argv) {
   };
   try {
     mrlc::write_text_file(dir / "config.yaml", loaded.effective_yaml);
-    metadata.emplace(dir / "metadata.yaml", options, loaded, mrlc::logger::executable_path(argv[0]));
+    metadata.emplace(dir / "metadata.yaml", options, loaded, mrlc::executable_path(argv[0]));
     metadata->write_start();
-    mrlc::logger::RunFiles files(dir, start.resuming);
+    mrlc::LoggerFiles files(dir, start.resuming);
     spdlog::info("recording robot {} into {}", options.robot_id, dir.string());
     const int status = mrlc::dds::run_role(options, [&](mrlc::dds::Node& node) {
-      report = mrlc::logger::Report{};  // a new attempt starts afresh
+      report = mrlc::LoggerReport{};  // a new attempt starts afresh
       try {
         // Created once, on the first attempt's node (its channels need the writer profiles' QoS); a new
         // attempt (a stalled secure pairing, before any sample) records on into the same file.
         if (loaded.config.recording.mcap && !recording) {
-          recording = std::make_unique<mrlc::logger::RunRecording>(
-              dir / mrlc::logger::RunRecording::kFileName, mrlc::logger::recording_channels(node),
-              mrlc::logger::mcap_compression(loaded.config.recording.mcap_compression));
+          recording =
+              std::make_unique<mrlc::RunRecording>(dir / mrlc::RunRecording::kFileName, mrlc::recording_channels(node),
+                                                   mrlc::mcap_compression(loaded.config.recording.mcap_compression));
           if (!start.earlier_recording.empty())
             recording->carry_over(start.earlier_recording, static_cast<std::uint32_t>(start.first_trial));
         }
-        mrlc::logger::Recorder recorder(loaded.config, node, files, report, start.first_trial, recording.get());
-        return recorder.run();
+        mrlc::LoggerNode logger(loaded.config, node, files, report, start.first_trial, recording.get());
+        return logger.run();
       } catch (const std::exception& e) {
-        report.status = mrlc::logger::RunStatus::failed(e.what());
+        report.status = mrlc::RunStatus::failed(e.what());
         throw;  // run_role: logged, FAILED in the heartbeat, exit 1
       }
     });  // readers gone: the report is no longer touched
@@ -63,7 +63,7 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     try {
-      report.status = mrlc::logger::RunStatus::failed(e.what());
+      report.status = mrlc::RunStatus::failed(e.what());
       close_recording();
       if (metadata) metadata->write_end(report);
     } catch (const std::exception& again) {

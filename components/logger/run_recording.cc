@@ -9,7 +9,7 @@
 
 #include "mrlc/mcap/reader.h"
 
-namespace mrlc::logger {
+namespace mrlc {
 
 namespace {
 
@@ -244,4 +244,4 @@ McapReport RunRecording::report() const {
   return r;
 }
 
-}  // namespace mrlc::logger
+}  // namespace mrlc

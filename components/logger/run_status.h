@@ -5,7 +5,7 @@
 #include <string>
 #include <utility>
 
-namespace mrlc::logger {
+namespace mrlc {
 
 struct RunStatus {
   enum class Kind {
@@ -44,4 +44,4 @@ inline std::string to_string(const RunStatus& status) {
   return "?";
 }
 
-}  // namespace mrlc::logger
+}  // namespace mrlc

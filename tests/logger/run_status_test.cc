@@ -3,7 +3,7 @@
 
 #include <gtest/gtest.h>
 
-namespace mrlc::logger {
+namespace mrlc {
 namespace {
 
 using Kind = RunStatus::Kind;
@@ -18,4 +18,4 @@ TEST(RunStatus, EachKindHasItsText) {
 }
 
 }  // namespace
-}  // namespace mrlc::logger
+}  // namespace mrlc
