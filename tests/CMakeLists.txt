@@ -62,11 +62,6 @@ add_test(NAME cli.inprocess
 # mrlc_bench_inprocess --out: bench_inprocess.json's members, and figures that read back exactly.
 add_test(NAME cli.bench_inprocess
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bench_inprocess_test.sh $<TARGET_FILE:mrlc_bench_inprocess> ${PROJECT_SOURCE_DIR})
-# The logger's run status (components/logger/run_status.h): its texts, without DDS.
-add_executable(logger_tests logger/run_status_test.cc)
-target_include_directories(logger_tests PRIVATE "${PROJECT_SOURCE_DIR}/components/logger")
-target_link_libraries(logger_tests PRIVATE GTest::gtest_main mrlc_warnings)
-mrlc_unit_test(logger_tests TEST_PREFIX logger.)
 add_subdirectory(launcher)
 add_subdirectory(dds)
 add_subdirectory(security)
@@ -74,6 +69,7 @@ add_subdirectory(security)
 add_subdirectory(force_sensor)
 # The role adapters driven over a private domain, in one process.
 add_subdirectory(plant)
+add_subdirectory(logger)
 
 # End to end: the five real processes over Fast DDS, each case on its own private domain, one at a time
 # (five processes each on a 2-core machine).

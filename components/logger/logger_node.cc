@@ -359,14 +359,16 @@ int LoggerNode::run() {
   kernel_.restart_silence(start);  // the silence before trial 0 (discovery) does not count
   component::PauseDetector pause;
   while (!component::stop_requested()) {
+    // Before any write: the trial of the conflict may be complete, and which of its two writers is the
+    // real one is unknown, so nothing is written once the conflict is seen.
+    if (!kernel_.integrity_error().empty())
+      throw std::runtime_error("integrity error: " + kernel_.integrity_error() +
+                               " (two writers of one topic): stopping; the trials recorded before are whole");
     if (kernel_.can_write()) {
       write(lock);
       pause.reset();  // writing is not a pause
       continue;
     }
-    if (!kernel_.integrity_error().empty())
-      throw std::runtime_error("integrity error: " + kernel_.integrity_error() +
-                               " (two writers of one topic): stopping; the trials recorded before are whole");
     if (const auto gap = pause.poll(); gap > Clock::duration::zero()) kernel_.leave_out(gap);
     const LoggerKernel::Action action = kernel_.poll(Clock::now());
     if (action.kind == LoggerKernel::Action::kDone) break;
