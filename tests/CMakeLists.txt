@@ -20,7 +20,7 @@ add_executable(core_tests
   core/model_based_test.cc
   core/plant_test.cc
   core/reference_model_test.cc
-  core/recorder_kernel_test.cc
+  core/logger_kernel_test.cc
   core/reference_trajectory_test.cc
   core/run_files_test.cc
   core/sample_checks_test.cc
@@ -62,11 +62,6 @@ add_test(NAME cli.inprocess
 # mrlc_bench_inprocess --out: bench_inprocess.json's members, and figures that read back exactly.
 add_test(NAME cli.bench_inprocess
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bench_inprocess_test.sh $<TARGET_FILE:mrlc_bench_inprocess> ${PROJECT_SOURCE_DIR})
-# The logger's run status (components/logger/run_status.h): its texts, without DDS.
-add_executable(logger_tests logger/run_status_test.cc)
-target_include_directories(logger_tests PRIVATE "${PROJECT_SOURCE_DIR}/components/logger")
-target_link_libraries(logger_tests PRIVATE GTest::gtest_main mrlc_warnings)
-mrlc_unit_test(logger_tests TEST_PREFIX logger.)
 add_subdirectory(launcher)
 add_subdirectory(dds)
 add_subdirectory(security)
@@ -83,6 +78,8 @@ add_subdirectory(plant)
 add_subdirectory(servo)
 # The learner's adapter (domain 207): START, forged or incomplete traces rejected, its kernel's next profile.
 add_subdirectory(learner)
+# The logger's adapter (domain 208): its kernel's files byte for byte, rejected samples, the final metadata.
+add_subdirectory(logger)
 
 # End to end: the five real processes over Fast DDS, each case on its own private domain, one at a time
 # (five processes each on a 2-core machine).
