@@ -74,6 +74,8 @@ add_subdirectory(security)
 add_subdirectory(force_sensor)
 # The role adapters driven over a private domain, in one process.
 add_subdirectory(plant)
+# The MuJoCo engine against the analytic one, in one process (unit tests).
+add_subdirectory(mujoco)
 
 # End to end: the five real processes over Fast DDS, each case on its own private domain, one at a time
 # (five processes each on a 2-core machine).
