@@ -80,6 +80,8 @@ add_subdirectory(servo)
 add_subdirectory(learner)
 # The logger's adapter (domain 208): its kernel's files byte for byte, rejected samples, the final metadata.
 add_subdirectory(logger)
+# The MuJoCo engine against the analytic one, in one process (unit tests).
+add_subdirectory(mujoco)
 
 # End to end: the five real processes over Fast DDS, each case on its own private domain, one at a time
 # (five processes each on a 2-core machine).
