@@ -101,7 +101,7 @@ class InProcessRecording {
     check(kernel_.take_traces(record, now_), "traces", k);
     check(kernel_.summary(outcome.summary, 0, now_), "summary", k);
     if (kernel_.poll(now_).kind != mrlc::LoggerKernel::Action::kWrite)
-      throw std::logic_error("trial " + std::to_string(k) + ": the recorder does not hand it out whole (" +
+      throw std::logic_error("trial " + std::to_string(k) + ": the logger kernel does not hand it out whole (" +
                              kernel_.describe_missing(k) + " missing)");
     mrlc::LoggerKernel::Slot& slot = kernel_.begin_write();
     const mrlc::LoggerKernel::Written written = kernel_.prepare(slot);
@@ -113,8 +113,9 @@ class InProcessRecording {
   /// A sample of this process's own that the kernel refuses is a bug, not an input.
   void check(const char* refused, const char* what, int k) const {
     if (refused != nullptr)
-      throw std::logic_error(std::string("trial ") + std::to_string(k) + ": the recorder refuses the " + what + ": " +
-                             refused + (kernel_.integrity_error().empty() ? "" : "; " + kernel_.integrity_error()));
+      throw std::logic_error(std::string("trial ") + std::to_string(k) + ": the logger kernel refuses the " + what +
+                             ": " + refused +
+                             (kernel_.integrity_error().empty() ? "" : "; " + kernel_.integrity_error()));
   }
   void write(const mrlc::TrialRecord& record, const mrlc::TrialSummary& summary, const std::vector<double>& extra) {
     try {

@@ -2,7 +2,7 @@
 # the plant role alike.
 add_library(mrlc_physics_engines STATIC physics_engines.cc)
 target_include_directories(mrlc_physics_engines PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
-target_link_libraries(mrlc_physics_engines PUBLIC mrlc_core PRIVATE mrlc_warnings)
+target_link_libraries(mrlc_physics_engines PUBLIC mrlc_core PRIVATE mrlc_mujoco mrlc_warnings)
 
 # The plant role's DDS adapter (plant_node.h/.cc): a library, so that its tests drive it without the process.
 add_library(mrlc_plant_node STATIC plant_node.cc)

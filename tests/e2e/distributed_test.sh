@@ -234,8 +234,10 @@ stopped_by: self"
     status=0
     "$bin/mrlc_launch" --deployment "$src/deploy/local.yaml" --config "$robot" --config "$ideal" --domain "$domain" \
       --out "$tmp/refused" --set plant.engine=mujoco --set plant.mujoco.contact=native \
-      --set surface.stiffness=1e-300 >"$tmp/refused.log" 2>&1 || status=$?
+      --set "plant.link_mass_kg=[6,4,1e-20]" >"$tmp/refused.log" 2>&1 || status=$?
     [ "$status" -eq 2 ] || fail "a model MuJoCo refuses: exit $status, not 2 ($(tail -2 "$tmp/refused.log"))"
+    grep -q "MuJoCo .* refuses the model: .*mjMINVAL.*plant.link_mass_kg\[3\]" "$tmp/refused.log" ||
+      fail "the refusal does not give MuJoCo's message and the key: $(tail -2 "$tmp/refused.log")"
     [ ! -e "$tmp/refused" ] || fail "the refused launch left $tmp/refused behind"
     ;;
 

@@ -16,12 +16,14 @@
 
 #include "mrlc/config.h"
 #include "mrlc/config_loader.h"
+#include "mrlc/kernels/plant_kernel.h"
 #include "mrlc/mujoco/mjcf.h"
 #include "mrlc/mujoco/mujoco_engine.h"
 #include "mrlc/plant.h"
 #include "mrlc/reference_trajectory.h"
 #include "mrlc/scara.h"
 #include "mrlc/servo.h"
+#include "physics_engines.h"
 
 namespace mrlc {
 namespace {
@@ -159,13 +161,18 @@ double max_force(const Trace& t) {
 
 // ---- The model text.
 
-TEST(ContactMode, SpellingsRoundTrip) {
-  for (MujocoContact c : {MujocoContact::kHertz, MujocoContact::kNative})
-    EXPECT_EQ(mujoco_contact_from_string(to_string(c)), c);
+TEST(ContactMode, TheConfigurationSpellsBothModes) {
+  for (MujocoContact c : {MujocoContact::kHertz, MujocoContact::kNative}) {
+    const Config config = load_config({std::string(MRLC_SOURCE_DIR) + "/config/seiko_tt3000.yaml"},
+                                      {std::string("plant.mujoco.contact=") + to_string(c)})
+                              .config;
+    EXPECT_EQ(config.plant.mujoco.contact, c);
+  }
   EXPECT_STREQ(to_string(MujocoContact::kHertz), "hertz");
   EXPECT_STREQ(to_string(MujocoContact::kNative), "native");
-  EXPECT_FALSE(mujoco_contact_from_string("Hertz").has_value());
-  EXPECT_FALSE(mujoco_contact_from_string("").has_value());
+  EXPECT_THROW(
+      load_config({std::string(MRLC_SOURCE_DIR) + "/config/seiko_tt3000.yaml"}, {"plant.mujoco.contact=Hertz"}),
+      ConfigError);
 }
 
 TEST(Mjcf, EveryConfiguredNumberIsInTheTextOnceAndReadsBackExactly) {
@@ -720,6 +727,40 @@ TEST(Callbacks, SeveralEnginesShareTheGlobalCallbackAndGiveItBack) {
 TEST(Version, IsTheLibrarysOwn) {
   EXPECT_EQ(mujoco_version(), mj_versionString());
   EXPECT_FALSE(mujoco_version().empty());
+}
+
+}  // namespace
+}  // namespace mrlc
+
+namespace mrlc {
+namespace {
+
+TEST(PhysicsEngines, PlantEngineChoosesTheEngineAndARefusalNamesTheKeyAndMuJoCosMessage) {
+  Config config = load_config({kDefaultFile}, {"plant.engine=mujoco"}).config;
+  EXPECT_STREQ(make_physics_engine(config)->name(), "mujoco");
+  EXPECT_NE(physics_engine_model(config).find("<mujoco model=\"seiko_tt3000\">"), std::string::npos);
+  EXPECT_STREQ(make_physics_engine(load_config({kDefaultFile}, {}).config)->name(), "analytic");
+  EXPECT_EQ(physics_engine_model(load_config({kDefaultFile}, {}).config), "");
+  config.plant.link_mass_kg[2] = 1e-20;  // our loader takes it (> 0); MuJoCo does not (mjMINVAL)
+  const std::string refused = check_physics_engine(config);
+  EXPECT_NE(refused.find("plant.engine: mujoco"), std::string::npos) << refused;
+  EXPECT_NE(refused.find("mjMINVAL"), std::string::npos) << refused;
+  EXPECT_NE(refused.find("plant.link_mass_kg[3]"), std::string::npos) << refused;
+  EXPECT_EQ(refused.find('\n'), std::string::npos) << refused;
+}
+
+TEST(PhysicsEngines, AKernelCopyRunsOnFromTheSameMujocoState) {
+  const Config config = load_config({kDefaultFile}, {"plant.engine=mujoco", "plant.mujoco.contact=native"}).config;
+  PlantKernel original(config, make_physics_engine(config));
+  original.start(0, static_cast<std::uint32_t>(original.steps()));
+  for (int j = 0; j < 200; ++j) original.step(Vec3(-20.0, 1.0, -1.0));
+  PlantKernel copy(original);
+  for (int j = 0; j < 100; ++j) {
+    const PlantOutput& a = original.step(Vec3(-20.0, 1.0, -1.0));
+    const PlantOutput& b = copy.step(Vec3(-20.0, 1.0, -1.0));
+    ASSERT_EQ(a.true_state, b.true_state) << "step " << a.step;
+    ASSERT_EQ(a.force_true, b.force_true) << "step " << a.step;
+  }
 }
 
 }  // namespace

@@ -191,4 +191,25 @@ std::string scara_mjcf(const PlantConfig& plant, const SurfaceConfig& surface, d
   return x;
 }
 
+const char* configuration_keys_of(const std::string& mujoco_object) {
+  static const std::pair<const char*, const char*> kSources[] = {
+      {"carriage", "plant.link_mass_kg[1]"},
+      {"link2", "plant.link_mass_kg[2..3], plant.link2_length_m"},
+      {"elbow", "plant.link_mass_kg[2], plant.link2_length_m"},
+      {"link3", "plant.link_mass_kg[3], plant.link3_length_m"},
+      {"tool", "plant.link_mass_kg[3], plant.link3_length_m"},
+      {"z1", "plant.rotor_inertia[1], plant.viscous_friction[1], plant.joint_lower/upper[1]"},
+      {"theta2", "plant.rotor_inertia[2], plant.viscous_friction[2], plant.joint_lower/upper[2]"},
+      {"theta3", "plant.rotor_inertia[3], plant.viscous_friction[3], plant.joint_lower/upper[3]"},
+      {"surface", "surface.height_m, surface.stiffness, surface.exponent, surface.damping"},
+      {"drive_z1", "plant.drive_gain[1], plant.effort_limit[1]"},
+      {"drive_theta2", "plant.drive_gain[2], plant.effort_limit[2]"},
+      {"drive_theta3", "plant.drive_gain[3], plant.effort_limit[3]"},
+      {"counterbalance", "plant.counterbalance_N"},
+  };
+  for (const auto& [name, keys] : kSources)
+    if (mujoco_object == name) return keys;
+  return "";
+}
+
 }  // namespace mrlc

@@ -174,6 +174,30 @@ MujocoEngine::MujocoEngine(const PlantConfig& plant, const SurfaceConfig& surfac
   x_ = stack(Vec3(model_->qpos0[0], model_->qpos0[1], model_->qpos0[2]), Vec3::Zero());
 }
 
+MujocoEngine::MujocoEngine(const MujocoEngine& other, CloneOf)
+    : contact_(other.contact_),
+      mjcf_(other.mjcf_),
+      model_(mj_copyModel(nullptr, other.model_.get())),
+      end_stops_(other.end_stops_),
+      surface_(other.surface_),
+      substeps_(other.substeps_),
+      plane_(other.plane_),
+      tool_(other.tool_),
+      x_(other.x_),
+      force_(other.force_),
+      steps_(other.steps_),
+      fault_(other.fault_) {
+  if (!model_) throw std::runtime_error("MuJoCo cannot copy the model (mj_copyModel)");
+  data_.reset(mj_copyData(nullptr, model_.get(), other.data_.get()));
+  if (!data_) throw std::runtime_error("MuJoCo cannot copy the model's data (mj_copyData)");
+  std::copy(std::begin(other.warnings_seen_), std::end(other.warnings_seen_), std::begin(warnings_seen_));
+  MujocoCallbacks::attach(this);
+}
+
+std::unique_ptr<PhysicsEngine> MujocoEngine::clone() const {
+  return std::unique_ptr<PhysicsEngine>(new MujocoEngine(*this, CloneOf{}));
+}
+
 MujocoEngine::~MujocoEngine() { MujocoCallbacks::detach(this); }
 
 void MujocoEngine::read_back(const PlantConfig& plant, const SurfaceConfig& surface) {

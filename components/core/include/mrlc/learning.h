@@ -28,7 +28,7 @@ inline Vec6 impedance_error(const ReferenceModel& model, const Vec6& desired, co
 /// Velocity rows of (48): w_hat_2 of (52), the impedance error the paper plots [m/s, rad/s, rad/s].
 inline Vec3 impedance_error_2(const Vec6& w) { return w.tail<kJoints>(); }
 
-/// w_hat_k(j) of (48) for every step of a record, from its measured signals (the learner's and the recorder's).
+/// w_hat_k(j) of (48) for every step of a record, from its measured signals (the learner's and the logger's).
 inline void compute_impedance_error(const ReferenceModel& model, TrialRecord& record) {
   for (std::size_t j = 0; j < record.impedance_error.size(); ++j)
     record.impedance_error[j] = impedance_error(model, record.desired[j], record.desired[j + 1], record.measured[j],

@@ -6,24 +6,15 @@
 //   native  MuJoCo's own soft contact between the tool (a sphere at the end effector) and the plane, frictionless
 //           (condim 1), with solref/solimp derived from k, e and lambda at a nominal force (mjcf.h).
 //
-// Header only and free of MuJoCo, so that the configuration loader can name the modes without linking it.
+// The mode is the configuration's (MujocoConfig::Contact, spelled in config_loader.cc); this names it for logs.
 #pragma once
 
-#include <optional>
-#include <string_view>
+#include "mrlc/config.h"
 
 namespace mrlc {
 
-enum class MujocoContact { kHertz, kNative };
+using MujocoContact = MujocoConfig::Contact;
 
-/// "hertz" or "native": the configuration's spelling.
 inline const char* to_string(MujocoContact contact) { return contact == MujocoContact::kNative ? "native" : "hertz"; }
-
-/// The mode of a configuration's spelling, or nothing for any other text.
-inline std::optional<MujocoContact> mujoco_contact_from_string(std::string_view text) {
-  if (text == "hertz") return MujocoContact::kHertz;
-  if (text == "native") return MujocoContact::kNative;
-  return std::nullopt;
-}
 
 }  // namespace mrlc

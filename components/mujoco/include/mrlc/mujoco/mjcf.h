@@ -59,6 +59,9 @@ double rest_contact_force(const PlantConfig& plant);
 /// penetration d solved from the surface's law (saturated drive included); rest_contact_force(plant) when
 /// the reference stays above the surface, the fallback when nothing presses [N].
 double task_contact_force(const Config& config);
+/// The configuration keys an element of scara_mjcf's model is made from (MuJoCo names the element in its
+/// refusals: "Object name = link3"), or "" for a name it does not make.
+const char* configuration_keys_of(const std::string& mujoco_object);
 /// solref/solimp of the tool-plane pair for the configured surface at a nominal force (> 0) [N].
 NativeContact native_contact(const PlantConfig& plant, const SurfaceConfig& surface, double nominal_force_N);
 

@@ -53,6 +53,8 @@ class MujocoEngine final : public PhysicsEngine {
   /// text) or a state that is not finite at the end of a period; "" while there is none.
   std::string fault() const override { return fault_; }
   const char* name() const override { return "mujoco"; }
+  /// Another engine over a copy of the model and of its data (mj_copyModel, mj_copyData): the same state.
+  std::unique_ptr<PhysicsEngine> clone() const override;
 
   // ---- Beyond the contract: for tests, tools and metadata.
   MujocoContact contact() const { return contact_; }
@@ -66,6 +68,8 @@ class MujocoEngine final : public PhysicsEngine {
 
  private:
   friend class MujocoCallbacks;
+  struct CloneOf {};
+  MujocoEngine(const MujocoEngine& other, CloneOf);
   struct ModelDeleter {
     void operator()(mjModel_* m) const;
   };
