@@ -53,6 +53,7 @@
 #include "value.h"
 
 #include "record.h"
+#include "serve.h"
 #include "session.h"
 
 namespace {
@@ -499,6 +500,34 @@ int main(int argc, char** argv) {
                    "2 s) for the reliable ones to acknowledge every sample at the end")
       ->check(CLI::NonNegativeNumber);
 
+  mrlc::topic_tool::ServeOptions serve_options;
+  std::vector<std::string> launcher_ignored;
+  double launcher_pause_tolerance_s = 0.0;
+  CLI::App* serve = app.add_subcommand("serve",
+                                       "a live view in Foxglove: a WebSocket server (foxglove.websocket.v1) that "
+                                       "advertises every mrlc/* topic and streams the samples its clients "
+                                       "subscribe to; read-only");
+  serve->add_option("--port", serve_options.port, "TCP port")->check(CLI::Range(1, 65535));
+  serve->add_option("--address", serve_options.address,
+                    "IP address to listen on (default: this host only; 0.0.0.0: every interface)");
+  serve
+      ->add_option("--client-queue-bytes", serve_options.client_queue_bytes,
+                   "bytes a client may have waiting; what comes beyond is dropped for it, and counted")
+      ->check(CLI::Range(std::size_t{1024}, std::size_t{1} << 30));
+  serve->add_option("--max-clients", serve_options.max_clients, "clients at once; more are refused")
+      ->check(CLI::Range(std::size_t{1}, std::size_t{256}));
+  serve->add_option("--status-period-s", serve_options.status_period_s, "how often drops are reported")
+      ->check(CLI::Range(0.1, 3600.0));
+  // As a deployment's role, mrlc_launch appends its common arguments: --robot-id chooses the topics, the
+  // rest (configuration, run directory, log level, role name) do not concern a reader of the domain.
+  serve->add_option("--robot-id", serve_options.robot_id, "only mrlc/robot<R>/* (as a deployment's role)")
+      ->check(CLI::Range(0, 1000));
+  for (const char* name : {"--config", "--set", "--run-dir", "--log-level", "--role"}) {
+    serve->add_option(name, launcher_ignored, "given by mrlc_launch to its roles; ignored")->group("mrlc_launch");
+  }
+  serve->add_option("--pause-tolerance-s", launcher_pause_tolerance_s, "given by mrlc_launch; ignored")
+      ->group("mrlc_launch");
+
   app.footer(
       "Exit status: 0 done or interrupted, 1 unknown topic after the discovery time or an undecodable "
       "type, 2 bad command line.");
@@ -516,6 +545,15 @@ int main(int argc, char** argv) {
   if (hz->parsed()) return run_hz(o);
   if (record->parsed()) return mrlc::topic_tool::run_record(o, record_options);
   if (play->parsed()) return mrlc::topic_tool::run_play(o, play_options);
+  if (serve->parsed()) {
+    // As a role of a secured or UDP-only deployment: what mrlc_launch tells every role, unless said here.
+    if (const char* keystore = mrlc::environment::value(mrlc::environment::kKeystore); o.keystore.empty() && keystore)
+      o.keystore = keystore;
+    if (const char* transport = mrlc::environment::value(mrlc::environment::kTransport);
+        transport && std::string(transport) == "udp" && app.get_option("--transport")->count() == 0)
+      o.transport = "udp";
+    return mrlc::topic_tool::run_serve(o, serve_options);
+  }
   if (o.topic.size() > 5 && o.topic.compare(o.topic.size() - 5, 5, ".mcap") == 0) {
     return mrlc::topic_tool::run_file_info(o.topic, o.json);
   }

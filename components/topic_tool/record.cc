@@ -30,6 +30,21 @@
 
 namespace mrlc::topic_tool {
 
+std::optional<std::string> idl_declaring(const std::vector<std::pair<std::string, std::string>>& idl_files,
+                                         const std::string& type_name) {
+  const std::size_t at = type_name.rfind("::");
+  const std::string leaf = at == std::string::npos ? type_name : type_name.substr(at + 2);
+  for (const auto& [path, text] : idl_files) {
+    std::size_t from = 0;
+    while ((from = text.find("struct " + leaf, from)) != std::string::npos) {
+      const std::size_t end = from + 7 + leaf.size();
+      if (end >= text.size() || !(std::isalnum(static_cast<unsigned char>(text[end])) || text[end] == '_')) return text;
+      from = end;
+    }
+  }
+  return std::nullopt;
+}
+
 namespace {
 
 namespace mcap = mrlc::mcap;
@@ -122,22 +137,6 @@ bool read_type_object(const std::string& bytes, eprosima::fastrtps::types::TypeI
     return false;
   }
   return true;
-}
-
-/// The --idl file that declares `type_name`'s struct (its last scope component), if any: its whole text.
-std::optional<std::string> idl_declaring(const std::vector<std::pair<std::string, std::string>>& idl_files,
-                                         const std::string& type_name) {
-  const std::size_t at = type_name.rfind("::");
-  const std::string leaf = at == std::string::npos ? type_name : type_name.substr(at + 2);
-  for (const auto& [path, text] : idl_files) {
-    std::size_t from = 0;
-    while ((from = text.find("struct " + leaf, from)) != std::string::npos) {
-      const std::size_t end = from + 7 + leaf.size();
-      if (end >= text.size() || !(std::isalnum(static_cast<unsigned char>(text[end])) || text[end] == '_')) return text;
-      from = end;
-    }
-  }
-  return std::nullopt;
 }
 
 // ---------------------------------------------------------------------------------------------------

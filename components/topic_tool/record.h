@@ -1,7 +1,9 @@
 // mrlc_topic record, play and info FILE.mcap: a domain's topics to an MCAP file and back (mrlc_mcap).
 #pragma once
 
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "session.h"
@@ -29,6 +31,11 @@ int run_record(const Options& o, const RecordOptions& r);
 int run_play(const Options& o, const PlayOptions& p);
 /// `mrlc_topic info FILE.mcap`: the recording's summary section (topics, types, counts, duration, drops).
 int run_file_info(const std::string& file, bool json);
+
+/// Of IDL files as (path, text), the text of the first that declares `type_name`'s struct (its last scope
+/// component), if any: record --idl, and serve's built-in idl/mrlc.idl.
+std::optional<std::string> idl_declaring(const std::vector<std::pair<std::string, std::string>>& idl_files,
+                                         const std::string& type_name);
 
 /// The name of the Metadata record mrlc_topic record writes at the end, and of its TypeObject attachments.
 inline constexpr const char* kRecordingMetadata = "mrlc_topic record";

@@ -12,6 +12,7 @@ MRLC_PACKAGES=(
   clang-format   # the format check (ctest format.clang): every C++ file as .clang-format says
   libeigen3-dev libyaml-cpp-dev libspdlog-dev libgtest-dev libcli11-dev
   nlohmann-json3-dev   # every JSON the programs write (mrlc_topic --json, the benches' figures): escaping, exact doubles
+  libwebsocketpp-dev libasio-dev   # mrlc_topic serve: the WebSocket of Foxglove's live view (websocketpp, header only, over standalone asio)
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   python3 python3-matplotlib python3-numpy python3-yaml   # deploy/report and its test (python3-yaml: config.yaml)
   iproute2 nftables   # ip netns, packet loss: tests/e2e/discovery_test.sh, hosts_test.sh
