@@ -514,6 +514,10 @@ int main(int argc, char** argv) {
       ->add_option("--client-queue-bytes", serve_options.client_queue_bytes,
                    "bytes a client may have waiting; what comes beyond is dropped for it, and counted")
       ->check(CLI::Range(std::size_t{1024}, std::size_t{1} << 30));
+  serve
+      ->add_option("--socket-buffer-bytes", serve_options.socket_send_buffer_bytes,
+                   "SO_SNDBUF of each client's socket (0: the system's; Linux grows it to MiBs for a stalled client)")
+      ->check(CLI::Range(std::size_t{0}, std::size_t{1} << 30));
   serve->add_option("--max-clients", serve_options.max_clients, "clients at once; more are refused")
       ->check(CLI::Range(std::size_t{1}, std::size_t{256}));
   serve->add_option("--status-period-s", serve_options.status_period_s, "how often drops are reported")

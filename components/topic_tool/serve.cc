@@ -155,9 +155,11 @@ class Server {
     ws_.set_max_message_size(kMaxClientMessageBytes);
     ws_.set_max_http_body_size(kMaxClientMessageBytes);
     ws_.set_listen_backlog(16);
-    ws_.set_socket_init_handler([](Handle, asio::ip::tcp::socket& socket) {
+    ws_.set_socket_init_handler([this](Handle, asio::ip::tcp::socket& socket) {
       asio::error_code ignored;
       socket.set_option(asio::ip::tcp::no_delay(true), ignored);  // small frames go out as they come
+      if (s_.socket_send_buffer_bytes > 0)
+        socket.set_option(asio::socket_base::send_buffer_size(static_cast<int>(s_.socket_send_buffer_bytes)), ignored);
     });
     ws_.set_validate_handler([this](Handle h) { return validate(h); });
     ws_.set_open_handler([this](Handle h) { guarded([&] { open(h); }); });

@@ -14,6 +14,9 @@ struct ServeOptions {
   int port = 8765;                    ///< Foxglove's default
   /// Bytes a client may have waiting in the server; a frame beyond that is dropped for it, and counted.
   std::size_t client_queue_bytes = 4u << 20;
+  /// SO_SNDBUF of each client's socket (0: the system's, which on Linux grows to several MiB): what a
+  /// stalled client can have waiting in the kernel besides its queue here.
+  std::size_t socket_send_buffer_bytes = 0;
   std::size_t max_clients = 16;
   double status_period_s = 2.0;  ///< how often drops are reported (status messages and stderr)
   /// Given by mrlc_launch to its roles: with it, only that robot's topics (mrlc/robot<R>/*) are served.
