@@ -178,3 +178,5 @@ add_subdirectory(report)
 add_subdirectory(topic_tool)
 add_subdirectory(interop)
 add_subdirectory(mcap)
+# mrlc_topic serve read by Foxglove's own WebSocket client under Node (the npm packages of tests/mcap).
+add_subdirectory(foxglove)
