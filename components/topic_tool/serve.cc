@@ -289,7 +289,9 @@ class Server {
     const auto it = clients_.find(h);
     WsServer::connection_ptr con = ws_.get_con_from_hdl(h);
     if (it == clients_.end()) {
-      if (failed) say("a connection from " + con->get_remote_endpoint() + " failed: " + con->get_ec().message());
+      // The accept pending at stop fails too ("Operation aborted"): not worth a line.
+      if (failed && !stopping_)
+        say("a connection from " + con->get_remote_endpoint() + " failed: " + con->get_ec().message());
       return;
     }
     const Client& c = it->second;

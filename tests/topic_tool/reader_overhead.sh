@@ -12,6 +12,11 @@
 # before it (e.g. nice -n 19). MRLC_CONDITIONS chooses the conditions (default "none echo hz"); "record" is
 # `mrlc_topic record --topics mrlc/robot0/TOPIC` to an MCAP file, TOPIC then a glob: '*_trace' records both
 # traces, e.g. MRLC_CONDITIONS="none record" tests/topic_tool/reader_overhead.sh build/bin . 191 5 60 '*_trace'.
+# "serve" is `mrlc_topic serve` on 127.0.0.1:MRLC_SERVE_PORT (default 18767) with one Foxglove client
+# (tests/foxglove/foxglove_client.cjs count, @foxglove/ws-protocol under Node, tests/mcap's npm packages)
+# subscribed to both traces and trial_summary; TOPIC is then ignored: e.g.
+# MRLC_CONDITIONS="none serve" tests/topic_tool/reader_overhead.sh build/bin . 191 5 60. For serve the tool's
+# max RSS (VmHWM) is printed too.
 #
 # Per run: experiment_wall_s (learner_timing.yaml: START of trial 0 to the end of the last trial), the
 # CPU time of the five roles (user + system, from the launcher's reaped children), the tool's own CPU
@@ -27,9 +32,15 @@ case $topic in
   '*_trace') per_trial=12 ;;               # both traces (record only)
   *) per_trial=721 ;;
 esac
+case " $conditions " in *" serve "*) per_trial=13 ;; esac  # serve: both traces and trial_summary
+serve_port=${MRLC_SERVE_PORT:-18767}
+if [[ " $conditions " == *" serve "* ]]; then
+  bash "$src/tests/mcap/node_setup.sh" || { echo "reader_overhead: the npm packages of tests/mcap are missing" >&2; exit 1; }
+fi
 tmp=$(mktemp -d)
-tool_pid="" launcher_pid=""
+tool_pid="" launcher_pid="" client_pid=""
 cleanup() {
+  [ -n "$client_pid" ] && kill -TERM "$client_pid" 2>/dev/null
   [ -n "$tool_pid" ] && kill -TERM "$tool_pid" 2>/dev/null
   [ -n "$launcher_pid" ] && kill -TERM "$launcher_pid" 2>/dev/null
   wait 2>/dev/null
@@ -47,6 +58,12 @@ for rep in $(seq "$repeats"); do
       record) ${MRLC_TOOL_PREFIX:-} "$bin/mrlc_topic" --domain "$domain" --discovery-s 30 record --topics "mrlc/robot0/$topic" \
               --out "$run.mcap" --progress-s 0 ${MRLC_TOOL_ARGS:-} >"$run.out" 2>&1 &
             tool_pid=$! ;;
+      serve) ${MRLC_TOOL_PREFIX:-} "$bin/mrlc_topic" --domain "$domain" serve --port "$serve_port" ${MRLC_TOOL_ARGS:-} >"$run.serve" 2>&1 &
+            tool_pid=$!
+            for _ in $(seq 100); do grep -q "serving domain" "$run.serve" 2>/dev/null && break; sleep 0.1; done
+            NODE_PATH="$src/tests/mcap/node_modules" node "$src/tests/foxglove/foxglove_client.cjs" count \
+              "ws://127.0.0.1:$serve_port" plant_trace force_trace trial_summary >"$run.out" 2>&1 &
+            client_pid=$! ;;
       hz)   ${MRLC_TOOL_PREFIX:-} "$bin/mrlc_topic" hz "mrlc/robot0/$topic" --json ${MRLC_TOOL_ARGS:-} --domain "$domain" --discovery-s 30 >"$run.out" 2>&1 &
             tool_pid=$! ;;
     esac
@@ -60,13 +77,21 @@ print("%.2f %d" % (r.ru_utime + r.ru_stime, rc))' \
     launcher_pid=$!
     wait "$launcher_pid"
     launcher_pid=""
-    tool_cpu=0 samples=0
+    tool_cpu=0 samples=0 rss=""
     if [ -n "$tool_pid" ]; then
       tool_cpu=$(awk -v t="$ticks" '{ printf "%.2f", ($14 + $15) / t }' "/proc/$tool_pid/stat")
+      [ "$cond" = serve ] && rss=" tool_max_rss_kB=$(awk '$1 == "VmHWM:" { print $2 }' "/proc/$tool_pid/status")"
+      if [ -n "$client_pid" ]; then
+        sleep 0.5  # what is still in flight to the client
+        kill -INT "$client_pid"
+        wait "$client_pid"
+        client_pid=""
+      fi
       kill -INT "$tool_pid"
       wait "$tool_pid"
       tool_pid=""
       if [ "$cond" = echo ]; then samples=$(grep -c '^{' "$run.out")
+      elif [ "$cond" = serve ]; then samples=$(awk '$1 == "received" { print $2 }' "$run.out")
       elif [ "$cond" = record ]; then samples=$(awk '$2 ~ /^[0-9]+$/ && $3 == "samples," { n += $2 } END { print n + 0 }' "$run.out")
       else samples=$(grep '^{' "$run.out" | tail -1 | python3 -c 'import json, sys; print(json.loads(sys.stdin.read() or "{}").get("samples", 0))')
       fi
@@ -75,7 +100,7 @@ print("%.2f %d" % (r.ru_utime + r.ru_stime, rc))' \
     read -r roles_cpu status <"$run.cpu"
     wall=$(awk '$1 == "experiment_wall_s:" { print $2 }' "$run/learner_timing.yaml" 2>/dev/null)
     outcome=$([ "$status" = 0 ] && echo complete || echo failed)
-    echo "$cond $rep $outcome wall_s=${wall:-nan} roles_cpu_s=$roles_cpu tool_cpu_s=$tool_cpu received=$samples share=$share load=$(cut -d' ' -f1 /proc/loadavg)" |
+    echo "$cond $rep $outcome wall_s=${wall:-nan} roles_cpu_s=$roles_cpu tool_cpu_s=$tool_cpu received=$samples share=$share${rss} load=$(cut -d' ' -f1 /proc/loadavg)" |
       tee -a "$tmp/runs.txt"
   done
 done
@@ -87,7 +112,8 @@ for line in open(sys.argv[1]):
     cond, _, outcome, *fields = line.split()
     f = dict(kv.split("=") for kv in fields)
     counted = outcome == "complete" and (cond == "none" or float(f["share"]) >= 0.95)
-    runs.setdefault(cond, []).append((counted, float(f["wall_s"]), float(f["roles_cpu_s"])))
+    runs.setdefault(cond, []).append((counted, float(f["wall_s"]), float(f["roles_cpu_s"]), float(f["tool_cpu_s"]),
+                                      int(f.get("tool_max_rss_kB", 0))))
 def medians(cond):
     done = [r for r in runs[cond] if r[0]]
     if not done:
@@ -96,6 +122,12 @@ def medians(cond):
 _, base_wall, base_cpu = medians("none")
 for cond in sys.argv[2:]:
     n, wall, cpu = medians(cond)
-    print("%-5s %d/%d counted: median wall %.2f s (x%.2f), roles' CPU %.2f s (x%.2f)"
-          % (cond, n, len(runs[cond]), wall, wall / base_wall, cpu, cpu / base_cpu))
+    tool = [r for r in runs[cond] if r[0]]
+    extra = ""
+    if cond != "none" and tool:
+        extra = ", the tool's CPU %.2f s" % statistics.median(r[3] for r in tool)
+        if any(r[4] for r in tool):
+            extra += ", its max RSS %.1f MiB" % (max(r[4] for r in tool) / 1024)
+    print("%-5s %d/%d counted: median wall %.2f s (x%.2f), roles' CPU %.2f s (x%.2f)%s"
+          % (cond, n, len(runs[cond]), wall, wall / base_wall, cpu, cpu / base_cpu, extra))
 EOF
