@@ -10,12 +10,16 @@
 # 2. The hostile messages (bad JSON, unknown op, unknown channel, duplicate subscription id, client
 #    advertise and publish, a 20 MB frame, no subprotocol) each get an error status or a closed connection,
 #    and a new client is served after them.
-# 3. A lockstep run of TRIALS trials; its logger (recording_gate.sh of tests/mcap) holds trial 0 until the
-#    server's readers of joint_state and trial_summary have matched, so the checking client can get all.
-#    Every joint_state it decoded equals steps.csv, every trial_summary summary.csv, exactly; a row without
-#    a message only as far as the server reported drops to it. The stalled client got drops, counted in its
-#    status messages and on the server's stderr; the run's steps.csv is byte-equal to an in-process run's.
-# 4. SIGTERM ends the server with exit 0.
+# 3. A realtime run of TRIALS trials at 2 kHz (a run as a person watches it live); its logger
+#    (recording_gate.sh of tests/mcap) holds trial 0 until the server's readers of joint_state and
+#    trial_summary have matched, so the checking client can get all. Every joint_state it decoded equals
+#    steps.csv, every trial_summary summary.csv, exactly, and none is missing.
+# 4. Then a lockstep run of TRIALS trials, at full speed, with the stalled client still subscribed: it got
+#    drops, counted in its status messages and on the server's stderr, and the run's steps.csv is byte-equal
+#    to an in-process run's. (A reader beside a full-speed lockstep run is not paced by it: Fast DDS 2.9.1
+#    delivered about half of joint_state's 5000 samples/s to the server's reliable reader, with no sample
+#    lost reported; see components/topic_tool/README.md. The realtime run loses none.)
+# 5. SIGTERM ends the server with exit 0.
 # Exit 77 only when npm cannot reach its registry. Everything it starts is stopped by pid, its directory
 # removed, on exit, pass or fail.
 set -euo pipefail
@@ -76,7 +80,7 @@ timeout 20 "$bin/mrlc_topic" --domain "$domain" serve --port "$port" >"$tmp/seco
 ss -Hltn "sport = :$port" | grep -q "127.0.0.1:$port" || fail "not listening on 127.0.0.1:$port only: $(ss -Hltn "sport = :$port")"
 
 check "two Foxglove clients: one checks joint_state and trial_summary, one stalls"
-client check "$url" "$tmp/stop" "$tmp/check.json" joint_state trial_summary >"$tmp/check.log" 2>&1 &
+client check "$url" "$tmp/stop-check" "$tmp/check.json" joint_state trial_summary >"$tmp/check.log" 2>&1 &
 pids+=("$!")
 checker=$!
 client stall "$url" "$tmp/stop" "$tmp/stall.json" joint_state plant_state force servo_command plant_trace \
@@ -93,8 +97,8 @@ grep -q "recording_gate.sh" "$gated" || fail "deploy/local.yaml has no mrlc_logg
 MRLC_GATE_LOG="$tmp/serve.log" MRLC_GATE_TOPICS="mrlc/robot0/joint_state mrlc/robot0/trial_summary" \
   MRLC_GATE_EXEC="$bin/mrlc_logger" MRLC_GATE_TIMEOUT_S=30 \
   "$bin/mrlc_launch" --deployment "$gated" --config "$src/config/seiko_tt3000.yaml" \
-  --config "$src/config/scenarios/ideal.yaml" --trials "$trials" --domain "$domain" --out "$tmp/run" \
-  >"$tmp/launch.log" 2>&1 &
+  --config "$src/config/scenarios/ideal.yaml" --trials "$trials" --domain "$domain" --out "$tmp/live" \
+  --set timing.mode=realtime --set timing.realtime_rate_Hz=2000 >"$tmp/launch.log" 2>&1 &
 launcher=$!
 pids+=("$launcher")
 advertised() { grep -q "^mrlc_topic: channel [0-9]*: mrlc/robot0/joint_state " "$tmp/serve.log" &&
@@ -110,19 +114,18 @@ cat "$tmp/hostile.log"
 grep -q "gone: code 1009 " "$tmp/serve.log" || fail "the server did not close the 20 MB frame's connection with 1009"
 kill -0 "$server" 2>/dev/null || fail "the server died of the hostile messages"
 
-check "a lockstep run of $trials trials beside it"
+check "a realtime run of $trials trials at 2 kHz beside it"
 status=0
 wait "$launcher" || status=$?
 [ "$status" -eq 0 ] || fail "the run failed (mrlc_launch exited $status)"
-grep -q "recording_gate:" "$tmp/run/logs/logger.log" && fail "the server's readers did not match in time"
+grep -q "recording_gate:" "$tmp/live/logs/logger.log" && fail "the server's readers did not match in time"
 [ -f "$tmp/stall.json.paused" ] || fail "the stalling client never paused"
 sleep 1
-touch "$tmp/stop"
+touch "$tmp/stop-check"
 wait "$checker" || fail "the checking client failed: $(cat "$tmp/check.log")"
-wait "$staller" || fail "the stalling client failed: $(cat "$tmp/stall.log")"
 
 check "every decoded joint_state equals steps.csv, every trial_summary summary.csv"
-client compare "$tmp/check.json" "$tmp/run/steps.csv" "$tmp/run/summary.csv" || fail "the decoded messages differ"
+client compare "$tmp/check.json" "$tmp/live/steps.csv" "$tmp/live/summary.csv" || fail "the decoded messages differ"
 python3 - "$tmp/check.json" "$trials" <<'EOF' || fail "the checking client's serverInfo or subscriptions are wrong"
 import json, sys
 out, trials = json.load(open(sys.argv[1])), int(sys.argv[2])
@@ -160,6 +163,16 @@ for path in paths:
     assert re.search(r"\b" + name + r"\b\s*(\[\d+\])?\s*;", body), path + ": no field " + name + " in " + leaf
 print("ok: %d message paths of the layout" % len(paths))
 EOF
+
+check "a lockstep run of $trials trials at full speed, the stalled client still subscribed"
+status=0
+"$bin/mrlc_launch" --deployment "$src/deploy/local.yaml" --config "$src/config/seiko_tt3000.yaml" \
+  --config "$src/config/scenarios/ideal.yaml" --trials "$trials" --domain "$domain" --out "$tmp/run" \
+  >"$tmp/launch-lockstep.log" 2>&1 || status=$?
+[ "$status" -eq 0 ] || fail "the lockstep run failed (mrlc_launch exited $status)"
+sleep 1
+touch "$tmp/stop"
+wait "$staller" || fail "the stalling client failed: $(cat "$tmp/stall.log")"
 
 check "the stalled client: drops counted in its status messages and on the server's stderr"
 dropped=$(python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["dropped"])' "$tmp/stall.json")
