@@ -45,7 +45,7 @@ struct Options {
 /// The convergence analysis before trial 0, which holds two dense matrices of at least (3N)^2 doubles.
 mrlc::ConvergenceAnalysis analyse_before_trials(const mrlc::Config& config) {
   try {
-    return mrlc::check_before_trials(config);
+    return mrlc::check_before_trials(config, mrlc::make_physics_engine(mrlc::nominal(config)));
   } catch (const std::bad_alloc&) {
     const double lifted = 3.0 * config.task.steps;
     throw std::runtime_error("out of memory in the convergence analysis: its lifted map of a " +

@@ -14,8 +14,10 @@
 #include <thread>
 #include <vector>
 
+#include "mrlc/analysis.h"
 #include "mrlc/config.h"
 #include "mrlc/config_loader.h"
+#include "mrlc/experiment.h"
 #include "mrlc/kernels/plant_kernel.h"
 #include "mrlc/mujoco/mjcf.h"
 #include "mrlc/mujoco/mujoco_engine.h"
@@ -761,6 +763,32 @@ TEST(PhysicsEngines, AKernelCopyRunsOnFromTheSameMujocoState) {
     ASSERT_EQ(a.true_state, b.true_state) << "step " << a.step;
     ASSERT_EQ(a.force_true, b.force_true) << "step " << a.step;
   }
+}
+
+}  // namespace
+}  // namespace mrlc
+
+namespace mrlc {
+namespace {
+
+TEST(PhysicsEngines, TheCheckBeforeTrialsLineariseThePlantThatRuns) {
+  // hertz is the analytic plant to rounding: the same prediction. native is another contact than the
+  // learner's model has: on stiff-surface the model-based law stalls there (joint 1 x1.07 in 50 trials,
+  // components/mujoco/README.md), and the check must say so before trial 0.
+  const auto check = [](const std::vector<std::string>& sets) {
+    const Config config =
+        load_config({kDefaultFile, std::string(MRLC_SOURCE_DIR) + "/config/scenarios/stiff-surface.yaml"}, sets).config;
+    return check_before_trials(config, make_physics_engine(nominal(config)));
+  };
+  const ConvergenceAnalysis analytic = check({"learning.law=model_based"});
+  const ConvergenceAnalysis hertz = check({"learning.law=model_based", "plant.engine=mujoco"});
+  const ConvergenceAnalysis native =
+      check({"learning.law=model_based", "plant.engine=mujoco", "plant.mujoco.contact=native"});
+  EXPECT_TRUE(analytic.converges) << analytic.verdict;
+  EXPECT_TRUE(hertz.converges) << hertz.verdict;
+  EXPECT_NEAR(hertz.lifted_spectral_radius, analytic.lifted_spectral_radius, 1e-6 * analytic.lifted_spectral_radius);
+  EXPECT_FALSE(native.converges) << native.verdict;
+  EXPECT_GT(native.peak_growth, 10.0) << native.verdict;
 }
 
 }  // namespace

@@ -23,16 +23,33 @@ struct StepJacobians {
   Mat36 F;  // df(j) / dx(j)
 };
 
-StepJacobians linearise_step(const Experiment& experiment, const Vec6& x, const Vec6& desired, const Vec3& feedforward,
-                             double surface_height) {
-  const Plant& plant = experiment.plant();
+/// The plant that runs the trials (the experiment's engine, analytic or MuJoCo), evaluated from any state: a
+/// copy of it, reset there, one period under a command. So the check linearises that plant, and the
+/// model-based law's prediction compares it with the learner's model (ModelBasedMap).
+class EngineProbe {
+ public:
+  explicit EngineProbe(const PhysicsEngine& engine) : engine_(engine.clone()) {}
+  Vec6 advance(const Vec6& x, const Vec3& command, double surface_height) {
+    engine_->reset(x, surface_height);
+    engine_->step(command, Vec3::Zero());
+    return engine_->state();
+  }
+  Vec3 force(const Vec6& x, double surface_height) {
+    engine_->reset(x, surface_height);
+    return engine_->contact_force();
+  }
+
+ private:
+  std::unique_ptr<PhysicsEngine> engine_;
+};
+
+StepJacobians linearise_step(const Experiment& experiment, EngineProbe& plant, const Vec6& x, const Vec6& desired,
+                             const Vec3& feedforward, double surface_height) {
   const ServoLaw& servo = experiment.servo();
   auto closed_loop = [&](const Vec6& state, const Vec3& m) {
     return plant.advance(state, servo.command(desired, state, m), surface_height);
   };
-  auto force = [&](const Vec6& state) {
-    return plant.surface().force(position(state), velocity(state), surface_height);
-  };
+  auto force = [&](const Vec6& state) { return plant.force(state, surface_height); };
   // Steps scaled to each variable's size: ~1e-7 m or rad, 1e-6 per second, 1e-4 of a command unit.
   constexpr double kPositionStep = 1e-7, kVelocityStep = 1e-6, kCommandStep = 1e-4;
   StepJacobians J;
@@ -128,10 +145,11 @@ LinearisedTrial linearise_trial(const Experiment& experiment, const TrialRecord&
   const int N = record.steps();
   LinearisedTrial trial{std::vector<StepJacobians>(static_cast<std::size_t>(N)),
                         std::vector<Mat6>(static_cast<std::size_t>(N), Mat6::Zero())};
+  EngineProbe plant(experiment.engine());
   for (int j = 0; j < N; ++j) {
     const auto s = static_cast<std::size_t>(j);
     StepJacobians& J = trial.jacobians[s];
-    J = linearise_step(experiment, record.true_state[s], record.desired[s], record.feedforward[s],
+    J = linearise_step(experiment, plant, record.true_state[s], record.desired[s], record.feedforward[s],
                        record.surface_height);
     if (impedance_error) trial.output_map[s] = model.G_m - model.H_m * J.F;
     if (!J.A.allFinite() || !J.B.allFinite() || !trial.output_map[s].allFinite())
@@ -413,12 +431,14 @@ ConvergenceAnalysis analyse_convergence(const Experiment& experiment, const Tria
 }
 
 ConvergenceAnalysis check_before_trials(const Config& config) {
-  // On the learner's model, (38)-(40) integrated by our own engine, whatever engine runs the trials: what the
-  // learner can know before trial 0. Under another engine's contact (plant.mujoco.contact: native) the
-  // prediction is of the model, not of that plant.
-  Config model = nominal(config);
-  model.plant.engine = PlantConfig::Engine::kAnalytic;
-  Experiment experiment(model);
+  return check_before_trials(nominal(config),
+                             std::make_unique<Plant>(config.plant, config.surface, config.task.control_period_s()));
+}
+
+ConvergenceAnalysis check_before_trials(const Config& config, std::unique_ptr<PhysicsEngine> engine) {
+  // Trial 0 on the plant that will run (its engine), linearised there; the learner's own model stays
+  // (38)-(40), so under another engine's contact the model-based prediction measures the mismatch.
+  Experiment experiment(nominal(config), std::move(engine));
   TrialRecord record;
   experiment.run_trial(0, experiment.learning_law().initial_profile(), record);
   return analyse_convergence(experiment, record, config.analysis);

@@ -22,6 +22,8 @@
 // NaNs (which fail every comparison). An error that overflows under T within the horizon is transient growth.
 #pragma once
 
+#include <memory>
+
 #include <string>
 #include <vector>
 
@@ -53,6 +55,9 @@ ConvergenceAnalysis analyse_convergence(const Experiment& experiment, const Tria
                                         const AnalysisConfig& config);
 
 /// Runs a nominal trial 0 (no noise, no disturbance, m_0) and analyses along it: the check before trials.
+/// This one on the analytic engine (plant.h), whatever plant.engine says.
 ConvergenceAnalysis check_before_trials(const Config& config);
+/// The same on the given engine, which simulates nominal(config) (make_physics_engine, components/plant).
+ConvergenceAnalysis check_before_trials(const Config& config, std::unique_ptr<PhysicsEngine> engine);
 
 }  // namespace mrlc
