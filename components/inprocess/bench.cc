@@ -21,6 +21,7 @@
 #include "mrlc/config_loader.h"
 #include "mrlc/experiment.h"
 #include "mrlc/run_files.h"
+#include "physics_engines.h"
 
 namespace {
 
@@ -33,7 +34,7 @@ double median(std::vector<double> v) {
 /// One experiment of `trials` trials; returns wall seconds. Writes the run files into dir when given.
 double time_experiment(const mrlc::Config& config, const std::filesystem::path* dir) {
   const auto start = std::chrono::steady_clock::now();
-  mrlc::Experiment experiment(config);
+  mrlc::Experiment experiment(config, mrlc::make_physics_engine(config));
   mrlc::FeedforwardProfile feedforward = experiment.learning_law().initial_profile(), next;
   mrlc::TrialRecord record;
   std::unique_ptr<mrlc::SummaryWriter> summary;
@@ -80,6 +81,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "configuration refused: %s\n", e.what());
     return 2;
   }
+  if (const std::string refused = mrlc::check_physics_engine(config); !refused.empty()) {
+    std::fprintf(stderr, "configuration refused: %s\n", refused.c_str());
+    return 2;
+  }
   const double simulated = trials * config.task.steps * config.task.control_period_s();
   const auto scratch = std::filesystem::temp_directory_path() / ("mrlc-bench-" + std::to_string(::getpid()));
 
@@ -90,12 +95,15 @@ int main(int argc, char** argv) {
     with_files.push_back(time_experiment(config, &scratch));
     std::filesystem::remove_all(scratch);
     const auto start = std::chrono::steady_clock::now();
-    (void)mrlc::check_before_trials(config);
+    (void)mrlc::check_before_trials(config, mrlc::make_physics_engine(mrlc::nominal(config)));
     check.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   }
   const double compute_s = median(compute), files_s = median(with_files), check_s = median(check);
-  std::printf("in-process experiment: %d trials x N = %d x Delta = %.4f s = %.1f s simulated; median of %d repeats\n",
-              trials, config.task.steps, config.task.control_period_s(), simulated, repeats);
+  std::printf(
+      "in-process experiment (%s engine): %d trials x N = %d x Delta = %.4f s = %.1f s simulated; median of %d "
+      "repeats\n",
+      mrlc::make_physics_engine(config)->name(), trials, config.task.steps, config.task.control_period_s(), simulated,
+      repeats);
   std::printf("  %-32s %10s %14s\n", "case", "wall [s]", "x real time");
   std::printf("  %-32s %10.4f %14.0f\n", "compute only", compute_s, simulated / compute_s);
   std::printf("  %-32s %10.4f %14.0f\n", "with summary.csv + steps.csv", files_s, simulated / files_s);
@@ -103,6 +111,7 @@ int main(int argc, char** argv) {
   if (!out.empty()) {
     std::filesystem::create_directories(out);
     nlohmann::ordered_json figures;
+    figures["engine"] = mrlc::make_physics_engine(config)->name();
     figures["trials"] = trials;
     figures["simulated_s"] = simulated;
     figures["compute_wall_s"] = compute_s;

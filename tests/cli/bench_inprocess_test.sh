@@ -21,11 +21,12 @@ echo "check: --trials 1 --repeats 1 --out DIR writes DIR/bench_inprocess.json"
 python3 - "$tmp/out/bench_inprocess.json" <<'PY' || { echo "FAIL: bench_inprocess.json is not what it should be" >&2; exit 1; }
 import json, sys
 figures = json.load(open(sys.argv[1]))
-assert list(figures) == ["trials", "simulated_s", "compute_wall_s", "compute_realtime_factor", "with_files_wall_s",
+assert figures["engine"] == "analytic", figures
+assert list(figures) == ["engine", "trials", "simulated_s", "compute_wall_s", "compute_realtime_factor", "with_files_wall_s",
                          "with_files_realtime_factor", "check_wall_s", "repeats"], list(figures)
 assert figures["trials"] == 1 and type(figures["trials"]) is int, figures
 assert figures["repeats"] == 1 and type(figures["repeats"]) is int, figures
-assert all(type(figures[k]) is float and figures[k] > 0 for k in list(figures)[1:-1]), figures
+assert all(type(figures[k]) is float and figures[k] > 0 for k in list(figures)[2:-1]), figures
 # Exact: the same division of the same doubles (IEEE), if every figure was written so that it reads back.
 assert figures["compute_realtime_factor"] == figures["simulated_s"] / figures["compute_wall_s"], figures
 assert figures["with_files_realtime_factor"] == figures["simulated_s"] / figures["with_files_wall_s"], figures
