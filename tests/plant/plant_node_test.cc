@@ -47,6 +47,31 @@ std::unique_ptr<dds::Participant> participant(const std::string& name, const std
   return adapter_test::participant(domain(), name, role);
 }
 
+/// The analytic engine that reports a fault from its `fault_at`-th period on (as MuJoCo's warnings do).
+class FaultingEngine final : public PhysicsEngine {
+ public:
+  FaultingEngine(const Config& config, int fault_at)
+      : plant_(config.plant, config.surface, config.task.control_period_s()), fault_at_(fault_at) {}
+  void reset(const Vec6& x0, double surface_height) override {
+    plant_.reset(x0, surface_height);
+    periods_ = 0;
+  }
+  void step(const Vec3& command, const Vec3& fluctuation) override {
+    plant_.step(command, fluctuation);
+    ++periods_;
+  }
+  const Vec6& state() const override { return plant_.state(); }
+  Vec3 contact_force() const override { return plant_.contact_force(); }
+  std::string fault() const override { return periods_ >= fault_at_ ? "a test fault" : ""; }
+  const char* name() const override { return "faulting"; }
+  std::unique_ptr<PhysicsEngine> clone() const override { return std::make_unique<FaultingEngine>(*this); }
+
+ private:
+  Plant plant_;
+  int fault_at_;
+  int periods_ = 0;
+};
+
 class PlantNodeTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -58,8 +83,7 @@ class PlantNodeTest : public ::testing::Test {
     options.domain = domain();
     options.run_dir = run_dir_.string();
     node_ = std::make_unique<dds::Node>(options);
-    plant_ = std::make_unique<PlantNode>(
-        config_, *node_, std::make_unique<Plant>(config_.plant, config_.surface, config_.task.control_period_s()));
+    plant_ = std::make_unique<PlantNode>(config_, *node_, make_engine());
     learner_ = participant("test_learner", "learner");
     servo_ = participant("test_servo", "servo");
     stranger_ = participant("test_stranger", "");
@@ -78,6 +102,10 @@ class PlantNodeTest : public ::testing::Test {
       ASSERT_LT(std::chrono::steady_clock::now(), deadline) << "the test's endpoints did not match the plant's";
       std::this_thread::sleep_for(10ms);
     }
+  }
+  /// The engine under the plant: the analytic one, or a test's own.
+  virtual std::unique_ptr<PhysicsEngine> make_engine() const {
+    return std::make_unique<Plant>(config_.plant, config_.surface, config_.task.control_period_s());
   }
   void TearDown() override {
     joint_states_.reset();
@@ -158,6 +186,30 @@ TEST_F(PlantNodeTest, RefusesAStartItCannotFollowAndCountsIt) {
   start(2);  // during trial 1
   ASSERT_TRUE(rejected_reaches(3));
   EXPECT_FALSE(states_.next(200ms)) << "a START during a trial reset the plant";
+}
+
+}  // namespace
+}  // namespace mrlc
+
+namespace mrlc {
+namespace {
+
+class PlantNodeFaultTest : public PlantNodeTest {
+ protected:
+  std::unique_ptr<PhysicsEngine> make_engine() const override { return std::make_unique<FaultingEngine>(config_, 3); }
+};
+
+TEST_F(PlantNodeFaultTest, AnEngineFaultStopsThePlantBeforeItPublishesThatStep) {
+  start(0);
+  for (std::uint32_t j = 0; j < 3; ++j) {
+    const auto state = states_.next(5000ms);
+    ASSERT_TRUE(state) << "no joint state of step " << j;
+    ASSERT_EQ(state->step(), j);
+    ASSERT_TRUE(command_->write(command(0, j, Vec3(1.0, 0.0, 0.0))));
+  }
+  // The third period faults: the plant fails, and x(3) is never published.
+  ASSERT_TRUE(eventually([&] { return node_->failed(); })) << "the engine's fault did not stop the plant";
+  EXPECT_FALSE(states_.next(500ms)) << "a state of the faulted step was published";
 }
 
 }  // namespace
