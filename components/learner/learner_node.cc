@@ -23,7 +23,7 @@ template <class Chunk, class Add>
 void LearnerNode::add(const Chunk& chunk, Add&& add_to_assembler) {
   std::lock_guard<std::mutex> lock(mutex_);
   node_.counters().received++;
-  const char* why = dds::chunk_error(chunk, node_.robot_id(), config_.task.steps, checks_);
+  const char* why = dds::chunk_error(chunk, node_.robot_id(), kernel_.steps(), checks_);
   if (why == nullptr) {
     const TrialAssembler::Verdict verdict = add_to_assembler();
     if (verdict != TrialAssembler::Verdict::kAccepted) why = describe(verdict);
@@ -44,7 +44,7 @@ void LearnerNode::add(const Chunk& chunk, Add&& add_to_assembler) {
 }
 
 LearnerNode::LearnerNode(const Config& config, dds::Node& node)
-    : config_(config),
+    : control_period_s_(config.task.control_period_s()),
       checks_(config.plant),
       node_(node),
       kernel_(config),
@@ -84,7 +84,7 @@ int LearnerNode::run() {
 
   const fs::path run_dir(node_.options().run_dir);
   // The run's files must agree (mrlc_launch --resume makes them): this only checks, and throws if not.
-  prepare_resume(run_dir, config_.task.steps, /*with_steps=*/false, /*repair=*/false);
+  prepare_resume(run_dir, kernel_.steps(), /*with_steps=*/false, /*repair=*/false);
   LearnerState saved;
   if (saved.load(run_dir)) {
     kernel_.resume(saved.next_trial, saved.feedforward);
@@ -115,20 +115,20 @@ int LearnerNode::run() {
     publish_summary(outcome.summary);
     publish_control(k, msg::TRIAL_END, "");
   }
-  if (first < config_.experiment.trials && !wait_for_logger(config_.experiment.trials, run_dir)) return 0;
+  if (first < kernel_.trials() && !wait_for_logger(kernel_.trials(), run_dir)) return 0;
   // Every trial recorded and the last state committed: the logger waits for this before it exits.
-  node_.counters().trial = static_cast<std::uint32_t>(config_.experiment.trials);
+  node_.counters().trial = static_cast<std::uint32_t>(kernel_.trials());
   node_.set_state(msg::COMPONENT_STOPPING);
   node_.beat();
   const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - experiment_start).count();
-  const double simulated_s = (config_.experiment.trials - first) * config_.task.steps * config_.task.control_period_s();
+  const double simulated_s = (kernel_.trials() - first) * kernel_.steps() * control_period_s_;
   YAML::Emitter timing;
   timing.SetDoublePrecision(6);  // figures of a measurement: six digits, not the double's 17
   timing << YAML::Comment(
                 "from START of the first trial to the end of the last, this learner's trials only; of the wall "
                 "time:\ntrials_s: START(k) to the trial's last sample; logger_wait_s: waiting for the logger "
                 "before START(k)")
-         << YAML::BeginMap << YAML::Key << "trials" << YAML::Value << config_.experiment.trials - first << YAML::Key
+         << YAML::BeginMap << YAML::Key << "trials" << YAML::Value << kernel_.trials() - first << YAML::Key
          << "experiment_wall_s" << YAML::Value << wall_s << YAML::Key << "simulated_s" << YAML::Value << simulated_s
          << YAML::Key << "realtime_factor" << YAML::Value << simulated_s / wall_s << YAML::Key << "trials_s"
          << YAML::Value << trials_s << YAML::Key << "logger_wait_s" << YAML::Value << logger_wait_s << YAML::EndMap;
@@ -138,7 +138,7 @@ int LearnerNode::run() {
   // stranger that read them: dds::Node::flush_to_peers).
   node_.flush_to_peers(summary_writer_, std::chrono::seconds(5));
   node_.flush_to_peers(control_writer_, std::chrono::seconds(5));
-  spdlog::info("{} trials done; {} samples rejected", config_.experiment.trials, node_.counters().rejected.load());
+  spdlog::info("{} trials done; {} samples rejected", kernel_.trials(), node_.counters().rejected.load());
   return 0;
 }
 
@@ -237,14 +237,14 @@ bool LearnerNode::wait_for_trial(int k) {
 void LearnerNode::publish_control(int k, msg::TrialCommand command, const std::string& reason) {
   dds::stamp(control_, node_.robot_id(), static_cast<std::uint32_t>(k), 0);
   control_.command(command);
-  control_.num_steps(static_cast<std::uint32_t>(config_.task.steps));
+  control_.num_steps(static_cast<std::uint32_t>(kernel_.steps()));
   control_.reason(reason);
   node_.publish_required(control_writer_, control_);
 }
 
 void LearnerNode::publish_summary(const TrialSummary& summary) {
   dds::stamp(summary_, node_.robot_id(), static_cast<std::uint32_t>(summary.trial),
-             static_cast<std::uint32_t>(config_.task.steps));
+             static_cast<std::uint32_t>(kernel_.steps()));
   dds::from_summary(summary, summary_);
   summary_.deadline_misses(deadline_misses_);  // the plant's count (realtime mode), complete with step N
   node_.publish_required(summary_writer_, summary_);

@@ -72,7 +72,7 @@ class LearnerNode {
 
   void publish_summary(const TrialSummary& summary);
 
-  const Config config_;
+  const double control_period_s_;  // Delta: the run's simulated time in learner_timing.yaml
   const SampleChecks checks_;
   dds::Node& node_;
   std::mutex mutex_;  // the kernel's assembler is filled by the DDS callbacks
