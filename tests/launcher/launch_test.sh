@@ -654,7 +654,14 @@ EOF
       [ -n "$line" ] || fail "the launcher did not see the servo's segment within 10 s"
       servo_pid=$(echo "$line" | sed 's/.*(pid \([0-9]*\)).*/\1/')
       segment=${line##* }
-      [ "$(segments_of "$servo_pid")" = "$segment" ] || fail "the servo holds '$(segments_of "$servo_pid")', not $segment"
+      # The launcher's scan of the servo's descriptors and ours are two moments: once, under load, ours found
+      # none (a CI run here); look again for up to 2 s before calling it a failure.
+      for ((n = 0; n < 40; n++)); do
+        [ "$(segments_of "$servo_pid")" = "$segment" ] && break
+        sleep 0.05
+      done
+      [ "$(segments_of "$servo_pid")" = "$segment" ] ||
+        fail "the servo (pid $servo_pid, $(kill -0 "$servo_pid" 2>/dev/null && echo alive || echo gone)) holds '$(segments_of "$servo_pid")', not $segment"
       [ -e "/dev/shm/$segment" ] || fail "no /dev/shm/$segment"
       shm_files+=("$segment" "${segment}_el")  # removed at the end if the launcher leaves them
       kill -KILL "$servo_pid"
