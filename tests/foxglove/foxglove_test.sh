@@ -10,15 +10,16 @@
 # 2. The hostile messages (bad JSON, unknown op, unknown channel, duplicate subscription id, client
 #    advertise and publish, a 20 MB frame, no subprotocol) each get an error status or a closed connection,
 #    and a new client is served after them.
-# 3. A realtime run of TRIALS trials at 2 kHz (a run as a person watches it live); its logger
+# 3. A lockstep run of TRIALS trials, the server at nice -10 where it may be (as tests/mcap's recorder):
+#    on two cores a reader that is not a role falls behind the lockstep loop at the normal priority, and
+#    the lockstep writers replace samples it has not acknowledged (components/topic_tool/README.md); where
+#    the priority cannot be raised, the run is paced instead (realtime, 2 kHz). Its logger
 #    (recording_gate.sh of tests/mcap) holds trial 0 until the server's readers of joint_state and
 #    trial_summary have matched, so the checking client can get all. Every joint_state it decoded equals
 #    steps.csv, every trial_summary summary.csv, exactly, and none is missing.
-# 4. Then a lockstep run of TRIALS trials, at full speed, with the stalled client still subscribed: it got
-#    drops, counted in its status messages and on the server's stderr, and the run's steps.csv is byte-equal
-#    to an in-process run's. (A reader beside a full-speed lockstep run is not paced by it: Fast DDS 2.9.1
-#    delivered about half of joint_state's 5000 samples/s to the server's reliable reader, with no sample
-#    lost reported; see components/topic_tool/README.md. The realtime run loses none.)
+# 4. Then a second lockstep run of TRIALS trials with the stalled client still subscribed: it got drops,
+#    counted in its status messages and on the server's stderr, and the run's steps.csv is byte-equal to an
+#    in-process run's.
 # 5. SIGTERM ends the server with exit 0.
 # Exit 77 only when npm cannot reach its registry. Everything it starts is stopped by pid, its directory
 # removed, on exit, pass or fail.
@@ -63,7 +64,9 @@ for args in "--port 0" "--port 70000" "--address nowhere" "--client-queue-bytes 
 done
 
 check "serve on $url"
-"$bin/mrlc_topic" --domain "$domain" serve --port "$port" --client-queue-bytes 65536 --socket-buffer-bytes 65536 \
+prio=() pace=(--set timing.mode=realtime --set timing.realtime_rate_Hz=2000) paced="a realtime run at 2 kHz"
+if nice -n -10 true 2>/dev/null; then prio=(nice -n -10) pace=() paced="a lockstep run"; fi
+"${prio[@]}" "$bin/mrlc_topic" --domain "$domain" serve --port "$port" --client-queue-bytes 65536 --socket-buffer-bytes 65536 \
   --status-period-s 0.5 \
   >"$tmp/serve.log" 2>&1 &
 server=$!
@@ -98,7 +101,7 @@ MRLC_GATE_LOG="$tmp/serve.log" MRLC_GATE_TOPICS="mrlc/robot0/joint_state mrlc/ro
   MRLC_GATE_EXEC="$bin/mrlc_logger" MRLC_GATE_TIMEOUT_S=30 \
   "$bin/mrlc_launch" --deployment "$gated" --config "$src/config/seiko_tt3000.yaml" \
   --config "$src/config/scenarios/ideal.yaml" --trials "$trials" --domain "$domain" --out "$tmp/live" \
-  --set timing.mode=realtime --set timing.realtime_rate_Hz=2000 >"$tmp/launch.log" 2>&1 &
+  "${pace[@]}" >"$tmp/launch.log" 2>&1 &
 launcher=$!
 pids+=("$launcher")
 advertised() { grep -q "^mrlc_topic: channel [0-9]*: mrlc/robot0/joint_state " "$tmp/serve.log" &&
@@ -114,7 +117,7 @@ cat "$tmp/hostile.log"
 grep -q "gone: code 1009 " "$tmp/serve.log" || fail "the server did not close the 20 MB frame's connection with 1009"
 kill -0 "$server" 2>/dev/null || fail "the server died of the hostile messages"
 
-check "a realtime run of $trials trials at 2 kHz beside it"
+check "$paced of $trials trials beside it"
 status=0
 wait "$launcher" || status=$?
 [ "$status" -eq 0 ] || fail "the run failed (mrlc_launch exited $status)"
@@ -164,7 +167,7 @@ for path in paths:
 print("ok: %d message paths of the layout" % len(paths))
 EOF
 
-check "a lockstep run of $trials trials at full speed, the stalled client still subscribed"
+check "a second lockstep run of $trials trials, the stalled client still subscribed"
 status=0
 "$bin/mrlc_launch" --deployment "$src/deploy/local.yaml" --config "$src/config/seiko_tt3000.yaml" \
   --config "$src/config/scenarios/ideal.yaml" --trials "$trials" --domain "$domain" --out "$tmp/run" \
