@@ -25,6 +25,7 @@
 #include "deployment.h"
 #include "logging.h"
 #include "mrlc/config_loader.h"
+#include "mrlc/data_files.h"
 #include "mrlc/run_files.h"
 #include "physics_engines.h"
 #include "plan.h"
@@ -126,6 +127,9 @@ domain's shared port segments (fastrtps_port<N>) nor any other program's files, 
 
 At least one --config is required: the launcher loads and checks the configuration (the --config files,
 the --set overrides and --trials) as every role will, and refuses it before anything starts.
+A relative --deployment or --config that is not in the working directory is the installed copy, if any:
+<directory of mrlc_launch>/../share/mrlc/<path> (the Debian package: /usr/share/mrlc/deploy/local.yaml,
+/usr/share/mrlc/config/seiko_tt3000.yaml).
 
 Exit status: 0 complete or interrupted, every role ended cleanly; 1 failed, or a role did not end
 cleanly; 2 a refused command line, configuration, deployment or run directory: nothing started.)";
@@ -339,6 +343,11 @@ int main(int argc, char** argv) {
     const int status = app.exit(e);
     return status == 0 ? 0 : 2;
   }
+  // A deployment or configuration named by its path in the checkout (deploy/local.yaml, config/...) that is not
+  // in the working directory: the installed copy beside this program (mrlc/data_files.h), which the roles
+  // then get by its full path.
+  options.deployment = mrlc::find_data_file(options.deployment);
+  for (std::string& file : options.configs) file = mrlc::find_data_file(file);
   const std::string log_level = options.log_level.value_or("info");
   const spdlog::level::level_enum file_level = spdlog::level::from_str(log_level);
   const spdlog::level::level_enum print_level = options.log_level ? file_level : spdlog::level::warn;

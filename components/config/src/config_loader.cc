@@ -9,6 +9,7 @@
 // paths of overrides are checked.
 #include "mrlc/config_loader.h"
 #include "mrlc/closest_match.h"
+#include "mrlc/data_files.h"
 
 #include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
@@ -1001,7 +1002,9 @@ std::vector<std::string> schema_paths() {
 LoadedConfig load_config(const std::vector<std::string>& files, const std::vector<std::string>& overrides) {
   LoadedConfig loaded;
   Node tree = empty_map("");
-  for (const auto& file : files) {
+  for (const auto& given : files) {
+    // Not in the working directory: the installed copy (mrlc/data_files.h), named by its full path.
+    const std::string file = find_data_file(given);
     merge(tree, parse_file(file));
     loaded.sources.push_back(file);
   }

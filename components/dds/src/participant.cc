@@ -1,5 +1,6 @@
 // participant.cc -- see mrlc/dds/participant.h.
 #include "mrlc/dds/participant.h"
+#include "mrlc/data_files.h"
 #include "mrlc/environment.h"
 
 #include <cstdlib>
@@ -65,6 +66,11 @@ std::string to_string(const ReturnCode_t& rc) {
 std::string default_profiles_file() {
   if (const char* env = environment::value(environment::kProfiles)) {
     return env;
+  }
+  // An installed program reads the installed profiles (<bin>/../share/mrlc/config/), never the source tree
+  // it was built from; the build tree has no share/mrlc, so its programs keep the compiled-in path.
+  if (const auto installed = installed_data_file("config/dds_profiles.xml"); !installed.empty()) {
+    return installed.string();
   }
   return MRLC_DDS_PROFILES_DEFAULT;
 }

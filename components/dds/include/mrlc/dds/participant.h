@@ -113,8 +113,9 @@ struct ParticipantOptions {
   fdds::StatusMask listener_mask = fdds::StatusMask::none();
 };
 
-/// Default profiles file: $MRLC_DDS_PROFILES if set, else the path compiled in
-/// by CMake (MRLC_DDS_PROFILES_DEFAULT, the source tree's config/ file).
+/// Default profiles file: $MRLC_DDS_PROFILES if set, else the installed one
+/// (<directory of the program>/../share/mrlc/config/dds_profiles.xml) if it exists,
+/// else the path compiled in by CMake (MRLC_DDS_PROFILES_DEFAULT, the source tree's config/ file).
 std::string default_profiles_file();
 
 /// Fast DDS ReturnCode_t as text, e.g. "PRECONDITION_NOT_MET".
