@@ -48,6 +48,8 @@ endif()
 
 add_subdirectory(idl)
 add_subdirectory(components)
+# The Debian package: install rules and CPack settings (deploy/package).
+add_subdirectory(packaging)
 
 include(CTest)
 if(BUILD_TESTING)
