@@ -188,3 +188,5 @@ add_subdirectory(interop)
 add_subdirectory(mcap)
 # mrlc_topic serve read by Foxglove's own WebSocket client under Node (the npm packages of tests/mcap).
 add_subdirectory(foxglove)
+# The Debian package: lintian, its contents, its programs run without the checkout (domain 213).
+add_subdirectory(package)
