@@ -85,6 +85,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "configuration refused: %s\n", refused.c_str());
     return 2;
   }
+  const std::string engine = config.plant.engine == mrlc::PlantConfig::Engine::kMujoco ? "mujoco" : "analytic";
   const double simulated = trials * config.task.steps * config.task.control_period_s();
   const auto scratch = std::filesystem::temp_directory_path() / ("mrlc-bench-" + std::to_string(::getpid()));
 
@@ -102,8 +103,7 @@ int main(int argc, char** argv) {
   std::printf(
       "in-process experiment (%s engine): %d trials x N = %d x Delta = %.4f s = %.1f s simulated; median of %d "
       "repeats\n",
-      mrlc::make_physics_engine(config)->name(), trials, config.task.steps, config.task.control_period_s(), simulated,
-      repeats);
+      engine.c_str(), trials, config.task.steps, config.task.control_period_s(), simulated, repeats);
   std::printf("  %-32s %10s %14s\n", "case", "wall [s]", "x real time");
   std::printf("  %-32s %10.4f %14.0f\n", "compute only", compute_s, simulated / compute_s);
   std::printf("  %-32s %10.4f %14.0f\n", "with summary.csv + steps.csv", files_s, simulated / files_s);
@@ -111,7 +111,7 @@ int main(int argc, char** argv) {
   if (!out.empty()) {
     std::filesystem::create_directories(out);
     nlohmann::ordered_json figures;
-    figures["engine"] = mrlc::make_physics_engine(config)->name();
+    figures["engine"] = engine;
     figures["trials"] = trials;
     figures["simulated_s"] = simulated;
     figures["compute_wall_s"] = compute_s;
