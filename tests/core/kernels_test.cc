@@ -14,6 +14,7 @@
 #include "mrlc/kernels/learner_kernel.h"
 #include "mrlc/kernels/plant_kernel.h"
 #include "mrlc/kernels/servo_kernel.h"
+#include "mrlc/plant.h"
 #include "mrlc/reference_trajectory.h"
 #include "scenario.h"
 
@@ -106,6 +107,47 @@ TEST(PlantKernel, TakesOnlyTheCommandOfTheStepItWaitsForAndHoldsItForThePeriod) 
   EXPECT_EQ(kernel.command(2, 1, command_at(1), Vec3::Zero()), PlantRefusal::kCommandOutOfOrder) << "too late";
   ASSERT_EQ(kernel.command(2, 2, command_at(2), Vec3::Zero()), PlantRefusal::kNone);
   EXPECT_EQ(kernel.advance().true_state, reference.step(command_at(2)).true_state);
+}
+
+/// The analytic engine whose contact force turns non-finite from its `bad_at`-th period on, with a finite state;
+/// or whose fault() says so from then on.
+class BrokenEngine final : public PhysicsEngine {
+ public:
+  BrokenEngine(const Config& c, int bad_at, bool nan_force)
+      : plant_(c.plant, c.surface, c.task.control_period_s()), bad_at_(bad_at), nan_force_(nan_force) {}
+  void reset(const Vec6& x0, double h) override { plant_.reset(x0, h), periods_ = 0; }
+  void step(const Vec3& u, const Vec3& d) override { plant_.step(u, d), ++periods_; }
+  const Vec6& state() const override { return plant_.state(); }
+  Vec3 contact_force() const override {
+    return nan_force_ && periods_ >= bad_at_ ? Vec3::Constant(std::numeric_limits<double>::quiet_NaN())
+                                             : plant_.contact_force();
+  }
+  std::string fault() const override { return !nan_force_ && periods_ >= bad_at_ ? "a test fault" : ""; }
+  const char* name() const override { return "broken"; }
+  std::unique_ptr<PhysicsEngine> clone() const override { return std::make_unique<BrokenEngine>(*this); }
+
+ private:
+  Plant plant_;
+  int bad_at_, periods_ = 0;
+  bool nan_force_;
+};
+
+TEST(PlantKernel, ANonFiniteForceOfTheEngineIsNotFiniteThoughTheStateIs) {
+  const Config config = testing::load_scenario("", {});
+  PlantKernel kernel(config, std::make_unique<BrokenEngine>(config, 2, true));
+  kernel.start_trial(0);
+  kernel.step(Vec3::Zero());
+  EXPECT_EQ(kernel.non_finite(), nullptr);
+  kernel.step(Vec3::Zero());
+  EXPECT_TRUE(kernel.output().true_state.allFinite());
+  EXPECT_NE(kernel.non_finite(), nullptr) << "a NaN contact force passed the plant's check";
+}
+
+TEST(Kernels, AnEngineFaultStopsTheInProcessTrial) {
+  const Config config = testing::load_scenario("", {});
+  Experiment experiment(config, std::make_unique<BrokenEngine>(config, 5, false));
+  TrialRecord record;
+  EXPECT_THROW(experiment.run_trial(0, experiment.learning_law().initial_profile(), record), EngineFault);
 }
 
 TEST(Kernels, TheInProcessRunGoesThroughThePlantsProtocol) {
